@@ -1,0 +1,26 @@
+# One folder of GoogleTest per library, plus the benchmarks (bench/ -> bin/shapetrack-bench).
+include(GoogleTest)
+
+# shapetrack_test(NAME SOURCES... LIBS ... LABELS ...) — one gtest executable registered with ctest.
+function(shapetrack_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    SHAPETRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SHAPETRACK_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  shapetrack_warnings(${name})
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}"
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+endfunction()
+
+file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${test_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# One-command set-up for a fresh Debian 12 machine (run as root):
+#   tools/quickstart.sh demo   installs missing packages, builds, runs paper-2 into runs/paper-2
+#   tools/quickstart.sh test   installs missing packages, builds, runs the whole test suite
+# Environment: BUILD_DIR (default build), JOBS (default: all cores).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+BUILD_DIR=${BUILD_DIR:-build}
+JOBS=${JOBS:-$(nproc)}
+
+# Debian packages the project builds, tests and renders with (see docs/ and DESIGN).
+PACKAGES=(
+  cmake g++ ninja-build pkg-config git
+  libbox2d-dev libeigen3-dev libyaml-cpp-dev libosmesa6-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libstb-dev fonts-dejavu-core libboost-dev libcli11-dev nlohmann-json3-dev
+  ffmpeg chromium clang libclang-rt-14-dev
+)
+
+install_packages() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "quickstart: installing ${missing[*]}" >&2
+    local sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    "${sudo[@]}" apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+build() {
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$BUILD_DIR" -j "$JOBS"
+}
+
+case "${1:-}" in
+  demo)
+    install_packages
+    build
+    "$BUILD_DIR/bin/shapetrack" run scenarios/paper-2.yaml --out runs/paper-2
+    echo "quickstart: results in runs/paper-2 (open runs/paper-2/report.html)"
+    ;;
+  test)
+    install_packages
+    build
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900
+    ;;
+  *)
+    echo "usage: tools/quickstart.sh demo|test" >&2
+    exit 2
+    ;;
+esac
