@@ -40,10 +40,10 @@ TEST(Geometry, CtrvDeltaClosedFormAndContinuity) {
   EXPECT_NEAR(d.y, 10.0, 1e-9);
   EXPECT_NEAR(d.yaw, M_PI / 2, 1e-12);
   // Across the series switch the motion is continuous.
-  const st::Pose2 below = st::CtrvDelta(20.0, 0.99e-4 / 0.1, 0.1);
-  const st::Pose2 above = st::CtrvDelta(20.0, 1.01e-4 / 0.1, 0.1);
-  EXPECT_NEAR(below.x, above.x, 1e-9);
-  EXPECT_NEAR(below.y, above.y, 1e-6);
+  const st::Pose2 below = st::CtrvDelta(20.0, 1e-3 * (1 - 1e-9), 0.1);
+  const st::Pose2 above = st::CtrvDelta(20.0, 1e-3 * (1 + 1e-9), 0.1);
+  EXPECT_NEAR(below.x, above.x, 1e-12);
+  EXPECT_NEAR(below.y, above.y, 1e-12);
   const st::Pose2 straight = st::CtrvDelta(20.0, 0.0, 0.1);
   EXPECT_NEAR(straight.x, 2.0, 1e-12);
   EXPECT_NEAR(straight.y, 0.0, 1e-12);
