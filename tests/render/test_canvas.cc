@@ -1,0 +1,158 @@
+// Pixel tests of the OSMesa canvas: known shapes cover the expected pixels in the expected color.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "shapetrack/render/canvas.h"
+
+namespace shapetrack::render {
+namespace {
+
+struct Rgb {
+  int r, g, b;
+};
+Rgb At(const Image& img, int x, int y) {
+  const auto* p = img.Pixel(x, y);
+  return {p[0], p[1], p[2]};
+}
+bool Near(Rgb a, Rgb b, int tol = 2) {
+  return std::abs(a.r - b.r) <= tol && std::abs(a.g - b.g) <= tol && std::abs(a.b - b.b) <= tol;
+}
+
+TEST(Canvas, ClearFillsEveryPixel) {
+  Canvas canvas({64, 48});
+  canvas.Clear(Color::Rgb(10, 200, 30));
+  const Image img = canvas.Read();
+  ASSERT_EQ(img.width, 64);
+  ASSERT_EQ(img.height, 48);
+  for (int y = 0; y < 48; y += 7)
+    for (int x = 0; x < 64; x += 5) EXPECT_TRUE(Near(At(img, x, y), {10, 200, 30}));
+}
+
+TEST(Canvas, RectCoversExactlyItsPixelsTopLeftOrigin) {
+  Canvas canvas({40, 30});
+  canvas.Clear(Color::Rgb(255, 255, 255));
+  canvas.FillRect(10, 5, 20, 15, Color::Rgb(255, 0, 0));
+  const Image img = canvas.Read();
+  int red = 0;
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 40; ++x) {
+      const bool inside = x >= 10 && x < 20 && y >= 5 && y < 15;
+      const Rgb c = At(img, x, y);
+      if (inside) {
+        EXPECT_TRUE(Near(c, {255, 0, 0})) << x << "," << y;
+        ++red;
+      } else {
+        EXPECT_TRUE(Near(c, {255, 255, 255})) << x << "," << y;
+      }
+    }
+  EXPECT_EQ(red, 100);
+}
+
+TEST(Canvas, ConcavePolygonLeavesItsNotchEmpty) {
+  // An L shape: the notch (upper right quadrant) must stay background.
+  Canvas canvas({40, 40});
+  canvas.Clear(Color::Rgb(0, 0, 0));
+  canvas.FillPolygon({{5, 5}, {20, 5}, {20, 20}, {35, 20}, {35, 35}, {5, 35}}, Color::Rgb(0, 0, 255));
+  const Image img = canvas.Read();
+  EXPECT_TRUE(Near(At(img, 10, 10), {0, 0, 255}));
+  EXPECT_TRUE(Near(At(img, 30, 30), {0, 0, 255}));
+  EXPECT_TRUE(Near(At(img, 10, 30), {0, 0, 255}));
+  EXPECT_TRUE(Near(At(img, 28, 12), {0, 0, 0}));  // notch
+  EXPECT_TRUE(Near(At(img, 2, 2), {0, 0, 0}));
+}
+
+TEST(Canvas, EdgesAreAntiAliased) {
+  Canvas canvas({40, 40});
+  ASSERT_GT(canvas.samples(), 1) << "MSAA unavailable";
+  canvas.Clear(Color::Rgb(255, 255, 255));
+  // Diagonal edge through pixel centers: some pixels must be intermediate gray.
+  canvas.FillPolygon({{0, 0}, {40, 0}, {0, 40}}, Color::Rgb(0, 0, 0));
+  const Image img = canvas.Read();
+  int partial = 0;
+  for (int x = 0; x < 40; ++x) {
+    const int v = At(img, x, 39 - x).r;
+    if (v > 20 && v < 235) ++partial;
+  }
+  EXPECT_GT(partial, 20);
+}
+
+TEST(Canvas, TranslucentFillBlendsWithBackground) {
+  Canvas canvas({16, 16});
+  canvas.Clear(Color::Rgb(255, 255, 255));
+  canvas.FillRect(0, 0, 16, 16, Color::Rgb(0, 0, 0, 0.5f));
+  const Image img = canvas.Read();
+  EXPECT_TRUE(Near(At(img, 8, 8), {128, 128, 128}, 3));
+}
+
+TEST(Canvas, LineAndCircleCoverTheirCenters) {
+  Canvas canvas({60, 60});
+  canvas.Clear(Color::Rgb(255, 255, 255));
+  canvas.StrokeLine({5, 10}, {55, 10}, 4.0, Color::Rgb(0, 128, 0));
+  canvas.FillCircle({30, 40}, 8, Color::Rgb(200, 0, 0));
+  const Image img = canvas.Read();
+  EXPECT_TRUE(Near(At(img, 30, 9), {0, 128, 0}));
+  EXPECT_TRUE(Near(At(img, 30, 10), {0, 128, 0}));
+  EXPECT_TRUE(Near(At(img, 30, 14), {255, 255, 255}));
+  EXPECT_TRUE(Near(At(img, 30, 40), {200, 0, 0}));
+  EXPECT_TRUE(Near(At(img, 35, 40), {200, 0, 0}));
+  EXPECT_TRUE(Near(At(img, 30, 50), {255, 255, 255}));
+}
+
+TEST(Canvas, TextIsDrawnInsideItsBoxAndWidthGrowsWithLength) {
+  Canvas canvas({120, 40});
+  canvas.Clear(Color::Rgb(255, 255, 255));
+  TextStyle style;
+  style.size = 20;
+  style.color = Color::Rgb(0, 0, 0);
+  style.valign = VAlign::kTop;
+  canvas.Text(10, 5, "Hello", style);
+  const double w = canvas.TextWidth("Hello", 20);
+  EXPECT_GT(w, 30);
+  EXPECT_LT(w, 80);
+  EXPECT_GT(canvas.TextWidth("Hello world", 20), w);
+  const Image img = canvas.Read();
+  int dark_inside = 0, dark_outside = 0;
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 120; ++x) {
+      const bool dark = At(img, x, y).r < 128;
+      const bool inside = x >= 9 && x <= 10 + w + 1 && y >= 4 && y <= 5 + 20 + 1;
+      if (dark) (inside ? dark_inside : dark_outside)++;
+    }
+  EXPECT_GT(dark_inside, 40);
+  EXPECT_EQ(dark_outside, 0);
+}
+
+TEST(Canvas, ResizeChangesTheImageSize) {
+  Canvas canvas({20, 20});
+  canvas.Resize(33, 17);
+  canvas.Clear(Color::Rgb(1, 2, 3));
+  const Image img = canvas.Read();
+  EXPECT_EQ(img.width, 33);
+  EXPECT_EQ(img.height, 17);
+  EXPECT_TRUE(Near(At(img, 32, 16), {1, 2, 3}));
+}
+
+TEST(Canvas, PngRoundTripStartsWithSignature) {
+  Canvas canvas({8, 8});
+  canvas.Clear(Color::Rgb(9, 9, 9));
+  const std::string png = EncodePng(canvas.Read());
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_EQ(Base64("Man"), "TWFu");
+  EXPECT_EQ(Base64("Ma"), "TWE=");
+  EXPECT_EQ(Base64("M"), "TQ==");
+}
+
+TEST(CanvasOptions, ValidateRejectsBadSizes) {
+  CanvasOptions o;
+  o.width = 0;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  o.width = 10;
+  o.samples = 0;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace shapetrack::render
