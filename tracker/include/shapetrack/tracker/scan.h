@@ -45,6 +45,12 @@ struct SensorInfo {
   double max_range = 300.0;      ///< m
   double range_sigma = 0.1;      ///< m, 1-sigma range noise
   double azimuth_sigma = 0.0022; ///< rad, 1-sigma bearing noise (incl. beam width)
+  // Vertical geometry, for telling ground returns apart (segment.h): a beam of layer l hits
+  // height mount_height + d * tan(pitch + layer_elevation[l]) at horizontal range d.
+  double mount_height = 0.5;     ///< m above flat ground
+  double pitch = 0.0;            ///< rad, positive tilts the beams up
+  /// rad per layer index (0 = lowest); LD-MRS: -1.2, -0.4, +0.4, +1.2 deg.
+  std::vector<double> layer_elevation = {-0.020943951, -0.006981317, 0.006981317, 0.020943951};
 };
 
 }  // namespace shapetrack::tracker

@@ -1,0 +1,105 @@
+// The industry baseline: L-shape (rectangle) fitting of each scan's points plus an EKF on the
+// box center.
+//
+// Fitting: search-based rectangle fitting with the closeness criterion of Zhang et al.,
+// "Efficient L-Shape Fitting for Vehicle Detection Using Laser Scanners", IV 2017: for every
+// candidate heading theta in [0, pi/2) (step `fit_angle_step`) the points are projected on the
+// two box axes; each point's distance to the nearer of the two bounding edges per axis is
+// scored 1 / max(d, d0) and summed; the best-scoring theta gives the rectangle.
+//
+// Filter: CTRV EKF on the box center, state [x, y, Psi, v, omega] in the current vehicle frame
+// with speed and yaw rate over ground (the paper's Eq. 3-12 motion model, on the box center).
+// CTRV rather than CV because turning vehicles are exactly where a CV model lags. Measurement:
+// box center and box heading (the fitted theta + k * pi/2 nearest the prediction). The length
+// and width are filtered outside the EKF: the visible extent only grows quickly (partial views
+// shrink it), and the measured center is re-anchored at the box corner nearest the scanner
+// with the filtered extent, so a partial L still measures the center of the whole car.
+// Initialization is the two-step one (Sec. V): the first scan places the box, the second gives
+// v0 and Psi0 from the center displacement.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "shapetrack/tracker/estimate.h"
+#include "shapetrack/tracker/object_tracker.h"
+#include "shapetrack/tracker/scan.h"
+
+namespace shapetrack::tracker {
+
+struct BoxTrackerOptions {
+  // --- L-shape fitting (Zhang et al. 2017) ---
+  double fit_angle_step = 0.0175;  ///< rad, heading search step (1 deg)
+  double closeness_d0 = 0.01;      ///< m, d0 of the closeness criterion
+  double min_extent = 0.3;         ///< m, box sides are at least this long
+  // --- EKF (CTRV on the box center) ---
+  double center_sigma = 0.25;      ///< m, 1-sigma of the measured center per axis
+  double yaw_sigma = 0.15;         ///< rad, 1-sigma of the measured box heading
+  double accel_sigma = 2.0;        ///< m/s^2, white acceleration noise
+  double yaw_accel_sigma = 1.0;    ///< rad/s^2, white yaw acceleration noise
+  double init_speed_sigma = 2.0;   ///< m/s, 1-sigma of v0 after the second scan
+  double init_yaw_sigma = 0.3;     ///< rad, 1-sigma of Psi0
+  double init_yaw_rate_sigma = 0.3;///< rad/s, 1-sigma of omega0
+  double min_init_dt = 1e-3;       ///< s; a second scan closer in time re-does the first step
+  double min_init_speed = 0.5;     ///< m/s; below, Psi0 is the box's long axis, not the motion
+  // --- extent filter ---
+  double extent_grow = 1.0;        ///< 0..1: weight of a larger measured extent
+  double extent_shrink = 0.05;     ///< 0..1: weight of a smaller measured extent
+  bool anchor_corner = true;       ///< re-anchor the center at the corner nearest the scanner
+  /// Scanner origins (ScanPoint::sensor index) in the vehicle frame, for the nearest corner.
+  /// Sensors not listed are assumed at the vehicle origin.
+  std::vector<Vec2> sensor_origins;
+
+  std::string Validate() const;
+};
+
+/// Result of one rectangle fit.
+struct LShapeFit {
+  OrientedBox box;       ///< yaw in [0, pi/2), length along yaw
+  double score = 0.0;    ///< closeness criterion of the best heading
+  bool valid = false;    ///< false for fewer than 1 point
+};
+
+/// Search-based rectangle fitting with the closeness criterion (Zhang et al. 2017).
+/// One point gives a min_extent square around it; two or more the best rectangle.
+LShapeFit FitLShape(const std::vector<Vec2>& points, const BoxTrackerOptions& options);
+
+/// The four corners of `box`, counter-clockwise.
+Polygon BoxCorners(const OrientedBox& box);
+
+class BoxTracker : public ObjectTracker {
+ public:
+  /// Throws std::invalid_argument if options.Validate() is not empty.
+  BoxTracker(const BoxTrackerOptions& options, int track_id);
+
+  std::string Name() const override { return "box"; }
+  void Predict(double t, const EgoMotion& ego) override;
+  void Update(const std::vector<ScanPoint>& points) override;
+  bool IsInitialized() const override { return stage_ >= 2; }
+  TrackEstimate Estimate() const override;
+
+  const Eigen::Matrix<double, 5, 1>& state() const { return x_; }
+
+ private:
+  std::vector<Vec2> CompensatedPoints(const std::vector<ScanPoint>& points) const;
+  Vec2 MeasuredCenter(const LShapeFit& fit, double yaw, double length, double width,
+                      const std::vector<ScanPoint>& points) const;
+
+  BoxTrackerOptions options_;
+  int track_id_;
+  int stage_ = 0;  ///< 0 nothing, 1 first box seen, 2 initialized
+  bool has_time_ = false;
+  double time_ = 0.0;
+  double first_time_ = 0.0;
+  EgoMotion last_ego_;
+  Eigen::Matrix<double, 5, 1> x_ = Eigen::Matrix<double, 5, 1>::Zero();
+  Eigen::Matrix<double, 5, 5> P_ = Eigen::Matrix<double, 5, 5>::Zero();
+  double length_ = 0.0;
+  double width_ = 0.0;
+  Vec2 first_center_ = Vec2::Zero();
+  OrientedBox first_box_;
+  int num_points_ = 0;
+};
+
+}  // namespace shapetrack::tracker

@@ -1,0 +1,117 @@
+// Association of segments to tracks and the life cycle of tracks (births, confirmation,
+// deletion, static/moving classification), for one kind of ObjectTracker.
+//
+// Per sweep (Step):
+//  1. Every track's shape is predicted to the sweep time: the points it was last updated with
+//     (plus its hull), kept in the track's object frame, are moved with the track's estimated
+//     motion over ground (CTRV, Eq. 3-12) and compensated for the ego motion. Tracks still in
+//     the two-step initialization have no velocity: only the ego motion is applied and the gate
+//     grows with `tentative_max_speed * dt`.
+//  2. Shape gating: a segment point supports a track if it lies within the track's gate of the
+//     predicted shape (distance to the nearest shape point, 0 inside the predicted hull). A
+//     segment that substantially touches several initialized tracks (two cars merged by DBSCAN)
+//     is split, point by point, by the nearest predicted shape.
+//  3. Global nearest neighbour (Sec. III): Hungarian assignment of segments to tracks with
+//     cost = mean clipped point-to-shape distance, only for gated pairs.
+//  4. Segments left over that are still gated by a track are merged into that track's points
+//     (an object split in two by an occluder stays one track); the rest start tracks.
+//  5. Each track is predicted to the mean timestamp of its points (or the sweep time on a miss)
+//     and updated; its tracker does the two-step initialization (Sec. V).
+//  6. M-of-N confirmation; deletion after `max_coast_time` without points, when a missed track's
+//     reference leaves every scanner's field of view, or a tentative track misses twice.
+//  7. Moving vs static from the track's motion over ground (speed and displacement since birth,
+//     with hysteresis), so static obstacles never become moving tracks.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "shapetrack/tracker/estimate.h"
+#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/object_tracker.h"
+#include "shapetrack/tracker/scan.h"
+#include "shapetrack/tracker/segment.h"
+
+namespace shapetrack::tracker {
+
+struct GatingOptions {
+  double base_distance = 0.6;        ///< m, gate of a well-known track (point-to-shape distance)
+  double sigma_factor = 3.0;         ///< gate += this * sqrt(largest position variance)
+  double max_distance = 3.0;         ///< m, upper bound of every gate
+  double tentative_max_speed = 40.0; ///< m/s over ground an uninitialized track may move
+  double min_inlier_fraction = 0.5;  ///< of a segment's points inside the gate, to be gated
+  bool split_segments = true;        ///< split a segment shared by several initialized tracks
+  double split_min_fraction = 0.2;   ///< a track "touches" a segment with this fraction ...
+  int split_min_points = 2;          ///< ... and at least this many points in its gate
+  int max_shape_points = 256;        ///< stored shape points per track (deterministic thinning)
+
+  std::string Validate() const;
+};
+
+struct TrackManagementOptions {
+  int min_birth_points = 3;       ///< segments with fewer points start no track
+  int confirm_hits = 3;           ///< confirmed after this many sweeps with points ...
+  int confirm_window = 5;         ///< ... within its first this many sweeps, else deleted
+  int tentative_max_misses = 2;   ///< consecutive misses that delete an unconfirmed track
+  double max_coast_time = 1.0;    ///< s without points that delete a confirmed track
+  double fov_margin = 0.05;       ///< rad; a missed track outside FOV + margin is deleted
+  double range_margin = 5.0;      ///< m beyond max_range that still counts as inside
+
+  std::string Validate() const;
+};
+
+struct MotionClassOptions {
+  double moving_speed = 1.5;      ///< m/s over ground to become moving ...
+  double min_displacement = 1.5;  ///< m ... having moved this far over ground since birth ...
+  int min_moving_updates = 3;     ///< ... for this many consecutive initialized updates
+  double static_speed = 0.5;      ///< m/s; a moving track below this ...
+  int min_static_updates = 25;    ///< ... for this many consecutive updates becomes static
+  double max_moving_extent = 25.0;///< m; segments longer than this (walls, kerbs) never move
+
+  std::string Validate() const;
+};
+
+/// Creates the tracker of a new track.
+using TrackerFactory = std::function<std::unique_ptr<ObjectTracker>(int track_id, uint64_t seed)>;
+
+/// One track's state as the manager reports it after a Step.
+struct ManagedTrackView {
+  int id = -1;
+  bool confirmed = false;
+  bool moving = false;
+  bool updated = false;            ///< points were associated in the last Step
+  TrackEstimate estimate;
+  std::vector<int> point_indices;  ///< indices into the Step's point vector, increasing
+};
+
+class TrackManager {
+ public:
+  /// Throws std::invalid_argument if an option is invalid or `factory` is empty.
+  TrackManager(TrackerFactory factory, const GatingOptions& gating,
+               const TrackManagementOptions& management, const MotionClassOptions& motion,
+               std::vector<SensorInfo> sensors, uint64_t seed);
+  ~TrackManager();
+  TrackManager(TrackManager&&) noexcept;
+  TrackManager& operator=(TrackManager&&) noexcept;
+
+  /// One sweep: `points` (vehicle frame at each point's time), their `segments`, the sweep
+  /// reference time and the ego motion over the sweep period. Returns the live tracks in id order.
+  std::vector<ManagedTrackView> Step(const std::vector<ScanPoint>& points,
+                                     const std::vector<Segment>& segments, double sweep_time,
+                                     const EgoMotion& ego);
+
+  /// Live tracks after the last Step, in id order.
+  const std::vector<ManagedTrackView>& tracks() const;
+  /// Ids handed out so far (ids are never reused).
+  int num_ids() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shapetrack::tracker
