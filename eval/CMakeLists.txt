@@ -1,0 +1,13 @@
+# shapetrack::eval — runs scenarios through trackers, scores them against exact truth,
+# Monte-Carlo batches and the run-folder writers. Depends on sim and tracker (one way).
+file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+add_library(shapetrack_eval STATIC ${EVAL_SOURCES})
+add_library(shapetrack::eval ALIAS shapetrack_eval)
+target_include_directories(shapetrack_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(shapetrack_eval
+  PUBLIC shapetrack::tracker nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE Boost::headers)
+if(TARGET shapetrack_sim)
+  target_link_libraries(shapetrack_eval PUBLIC shapetrack::sim)
+endif()
+shapetrack_warnings(shapetrack_eval)

@@ -1,0 +1,54 @@
+// Per-object trajectory metrics: every estimate of one (tracker, object) pair compared with the
+// exact truth at the estimate's own time, all in the world frame.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "shapetrack/tracker/geometry.h"
+
+namespace shapetrack::eval {
+
+/// Metric name -> value; ordered so every writer emits the same bytes.
+using MetricMap = std::map<std::string, double>;
+
+/// One estimate of one track of one object, paired with the truth at the same time.
+struct StepSample {
+  double time = 0.0;
+  int track = -1;            ///< track id (a new id after a track loss)
+  bool initialized = false;  ///< samples before initialization are not scored
+  int num_points = 0;        ///< points given to the update (0 = coasting)
+  // Estimate, world frame.
+  tracker::Vec2 reference = tracker::Vec2::Zero();  ///< estimated center of gravity
+  tracker::Vec2 anchor = tracker::Vec2::Zero();
+  double yaw = 0.0;
+  double speed = 0.0;
+  double yaw_rate = 0.0;
+  tracker::Vec2 velocity = tracker::Vec2::Zero();
+  // Truth, world frame, at `time`.
+  tracker::Pose2 world_T_object;
+  tracker::Vec2 true_cog = tracker::Vec2::Zero();
+  tracker::Vec2 true_velocity = tracker::Vec2::Zero();  ///< velocity of the center of gravity
+  double true_yaw_rate = 0.0;
+  tracker::Vec2 ego_position = tracker::Vec2::Zero();   ///< true ego (rear-axle) position
+  double update_ms = 0.0;    ///< wall time of Predict + Update + Estimate
+};
+
+/// Signed true speed along the object's heading.
+double TrueSpeed(const StepSample& s);
+
+/// Velocity error component perpendicular to the true heading, positive toward the ego (the
+/// paper's "apparent motion toward the ego vehicle", Sec. VI-B).
+double LateralVelocityErrorTowardEgo(const StepSample& s);
+
+/// Metrics over the initialized samples (time order):
+///   position_rmse (reference vs truth cog), velocity_rmse (vector), speed_rmse, heading_rmse
+///   (wrapped), yaw_rate_rmse, lateral_velocity_mean (signed, + toward the ego),
+///   lateral_velocity_max (largest value toward the ego, 0 if never toward it), anchor_drift_std (RMS distance of the anchor,
+///   expressed in the true object frame, from its per-track mean), anchor_drift_max (largest such
+///   distance), samples. Values are NaN when there is no initialized sample.
+/// With `with_timing`, also update_ms_mean and update_ms_p99 over all samples.
+MetricMap TrajectoryMetrics(const std::vector<StepSample>& samples, bool with_timing);
+
+}  // namespace shapetrack::eval

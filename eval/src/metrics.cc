@@ -1,0 +1,88 @@
+#include "shapetrack/eval/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "shapetrack/eval/statistics.h"
+
+namespace shapetrack::eval {
+using tracker::Vec2;
+
+double TrueSpeed(const StepSample& s) {
+  const Vec2 heading(std::cos(s.world_T_object.yaw), std::sin(s.world_T_object.yaw));
+  return s.true_velocity.dot(heading);
+}
+
+double LateralVelocityErrorTowardEgo(const StepSample& s) {
+  Vec2 normal(-std::sin(s.world_T_object.yaw), std::cos(s.world_T_object.yaw));
+  if (normal.dot(s.ego_position - s.true_cog) < 0.0) normal = -normal;
+  return (s.velocity - s.true_velocity).dot(normal);
+}
+
+MetricMap TrajectoryMetrics(const std::vector<StepSample>& samples, bool with_timing) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double se_pos = 0, se_vel = 0, se_speed = 0, se_head = 0, se_rate = 0, sum_lat = 0, max_lat = 0;
+  int n = 0;
+  std::map<int, std::vector<Vec2>> anchors_by_track;  // anchor in the true object frame
+  for (const StepSample& s : samples) {
+    if (!s.initialized) continue;
+    ++n;
+    se_pos += (s.reference - s.true_cog).squaredNorm();
+    se_vel += (s.velocity - s.true_velocity).squaredNorm();
+    const double ds = s.speed - TrueSpeed(s);
+    se_speed += ds * ds;
+    const double dh = tracker::WrapAngle(s.yaw - s.world_T_object.yaw);
+    se_head += dh * dh;
+    const double dr = s.yaw_rate - s.true_yaw_rate;
+    se_rate += dr * dr;
+    const double lat = LateralVelocityErrorTowardEgo(s);
+    sum_lat += lat;
+    max_lat = std::max(max_lat, lat);
+    anchors_by_track[s.track].push_back(s.world_T_object.Inverse() * s.anchor);
+  }
+  MetricMap m;
+  m["samples"] = n;
+  if (n == 0) {
+    for (const char* k : {"position_rmse", "velocity_rmse", "speed_rmse", "heading_rmse",
+                          "yaw_rate_rmse", "lateral_velocity_mean", "lateral_velocity_max",
+                          "anchor_drift_std", "anchor_drift_max"})
+      m[k] = nan;
+  } else {
+    m["position_rmse"] = std::sqrt(se_pos / n);
+    m["velocity_rmse"] = std::sqrt(se_vel / n);
+    m["speed_rmse"] = std::sqrt(se_speed / n);
+    m["heading_rmse"] = std::sqrt(se_head / n);
+    m["yaw_rate_rmse"] = std::sqrt(se_rate / n);
+    m["lateral_velocity_mean"] = sum_lat / n;
+    m["lateral_velocity_max"] = max_lat;
+    double sq = 0, dmax = 0;
+    int count = 0;
+    for (const auto& [track, anchors] : anchors_by_track) {
+      Vec2 mean = Vec2::Zero();
+      for (const Vec2& a : anchors) mean += a;
+      mean /= static_cast<double>(anchors.size());
+      for (const Vec2& a : anchors) {
+        const double d = (a - mean).norm();
+        sq += d * d;
+        dmax = std::max(dmax, d);
+        ++count;
+      }
+    }
+    m["anchor_drift_std"] = std::sqrt(sq / count);
+    m["anchor_drift_max"] = dmax;
+  }
+  if (with_timing) {
+    std::vector<double> ms;
+    for (const StepSample& s : samples) ms.push_back(s.update_ms);
+    std::sort(ms.begin(), ms.end());
+    double sum = 0;
+    for (double x : ms) sum += x;
+    m["update_ms_mean"] = ms.empty() ? nan : sum / ms.size();
+    m["update_ms_p99"] = Percentile(ms, 0.99);
+  }
+  return m;
+}
+
+}  // namespace shapetrack::eval

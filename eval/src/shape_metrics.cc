@@ -1,0 +1,157 @@
+#include "shapetrack/eval/shape_metrics.h"
+
+#include <algorithm>
+// Without the legacy integer rescaling (Boost's own future default); it also avoids a
+// -Wmaybe-uninitialized false positive inside Boost 1.74's rescale policy.
+#ifndef BOOST_GEOMETRY_NO_ROBUSTNESS
+#define BOOST_GEOMETRY_NO_ROBUSTNESS
+#endif
+#include <boost/geometry.hpp>
+#include <boost/geometry/geometries/box.hpp>
+#include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/geometries/polygon.hpp>
+#include <boost/geometry/geometries/segment.hpp>
+#include <cmath>
+#include <stdexcept>
+
+namespace shapetrack::eval {
+namespace bg = boost::geometry;
+using BPoint = bg::model::d2::point_xy<double>;
+using BPolygon = bg::model::polygon<BPoint, /*clockwise=*/false, /*closed=*/true>;
+using BMulti = bg::model::multi_polygon<BPolygon>;
+using BBox = bg::model::box<BPoint>;
+using BSegment = bg::model::segment<BPoint>;
+using tracker::Polygon;
+using tracker::Vec2;
+
+namespace {
+
+BPolygon ToBoost(const Polygon& polygon) {
+  BPolygon out;
+  for (const Vec2& p : polygon) bg::append(out.outer(), BPoint(p.x(), p.y()));
+  if (!polygon.empty()) bg::append(out.outer(), BPoint(polygon.front().x(), polygon.front().y()));
+  bg::correct(out);  // orientation and closure as the type declares
+  return out;
+}
+
+}  // namespace
+
+double PolygonArea(const Polygon& polygon) {
+  if (polygon.size() < 3) return 0.0;
+  return std::abs(bg::area(ToBoost(polygon)));
+}
+
+Polygon ConvexHull(const std::vector<Vec2>& points) {
+  bg::model::multi_point<BPoint> mp;
+  for (const Vec2& p : points) bg::append(mp, BPoint(p.x(), p.y()));
+  BPolygon hull;
+  bg::convex_hull(mp, hull);
+  Polygon out;
+  const auto& ring = hull.outer();
+  for (std::size_t i = 0; i + 1 < ring.size(); ++i) out.emplace_back(ring[i].x(), ring[i].y());
+  if (ring.size() == 1) out.emplace_back(ring[0].x(), ring[0].y());
+  return out;
+}
+
+HullScore ScoreHull(const Polygon& truth, const Polygon& hull) {
+  HullScore s;
+  s.truth_area = PolygonArea(truth);
+  if (!(s.truth_area > 0.0)) throw std::invalid_argument("ScoreHull: truth polygon has no area");
+  s.hull_area = PolygonArea(hull);
+  if (!(s.hull_area > 0.0)) return s;
+  BMulti inter;
+  bg::intersection(ToBoost(truth), ToBoost(hull), inter);
+  const double a = std::abs(bg::area(inter));
+  s.iou = a / (s.truth_area + s.hull_area - a);
+  s.coverage = a / s.truth_area;
+  s.excess_area = std::max(0.0, s.hull_area - a);
+  return s;
+}
+
+void CellScoreOptions::Validate() const {
+  if (!(occupied_threshold > 0.0 && occupied_threshold < 1.0))
+    throw std::invalid_argument("CellScoreOptions.occupied_threshold must be in (0, 1)");
+  if (tolerance_cells < 0) throw std::invalid_argument("CellScoreOptions.tolerance_cells must be >= 0");
+}
+
+CellScore ScoreGridCells(const tracker::GridShape& grid, const tracker::Pose2& frame_T_grid,
+                         const Polygon& truth, const CellScoreOptions& options) {
+  options.Validate();
+  if (!(grid.cell_size > 0.0) || grid.width < 0 || grid.height < 0 ||
+      grid.probability.size() != static_cast<std::size_t>(grid.width) * grid.height)
+    throw std::invalid_argument("ScoreGridCells: inconsistent grid");
+  if (truth.size() < 3) throw std::invalid_argument("ScoreGridCells: truth polygon needs 3 vertices");
+  const double c = grid.cell_size;
+  const tracker::Pose2 grid_T_frame = frame_T_grid.Inverse();
+  Polygon truth_grid;  // truth in grid coordinates, in cell units
+  for (const Vec2& p : truth) truth_grid.push_back(grid_T_frame * p / c);
+  const BPolygon truth_poly = ToBoost(truth_grid);
+
+  // A dense lattice window covering the grid and the truth, padded by the tolerance.
+  double min_x = 0, min_y = 0, max_x = grid.width, max_y = grid.height;
+  for (const Vec2& p : truth_grid) {
+    min_x = std::min(min_x, p.x());
+    min_y = std::min(min_y, p.y());
+    max_x = std::max(max_x, p.x());
+    max_y = std::max(max_y, p.y());
+  }
+  const int pad = options.tolerance_cells + 1;
+  const int x0 = static_cast<int>(std::floor(min_x)) - pad;
+  const int y0 = static_cast<int>(std::floor(min_y)) - pad;
+  const int nx = static_cast<int>(std::ceil(max_x)) + pad - x0;
+  const int ny = static_cast<int>(std::ceil(max_y)) + pad - y0;
+  auto at = [&](int ix, int iy) { return static_cast<std::size_t>(iy - y0) * nx + (ix - x0); };
+  std::vector<char> outline(static_cast<std::size_t>(nx) * ny, 0);
+  std::vector<char> object(static_cast<std::size_t>(nx) * ny, 0);  // outline or inside
+
+  for (std::size_t i = 0; i < truth_grid.size(); ++i) {
+    const Vec2& a = truth_grid[i];
+    const Vec2& b = truth_grid[(i + 1) % truth_grid.size()];
+    const BSegment seg(BPoint(a.x(), a.y()), BPoint(b.x(), b.y()));
+    const int ix0 = static_cast<int>(std::floor(std::min(a.x(), b.x())));
+    const int ix1 = static_cast<int>(std::floor(std::max(a.x(), b.x())));
+    const int iy0 = static_cast<int>(std::floor(std::min(a.y(), b.y())));
+    const int iy1 = static_cast<int>(std::floor(std::max(a.y(), b.y())));
+    for (int iy = iy0; iy <= iy1; ++iy)
+      for (int ix = ix0; ix <= ix1; ++ix) {
+        const BBox cell(BPoint(ix, iy), BPoint(ix + 1, iy + 1));
+        if (bg::intersects(cell, seg)) outline[at(ix, iy)] = object[at(ix, iy)] = 1;
+      }
+  }
+  for (int iy = y0; iy < y0 + ny; ++iy)
+    for (int ix = x0; ix < x0 + nx; ++ix)
+      if (!object[at(ix, iy)] && bg::within(BPoint(ix + 0.5, iy + 0.5), truth_poly))
+        object[at(ix, iy)] = 1;
+
+  std::vector<char> occupied(static_cast<std::size_t>(nx) * ny, 0);
+  CellScore s;
+  for (int iy = 0; iy < grid.height; ++iy)
+    for (int ix = 0; ix < grid.width; ++ix)
+      if (grid.probability[static_cast<std::size_t>(iy) * grid.width + ix] > options.occupied_threshold) {
+        occupied[at(ix, iy)] = 1;
+        ++s.occupied;
+      }
+  const int t = options.tolerance_cells;
+  auto any_near = [&](const std::vector<char>& mask, int ix, int iy) {
+    for (int dy = -t; dy <= t; ++dy)
+      for (int dx = -t; dx <= t; ++dx) {
+        const int jx = ix + dx, jy = iy + dy;
+        if (jx >= x0 && jx < x0 + nx && jy >= y0 && jy < y0 + ny && mask[at(jx, jy)]) return true;
+      }
+    return false;
+  };
+  int hits = 0, recalled = 0;
+  for (int iy = y0; iy < y0 + ny; ++iy)
+    for (int ix = x0; ix < x0 + nx; ++ix) {
+      if (occupied[at(ix, iy)] && any_near(object, ix, iy)) ++hits;
+      if (outline[at(ix, iy)]) {
+        ++s.outline;
+        if (any_near(occupied, ix, iy)) ++recalled;
+      }
+    }
+  s.precision = s.occupied > 0 ? static_cast<double>(hits) / s.occupied : std::nan("");
+  s.recall = s.outline > 0 ? static_cast<double>(recalled) / s.outline : std::nan("");
+  return s;
+}
+
+}  // namespace shapetrack::eval
