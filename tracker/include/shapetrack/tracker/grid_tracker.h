@@ -1,0 +1,101 @@
+// The paper's tracker: a grid-based Rao-Blackwellized particle filter (Schuetz et al. 2013).
+//
+// Each particle q = (X, S) (Eq. 22) carries the CTRV state X = [x, y, Psi, v, omega] of a fixed
+// anchor point on the object (Eq. 1) and the shape S = (M, C): an object-local log-odds
+// occupancy grid M fixed to the anchor and rotated by Psi (Eq. 13-17) and the offset C from the
+// anchor to the center of gravity (Eq. 14, 24). One update predicts every particle (CTRV on the
+// center of gravity, Eq. 2-12, then ego compensation), weighs it against its map before the scan
+// is inserted (Eq. 18-21, 23), resamples (systematic SIR) when the effective sample size is low,
+// inserts the scan into each particle's map and updates the offset (Eq. 24).
+//
+// Speed: maps are stored as 16x16 tiles of int16 log-odds; tiles are reference counted and
+// copied on write, so resampling copies pointers (see occupancy_grid.h). Particles are processed
+// in parallel on `num_threads` threads with results byte-identical to one thread.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shapetrack/tracker/estimate.h"
+#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/object_tracker.h"
+#include "shapetrack/tracker/scan.h"
+
+namespace shapetrack::tracker {
+
+/// Every parameter of the grid tracker. Defaults are the paper's values where it gives them
+/// (100 particles, 0.2 m cells of Scenario 2, alpha = 0.03 within 0.01..0.05, L = 10) and
+/// otherwise values that track cars, cyclists and pedestrians seen by an LD-MRS at 12.5-25 Hz.
+struct GridTrackerOptions {
+  // --- particle filter (Sec. IV-D, Eq. 22-23) ---
+  int num_particles = 100;          ///< particles per track
+  double resample_threshold = 0.5;  ///< resample when ESS < threshold * num_particles (0..1]
+  // --- shape grid (Sec. IV-B1, Eq. 13-17) ---
+  double cell_size = 0.2;           ///< m, grid cell edge length
+  double max_grid_extent = 40.0;    ///< m; hits farther than this from the anchor are dropped
+  double hit_probability = 0.7;     ///< inverse sensor model P(m|z) at the cell nearest a hit
+  double log_odds_min = -4.0;       ///< clamp of the cell log-odds (no free space: unused below 0)
+  double log_odds_max = 4.0;        ///< clamp of the cell log-odds (Eq. 17)
+  // --- measurement uncertainty: the ellipse of Fig. 4 ---
+  double range_sigma = 0.1;         ///< m, 1-sigma range noise (LD-MRS)
+  double bearing_sigma = 0.0022;    ///< rad, 1-sigma bearing noise (~0.125 deg)
+  double kernel_sigmas = 2.0;       ///< a hit covers the cells within this Mahalanobis radius
+  /// Mount pose of scanner `i` (ScanPoint::sensor) in the vehicle frame, for the ray direction
+  /// of the ellipse. Sensors not listed are assumed at the vehicle origin.
+  std::vector<Pose2> vehicle_T_sensor;
+  // --- likelihood (Eq. 18-21) ---
+  double alpha = 0.03;              ///< p(z|X,S) = exp(alpha * O(z)) (Eq. 19)
+  // --- offset C (Sec. IV-B2, Eq. 24) ---
+  int offset_window = 10;           ///< L, moving-average length of the offset
+  double offset_threshold = 0.6;    ///< cells with P(m) above this span the offset's bounding box
+  // --- abstract shape (Sec. V) ---
+  double hull_threshold = 0.6;      ///< convex hull / box of cells with P(m) above this
+  // --- process noise of the CTRV model (Sec. IV-A) ---
+  double accel_sigma = 2.0;         ///< m/s^2, white acceleration noise
+  double yaw_accel_sigma = 1.0;     ///< rad/s^2, white yaw acceleration noise
+  // --- two-step initialization (Sec. V): Gaussian prior around the anchor, v0, Psi0 ---
+  double init_position_sigma = 0.1; ///< m, spread of the anchor around the mean point
+  double init_yaw_sigma = 0.3;      ///< rad, spread of Psi around Psi0
+  double init_speed_sigma = 1.5;    ///< m/s, spread of v around v0
+  double init_yaw_rate_sigma = 0.2; ///< rad/s, spread of omega around 0
+  double min_init_dt = 1e-3;        ///< s; a second scan closer in time re-does the first step
+  // --- speed (issue 7) ---
+  int num_threads = 1;              ///< threads for the particles; 0 = all cores
+  bool share_maps = true;           ///< copy-on-write tiles; false = deep copies (baseline)
+
+  /// Empty if valid, else "field: message; field: message".
+  std::string Validate() const;
+};
+
+class GridTrackerImpl;
+
+class GridTracker : public ObjectTracker {
+ public:
+  /// Throws std::invalid_argument if options.Validate() is not empty. `seed` fully determines
+  /// every random draw (per-particle streams), whatever options.num_threads.
+  GridTracker(const GridTrackerOptions& options, uint64_t seed, int track_id);
+  ~GridTracker() override;
+  GridTracker(GridTracker&&) noexcept;
+  GridTracker& operator=(GridTracker&&) noexcept;
+
+  std::string Name() const override { return "grid"; }
+  void Predict(double t, const EgoMotion& ego) override;
+  void Update(const std::vector<ScanPoint>& points) override;
+  bool IsInitialized() const override;
+  TrackEstimate Estimate() const override;
+
+  const GridTrackerOptions& options() const;
+  /// Bytes held by this track: particles plus every distinct map tile (shared tiles once).
+  std::size_t MemoryBytes() const;
+  /// Distinct map tiles currently referenced by the particles.
+  std::size_t DistinctTiles() const;
+  /// Number of resampling steps so far.
+  int ResampleCount() const;
+
+ private:
+  std::unique_ptr<GridTrackerImpl> impl_;
+};
+
+}  // namespace shapetrack::tracker

@@ -1,0 +1,159 @@
+// The object-local shape map M of the grid tracker (Sec. IV-B1, Eq. 13-17) and the inverse
+// sensor model that spreads a hit over the cells its uncertainty ellipse covers (Fig. 4).
+//
+// Storage: the grid is unbounded and sparse, made of 16x16 tiles of int16 log-odds (1/1024
+// units). A tile is a reference-counted block; copying a grid copies tile pointers and a write
+// copies only the tile it touches (copy-on-write), so resampled particles share their maps
+// (the paper's "shared maps between particles", Sec. VII). A grid built with share_tiles = false
+// deep-copies every tile instead (the benchmark baseline).
+//
+// Cell (ix, iy) covers [ix, ix+1) x [iy, iy+1) cell sizes of the grid frame, whose origin is the
+// anchor and whose x axis is the object yaw Psi. Unallocated cells hold L0 = 0 (P = 0.5).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "shapetrack/tracker/geometry.h"
+
+namespace shapetrack::tracker {
+
+inline constexpr int kTileShift = 4;
+inline constexpr int kTileSize = 1 << kTileShift;  // 16 cells
+inline constexpr int kTileCells = kTileSize * kTileSize;
+inline constexpr double kLogOddsScale = 1024.0;   // raw int16 unit = 1/1024 log-odds
+
+struct GridTile {
+  std::array<int16_t, kTileCells> cells{};  ///< row-major, cell (x, y) at y * 16 + x
+};
+
+/// log(p / (1 - p)) (Eq. 16) and its inverse.
+double LogOdds(double p);
+double ProbabilityFromLogOdds(double l);
+/// Raw int16 log-odds of a probability, rounded.
+int16_t RawLogOdds(double p);
+
+class LogOddsGrid {
+ public:
+  explicit LogOddsGrid(bool share_tiles = true) : share_(share_tiles) {}
+  LogOddsGrid(const LogOddsGrid& other);             ///< shares tiles, or deep-copies them
+  LogOddsGrid& operator=(const LogOddsGrid& other);
+  LogOddsGrid(LogOddsGrid&&) noexcept = default;
+  LogOddsGrid& operator=(LogOddsGrid&&) noexcept = default;
+
+  bool share_tiles() const { return share_; }
+  /// Raw log-odds of a cell; 0 (L0, P = 0.5) where nothing was written.
+  int16_t Get(int ix, int iy) const {
+    const GridTile* t = TileAt(ix >> kTileShift, iy >> kTileShift);
+    return t ? t->cells[((iy & (kTileSize - 1)) << kTileShift) | (ix & (kTileSize - 1))] : 0;
+  }
+  /// Eq. (17) with L0 = 0: L += delta, clamped to [lo, hi]; grows the grid and copies a shared
+  /// tile before writing. Returns the new raw value.
+  int16_t Add(int ix, int iy, int delta, int16_t lo, int16_t hi);
+
+  /// Tile at tile coordinates (tx, ty) = (ix >> 4, iy >> 4); nullptr if never written.
+  const GridTile* TileAt(int tx, int ty) const {
+    const int i = tx - tx0_, j = ty - ty0_;
+    if (i < 0 || j < 0 || i >= ntx_ || j >= nty_) return nullptr;
+    return tiles_[static_cast<std::size_t>(j) * ntx_ + i].get();
+  }
+  /// Writable tile (allocated, unshared). Grows the grid as needed.
+  GridTile* MutableTile(int tx, int ty);
+
+  bool Empty() const { return ntx_ == 0; }
+  /// Tile range covered by the pointer table: [tile_x0, tile_x0 + tiles_x) etc.
+  int tile_x0() const { return tx0_; }
+  int tile_y0() const { return ty0_; }
+  int tiles_x() const { return ntx_; }
+  int tiles_y() const { return nty_; }
+  /// Allocated tiles.
+  std::size_t NumTiles() const;
+  /// Inserts the addresses of this grid's tiles (to count distinct tiles over many grids).
+  void CollectTiles(std::unordered_set<const GridTile*>& out) const;
+  /// Bytes of the pointer table (tiles not included).
+  std::size_t TableBytes() const { return tiles_.capacity() * sizeof(tiles_[0]); }
+
+ private:
+  void Grow(int tx, int ty);
+
+  bool share_ = true;
+  int tx0_ = 0, ty0_ = 0, ntx_ = 0, nty_ = 0;
+  std::vector<std::shared_ptr<GridTile>> tiles_;  ///< row-major, ntx_ per row; null = unknown
+};
+
+/// One cell of a hit kernel, relative to the cell that contains the (sub-cell-binned) hit.
+struct KernelEntry {
+  int8_t dx = 0;
+  int8_t dy = 0;
+  int16_t increment = 0;  ///< raw log-odds of the inverse sensor model P(m_j | z) (Eq. 17)
+  float weight = 0.f;     ///< P(m_j | z, X) of Eq. (21): share of the hit in cell j, sums to 1
+};
+
+struct HitKernelOptions {
+  double cell_size = 0.2;
+  double range_sigma = 0.1;
+  double kernel_sigmas = 2.0;
+  double hit_probability = 0.7;
+};
+
+/// Precomputed kernels (lookup tables) of the inverse sensor model. A hit's uncertainty is a
+/// Gaussian ellipse with range_sigma along the ray and sigma_t (= range * bearing sigma) across.
+/// The kernel of a hit depends on the ray direction in the grid frame, sigma_t and where in its
+/// cell the hit lies; those are quantized (64 directions over 180 deg, sigma_t in 1/20 cells,
+/// 4x4 sub-cell positions) and each combination is built once and cached.
+///
+/// The cells with Mahalanobis distance d^2 <= d_min^2 + kernel_sigmas^2 are covered (d_min:
+/// the nearest cell center, so a hit smaller than a cell still covers its own cell). With
+/// g = exp(-(d^2 - d_min^2) / 2): P(m_j | z) = 0.5 + (hit_probability - 0.5) * g for the map
+/// update, and weight_j = g / sum(g) for the covered occupancy O(z) of Eq. (21).
+class HitKernelBank {
+ public:
+  static constexpr int kSubcellBins = 4;
+  static constexpr int kDirectionBins = 64;
+
+  explicit HitKernelBank(const HitKernelOptions& options);
+
+  /// Id of the kernel set for a ray with direction `ray_angle` in the grid frame and the
+  /// across-ray sigma `sigma_t` (m). Builds it on first use (not thread-safe; call before the
+  /// parallel part of an update).
+  int Lookup(double ray_angle, double sigma_t);
+  /// Entries of kernel set `id` for a hit at sub-cell bin (bx, by) in [0, kSubcellBins).
+  const KernelEntry* Begin(int id, int bx, int by) const {
+    return sets_[id].entries.data() + sets_[id].start[by * kSubcellBins + bx];
+  }
+  const KernelEntry* End(int id, int bx, int by) const {
+    return sets_[id].entries.data() + sets_[id].start[by * kSubcellBins + bx + 1];
+  }
+  /// Largest |dx| / |dy| of any entry of set `id`.
+  int Reach(int id) const { return sets_[id].reach; }
+  std::size_t NumSets() const { return sets_.size(); }
+  /// Drops every cached set (ids become invalid).
+  void Clear();
+  const HitKernelOptions& options() const { return options_; }
+
+ private:
+  struct Set {
+    std::vector<KernelEntry> entries;
+    std::array<int, kSubcellBins * kSubcellBins + 1> start{};
+    int reach = 0;
+  };
+  void Build(Set& set, double ray_angle, double sigma_t) const;
+
+  HitKernelOptions options_;
+  std::unordered_map<int64_t, int> index_;
+  std::vector<Set> sets_;
+};
+
+/// Sub-cell position of a point given in cell units: base cell (floor) and bin in each axis.
+struct CellHit {
+  int ix = 0, iy = 0;
+  int bx = 0, by = 0;
+};
+CellHit LocateHit(double u, double v);
+
+}  // namespace shapetrack::tracker

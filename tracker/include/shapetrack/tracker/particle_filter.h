@@ -1,0 +1,39 @@
+// Particle-filter building blocks (Sec. IV-D): per-particle random streams, log-domain weight
+// normalization, effective sample size and systematic resampling (condensation / SIR).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace shapetrack::tracker {
+
+/// Small counter-based stream (splitmix64): cheap to create per particle and per step, so the
+/// draws of particle i never depend on how the particles are split over threads.
+class StreamRng {
+ public:
+  explicit StreamRng(uint64_t seed) : state_(seed) {}
+  uint64_t Next();
+  /// Uniform in [0, 1), 53 bits.
+  double Uniform();
+  /// Standard normal (Box-Muller, both uniforms from this stream; no cached second value).
+  double Gaussian();
+
+ private:
+  uint64_t state_;
+};
+
+/// Seed of stream (step, index) under `seed`.
+uint64_t StreamSeed(uint64_t seed, uint64_t step, uint64_t index);
+
+/// Normalizes log weights: w_i = exp(l_i - max) / sum (summed in index order). Non-finite log
+/// weights get weight 0; if all are non-finite the weights are uniform.
+std::vector<double> NormalizeLogWeights(const std::vector<double>& log_weights);
+
+/// 1 / sum(w_i^2) for normalized weights.
+double EffectiveSampleSize(const std::vector<double>& weights);
+
+/// Systematic resampling: the ancestors of N new particles, in non-decreasing order, from one
+/// uniform u in [0, 1): particle i is drawn floor(N w_i) or ceil(N w_i) times.
+std::vector<int> SystematicResample(const std::vector<double>& weights, double u);
+
+}  // namespace shapetrack::tracker
