@@ -1,0 +1,125 @@
+// A recorded run folder (docs/outputs.md), loaded for rendering: everything render/ draws comes
+// from here, never from a live simulation, so any saved run can be re-rendered.
+//
+// Required: truth.csv, objects.json. Optional (drawn when present): scans.csv, ego.csv,
+// run.json, tracks.csv, shapes.csv, grids.jsonl, metrics.json. Malformed files throw
+// tracker::InputError with FILE:LINE (and the key path for JSON).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "shapetrack/tracker/geometry.h"
+
+namespace shapetrack::render {
+
+using tracker::Pose2;
+using tracker::Vec2;
+
+struct ObjectRecord {
+  std::string id;
+  tracker::Polygon polygon;  ///< object frame, CCW
+  double zmin = 0.0, zmax = 0.0;
+  std::string kind;          ///< "car", "pedestrian", "static", "ego", ...
+};
+
+struct TruthRecord {
+  double time = 0.0;
+  Pose2 world_T_object;
+  Vec2 velocity = Vec2::Zero();  ///< world frame, m/s
+  double yaw_rate = 0.0;
+  Vec2 cog = Vec2::Zero();       ///< world frame
+};
+
+struct PointRecord {
+  double time = 0.0;
+  int sensor = 0;
+  int layer = 0;
+  double azimuth = 0.0, range = 0.0;
+  Vec2 p_vehicle = Vec2::Zero();  ///< at the point's time
+  Vec2 p_world = Vec2::Zero();    ///< p_vehicle through the ego's truth pose at that time
+  std::string label;
+};
+
+struct EgoRecord {
+  double time = 0.0, speed = 0.0, yaw_rate = 0.0;
+};
+
+struct SensorRecord {
+  int id = 0;
+  Pose2 vehicle_T_sensor;
+  double z = 0.0, pitch = 0.0;
+  double min_azimuth = -0.96, max_azimuth = 0.96, max_range = 80.0;
+};
+
+struct LaneRecord {
+  Vec2 from = Vec2::Zero(), to = Vec2::Zero();
+  double width = 3.5;
+};
+
+/// One row of tracks.csv (world frame) with its hull from shapes.csv.
+struct TrackRecord {
+  double time = 0.0;
+  std::string tracker;
+  int track = -1;
+  std::string object;  ///< matched truth id, empty if none
+  Vec2 reference = Vec2::Zero();
+  double yaw = 0.0, speed = 0.0, yaw_rate = 0.0;
+  Vec2 velocity = Vec2::Zero();
+  Vec2 anchor = Vec2::Zero();
+  tracker::Polygon hull;  ///< world frame; empty if shapes.csv has none
+};
+
+/// One line of grids.jsonl.
+struct GridRecord {
+  double time = 0.0;
+  std::string tracker;
+  int track = -1;
+  double cell_size = 0.0;
+  int width = 0, height = 0;
+  Pose2 world_T_grid;             ///< lower-left corner of cell (0, 0)
+  std::vector<std::uint8_t> p;    ///< round(P * 255), row-major
+};
+
+struct RunRecord {
+  std::string dir;
+  std::string scenario;  ///< name (run.json, else the folder name)
+  std::uint64_t seed = 0;
+  double scan_period = 0.08;
+  std::string association;
+  std::vector<std::string> trackers;  ///< run.json order, else first appearance in tracks.csv
+  std::vector<SensorRecord> sensors;
+  std::vector<LaneRecord> lanes;
+  std::map<std::string, ObjectRecord> objects;
+  std::map<std::string, std::vector<TruthRecord>> truth;  ///< per object, sorted by time
+  std::vector<PointRecord> points;                          ///< sorted by time
+  std::vector<EgoRecord> ego;
+  std::vector<TrackRecord> tracks;                          ///< sorted by time (stable)
+  std::vector<GridRecord> grids;                            ///< sorted by time (stable)
+  nlohmann::json run_json;      ///< null if absent
+  nlohmann::json metrics_json;  ///< null if absent
+
+  double StartTime() const;
+  double EndTime() const;
+  /// Truth of `object` linearly interpolated at `t` (yaw on the circle); nullopt outside its
+  /// recorded interval (objects appear/disappear) or if unknown.
+  std::optional<TruthRecord> TruthAt(const std::string& object, double t) const;
+  /// Points with time in (t0, t1].
+  std::vector<const PointRecord*> PointsIn(double t0, double t1) const;
+  /// The latest record of every (tracker, track) with time in (t - max_age, t].
+  std::vector<const TrackRecord*> TracksAt(double t, double max_age) const;
+  /// The latest grid of every (tracker, track) with time in (t - max_age, t].
+  std::vector<const GridRecord*> GridsAt(double t, double max_age) const;
+  /// The last grid of each (tracker, track) over the whole run.
+  std::vector<const GridRecord*> FinalGrids() const;
+};
+
+/// Loads a run folder. Throws tracker::InputError for missing/malformed files.
+RunRecord LoadRunRecord(const std::string& dir);
+
+}  // namespace shapetrack::render

@@ -1,0 +1,88 @@
+// Top-view frames of a recorded run: lanes, statics, truth polygons, the ego with each sensor's
+// field of view (optionally the beams), scan points colored by layer, per grid track its grid
+// map in gray levels as in the paper's Fig. 6/7 (unknown light gray, occupied dark), the anchor
+// (red), the reference point (cyan), the convex hull (green), the velocity arrow, the Kalman
+// baseline's mean point, a legend, the time and true/estimated speeds.
+#pragma once
+
+#include <string>
+
+#include "shapetrack/render/canvas.h"
+#include "shapetrack/render/run_record.h"
+
+namespace shapetrack::render {
+
+enum class CameraMode { kFixed, kFollowEgo, kFollowObject };
+
+struct CameraOptions {
+  CameraMode mode = CameraMode::kFollowEgo;
+  std::string object;       ///< kFollowObject: the truth id to follow
+  double view_width = 70.0; ///< m across the image for the follow modes
+  /// kFollowEgo: the view center sits this fraction of view_width ahead of the ego (along its
+  /// heading), so the sensors' field of view fills the frame.
+  double look_ahead = 0.25;
+  double margin = 5.0;      ///< m around everything for kFixed (which fits the whole run)
+
+  void Validate() const;  ///< throws std::invalid_argument
+};
+
+/// "ego" -> follow ego, "fixed" -> fixed, anything else -> follow that object.
+CameraOptions CameraFromString(const std::string& follow);
+
+struct FrameOptions {
+  CameraOptions camera;
+  bool draw_points = true;
+  bool draw_beams = false;
+  bool draw_fov = true;
+  bool draw_grids = true;
+  bool draw_legend = true;
+  bool draw_hud = true;
+  bool label_objects = true;   ///< each truth object's id next to it
+  /// A track is drawn while its latest record is younger than this (s); <= 0: 1.5 scan periods.
+  double track_max_age = 0.0;
+  std::string title;           ///< shown in the HUD; default: the scenario name
+
+  void Validate() const;
+};
+
+/// World-to-pixel mapping of one frame (north-up, y up in the world, down on screen).
+struct View {
+  Vec2 center = Vec2::Zero();
+  double pixels_per_meter = 10.0;
+  int width = 0, height = 0;
+  Vec2 ToPixel(const Vec2& world) const {
+    return Vec2(width / 2.0 + (world.x() - center.x()) * pixels_per_meter,
+                height / 2.0 - (world.y() - center.y()) * pixels_per_meter);
+  }
+};
+
+class FrameRenderer {
+ public:
+  /// Keeps a reference to `record`; it must outlive the renderer.
+  FrameRenderer(const RunRecord& record, const FrameOptions& options);
+
+  View ViewAt(double t, int width, int height) const;
+  /// Clears `canvas` and draws the frame at time `t` into it (call canvas.Read() for pixels).
+  void Draw(Canvas& canvas, double t) const;
+  Image Render(Canvas& canvas, double t) const;
+
+ private:
+  const RunRecord& record_;
+  FrameOptions options_;
+  Vec2 fixed_center_ = Vec2::Zero();
+  double fixed_width_ = 1.0, fixed_height_ = 1.0;
+};
+
+/// A track's grid map with its hull, anchor and reference point, framed tightly (Fig. 6/7),
+/// with the truth outline of its matched object at the same time and a 1 m scale bar.
+Image RenderGridSnapshot(Canvas& canvas, const RunRecord& record, const GridRecord& grid, int size);
+
+/// Gray level of an occupancy probability: free white, unknown (0.5) light gray, occupied dark.
+Color OccupancyColor(std::uint8_t p255);
+
+/// Display color of a tracker (grid red, kf blue, box orange, ... as in the paper's Fig. 8).
+Color TrackerColor(const std::string& tracker, int index);
+/// Color of scan layer 0..3.
+Color LayerColor(int layer);
+
+}  // namespace shapetrack::render

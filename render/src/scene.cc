@@ -1,0 +1,498 @@
+#include "shapetrack/render/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "shapetrack/tracker/io.h"
+
+namespace shapetrack::render {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+const Color kBackground = Color::Rgb(250, 250, 247);
+const Color kGridLine = Color::Rgb(228, 228, 222);
+const Color kLane = Color::Rgb(214, 214, 210);
+const Color kLaneMark = Color::Rgb(255, 255, 255);
+const Color kStatic = Color::Rgb(120, 110, 100);
+const Color kTruthFill = Color::Rgb(70, 120, 200, 0.18f);
+const Color kTruthEdge = Color::Rgb(40, 80, 170);
+const Color kEgoFill = Color::Rgb(40, 40, 40, 0.85f);
+const Color kFov = Color::Rgb(255, 200, 0, 0.08f);
+const Color kFovEdge = Color::Rgb(200, 150, 0, 0.6f);
+const Color kHull = Color::Rgb(0, 170, 0);
+const Color kAnchor = Color::Rgb(230, 0, 0);
+const Color kReference = Color::Rgb(0, 200, 230);
+const Color kText = Color::Rgb(25, 25, 25);
+
+bool IsGrid(const std::string& tracker) { return tracker.rfind("grid", 0) == 0; }
+bool IsMeanPoint(const std::string& tracker) { return tracker == "kf" || tracker == "ekf"; }
+
+std::vector<Vec2> Transform(const Pose2& a_T_b, const tracker::Polygon& poly) {
+  std::vector<Vec2> out;
+  out.reserve(poly.size());
+  for (const Vec2& p : poly) out.push_back(a_T_b * p);
+  return out;
+}
+
+std::vector<Vec2> ToPixels(const View& view, const std::vector<Vec2>& world) {
+  std::vector<Vec2> out;
+  out.reserve(world.size());
+  for (const Vec2& p : world) out.push_back(view.ToPixel(p));
+  return out;
+}
+
+std::string Fixed(double v, int decimals) { return tracker::FormatFixed(v, decimals); }
+
+// 1, 2, 5 x 10^k closest to `target` from below.
+double NiceLength(double target) {
+  const double e = std::pow(10.0, std::floor(std::log10(std::max(target, 1e-9))));
+  for (double m : {5.0, 2.0, 1.0})
+    if (m * e <= target) return m * e;
+  return e;
+}
+
+void DrawDiamond(Canvas& c, const Vec2& p, double r, const Color& fill, const Color& edge) {
+  const std::vector<Vec2> pts = {p + Vec2(0, -r), p + Vec2(r, 0), p + Vec2(0, r), p + Vec2(-r, 0)};
+  c.FillPolygon(pts, fill);
+  c.StrokePolyline(pts, 1.2, edge, true);
+}
+
+void DrawGrid(Canvas& canvas, const View& view, const GridRecord& g, float alpha) {
+  std::vector<Vec2> corners;
+  std::vector<Color> colors;
+  corners.reserve(static_cast<std::size_t>(g.width) * g.height * 4);
+  colors.reserve(static_cast<std::size_t>(g.width) * g.height);
+  for (int iy = 0; iy < g.height; ++iy)
+    for (int ix = 0; ix < g.width; ++ix) {
+      const double x0 = ix * g.cell_size, x1 = (ix + 1) * g.cell_size;
+      const double y0 = iy * g.cell_size, y1 = (iy + 1) * g.cell_size;
+      corners.push_back(view.ToPixel(g.world_T_grid * Vec2(x0, y0)));
+      corners.push_back(view.ToPixel(g.world_T_grid * Vec2(x1, y0)));
+      corners.push_back(view.ToPixel(g.world_T_grid * Vec2(x1, y1)));
+      corners.push_back(view.ToPixel(g.world_T_grid * Vec2(x0, y1)));
+      colors.push_back(OccupancyColor(g.p[static_cast<std::size_t>(iy) * g.width + ix]).WithAlpha(alpha));
+    }
+  canvas.FillQuads(corners, colors);
+}
+
+void DrawScaleBar(Canvas& canvas, const View& view, double x, double y) {
+  const double meters = NiceLength(120.0 / view.pixels_per_meter);
+  const double px = meters * view.pixels_per_meter;
+  canvas.FillRect(x, y - 3, x + px, y, kText);
+  canvas.FillRect(x, y - 9, x + 1.5, y, kText);
+  canvas.FillRect(x + px - 1.5, y - 9, x + px, y, kText);
+  TextStyle ts;
+  ts.size = 13;
+  ts.color = kText;
+  ts.halign = HAlign::kCenter;
+  ts.valign = VAlign::kBottom;
+  canvas.Text(x + px / 2, y - 6, Fixed(meters, meters < 1 ? 1 : 0) + " m", ts);
+}
+
+struct LegendEntry {
+  enum Kind { kFill, kLine, kDot, kDiamond, kArrow, kGray } kind;
+  Color color;
+  std::string label;
+};
+
+void DrawLegend(Canvas& canvas, const std::vector<LegendEntry>& entries, double right, double top, double size) {
+  if (entries.empty()) return;
+  double w = 0;
+  for (const auto& e : entries) w = std::max(w, canvas.TextWidth(e.label, size));
+  const double row = size * 1.5, sym = size * 1.6;
+  const double box_w = w + sym + 22, box_h = row * entries.size() + 12;
+  const double x0 = right - box_w, y0 = top;
+  canvas.FillRect(x0, y0, right, y0 + box_h, Color::Rgb(255, 255, 255, 0.88f));
+  canvas.StrokePolyline({{x0, y0}, {right, y0}, {right, y0 + box_h}, {x0, y0 + box_h}}, 1.0,
+                        Color::Rgb(160, 160, 160), true);
+  TextStyle ts;
+  ts.size = size;
+  ts.color = kText;
+  ts.valign = VAlign::kMiddle;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const auto& e = entries[i];
+    const double cy = y0 + 6 + row * (i + 0.5);
+    const double sx = x0 + 8, ex = sx + sym;
+    switch (e.kind) {
+      case LegendEntry::kFill:
+        canvas.FillRect(sx, cy - size * 0.4, ex, cy + size * 0.4, e.color);
+        canvas.StrokePolyline({{sx, cy - size * 0.4}, {ex, cy - size * 0.4}, {ex, cy + size * 0.4}, {sx, cy + size * 0.4}},
+                              1.2, e.color.WithAlpha(1.0f), true);
+        break;
+      case LegendEntry::kGray: {
+        const double cw = (ex - sx) / 3;
+        canvas.FillRect(sx, cy - size * 0.4, sx + cw, cy + size * 0.4, OccupancyColor(0));
+        canvas.FillRect(sx + cw, cy - size * 0.4, sx + 2 * cw, cy + size * 0.4, OccupancyColor(128));
+        canvas.FillRect(sx + 2 * cw, cy - size * 0.4, ex, cy + size * 0.4, OccupancyColor(255));
+        canvas.StrokePolyline({{sx, cy - size * 0.4}, {ex, cy - size * 0.4}, {ex, cy + size * 0.4}, {sx, cy + size * 0.4}},
+                              1.0, Color::Rgb(120, 120, 120), true);
+        break;
+      }
+      case LegendEntry::kLine: canvas.StrokeLine({sx, cy}, {ex, cy}, 2.5, e.color); break;
+      case LegendEntry::kDot: canvas.FillCircle({(sx + ex) / 2, cy}, size * 0.3, e.color); break;
+      case LegendEntry::kDiamond: DrawDiamond(canvas, {(sx + ex) / 2, cy}, size * 0.4, e.color, kText); break;
+      case LegendEntry::kArrow: canvas.Arrow({sx, cy}, {ex, cy}, 2.0, size * 0.6, e.color); break;
+    }
+    canvas.Text(ex + 8, cy, e.label, ts);
+  }
+}
+
+}  // namespace
+
+void CameraOptions::Validate() const {
+  if (!(view_width > 0.5 && view_width < 1e5)) throw std::invalid_argument("camera.view_width must be in (0.5, 1e5) m");
+  if (mode == CameraMode::kFollowObject && object.empty())
+    throw std::invalid_argument("camera.object must name the object to follow");
+  if (!(margin >= 0)) throw std::invalid_argument("camera.margin must be >= 0");
+}
+
+CameraOptions CameraFromString(const std::string& follow) {
+  CameraOptions c;
+  if (follow == "ego" || follow.empty()) c.mode = CameraMode::kFollowEgo;
+  else if (follow == "fixed") c.mode = CameraMode::kFixed;
+  else {
+    c.mode = CameraMode::kFollowObject;
+    c.object = follow;
+    c.view_width = 40.0;
+  }
+  return c;
+}
+
+void FrameOptions::Validate() const {
+  camera.Validate();
+  if (!(track_max_age < 1e6)) throw std::invalid_argument("track_max_age must be finite");
+}
+
+Color OccupancyColor(std::uint8_t p255) {
+  // Piecewise linear: free (0) -> 250, unknown (128) -> 200, occupied (255) -> 25.
+  const double p = p255 / 255.0;
+  const double v = p < 0.5 ? 250.0 - (250.0 - 200.0) * (p / 0.5) : 200.0 - (200.0 - 25.0) * ((p - 0.5) / 0.5);
+  const int g = static_cast<int>(std::lround(v));
+  return Color::Rgb(g, g, g);
+}
+
+Color TrackerColor(const std::string& tracker, int index) {
+  if (IsGrid(tracker)) return Color::Rgb(214, 39, 40);
+  if (tracker == "kf") return Color::Rgb(31, 90, 200);
+  if (tracker == "ekf") return Color::Rgb(120, 60, 170);
+  if (tracker == "box") return Color::Rgb(240, 130, 0);
+  static const Color kPalette[] = {Color::Rgb(23, 160, 160), Color::Rgb(140, 86, 75), Color::Rgb(227, 119, 194),
+                                   Color::Rgb(127, 127, 127), Color::Rgb(188, 189, 34)};
+  return kPalette[static_cast<std::size_t>(std::max(index, 0)) % 5];
+}
+
+Color LayerColor(int layer) {
+  static const Color kLayers[] = {Color::Rgb(194, 24, 91), Color::Rgb(239, 108, 0), Color::Rgb(2, 119, 189),
+                                  Color::Rgb(124, 140, 0)};
+  return kLayers[static_cast<std::size_t>(((layer % 4) + 4) % 4)];
+}
+
+FrameRenderer::FrameRenderer(const RunRecord& record, const FrameOptions& options)
+    : record_(record), options_(options) {
+  options_.Validate();
+  if (options_.camera.mode == CameraMode::kFollowObject && !record_.truth.count(options_.camera.object))
+    throw std::invalid_argument("camera: no object '" + options_.camera.object + "' in " + record_.dir +
+                                "/truth.csv");
+  // Fixed camera: the bounding box of every truth outline over the whole run.
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const auto& [id, rows] : record_.truth) {
+    const auto obj = record_.objects.find(id);
+    for (std::size_t i = 0; i < rows.size(); i += std::max<std::size_t>(1, rows.size() / 200)) {
+      std::vector<Vec2> pts = {rows[i].world_T_object.Translation()};
+      if (obj != record_.objects.end()) pts = Transform(rows[i].world_T_object, obj->second.polygon);
+      for (const Vec2& p : pts) {
+        x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
+        y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
+      }
+    }
+  }
+  if (!std::isfinite(x0)) x0 = y0 = -10, x1 = y1 = 10;
+  fixed_center_ = Vec2((x0 + x1) / 2, (y0 + y1) / 2);
+  fixed_width_ = x1 - x0 + 2 * options_.camera.margin;
+  fixed_height_ = y1 - y0 + 2 * options_.camera.margin;
+}
+
+View FrameRenderer::ViewAt(double t, int width, int height) const {
+  View v;
+  v.width = width;
+  v.height = height;
+  const CameraOptions& cam = options_.camera;
+  if (cam.mode == CameraMode::kFixed) {
+    v.center = fixed_center_;
+    v.pixels_per_meter = std::min(width / std::max(fixed_width_, 1.0), height / std::max(fixed_height_, 1.0));
+    return v;
+  }
+  v.pixels_per_meter = width / cam.view_width;
+  const std::string& id = cam.mode == CameraMode::kFollowEgo ? std::string("ego") : cam.object;
+  // Outside an object's recorded interval, hold the nearest recorded pose.
+  auto it = record_.truth.find(id);
+  if (it == record_.truth.end() || it->second.empty()) {
+    v.center = fixed_center_;
+    return v;
+  }
+  const auto& rows = it->second;
+  const double tc = std::clamp(t, rows.front().time, rows.back().time);
+  const auto truth = record_.TruthAt(id, tc);
+  const Pose2 pose = truth ? truth->world_T_object : rows.front().world_T_object;
+  v.center = pose.Translation();
+  if (cam.mode == CameraMode::kFollowEgo)
+    v.center += Vec2(std::cos(pose.yaw), std::sin(pose.yaw)) * (cam.look_ahead * cam.view_width);
+  return v;
+}
+
+Image FrameRenderer::Render(Canvas& canvas, double t) const {
+  Draw(canvas, t);
+  return canvas.Read();
+}
+
+void FrameRenderer::Draw(Canvas& canvas, double t) const {
+  const int W = canvas.width(), H = canvas.height();
+  const View view = ViewAt(t, W, H);
+  const double ui = std::clamp(H / 720.0, 0.6, 2.0);  // UI scale: fonts and markers
+  const double max_age = options_.track_max_age > 0 ? options_.track_max_age : 1.5 * record_.scan_period;
+  canvas.Clear(kBackground);
+
+  // Metric grid lines every 10 m (or a nicer step when zoomed out).
+  {
+    const double step = std::max(10.0, NiceLength(W / view.pixels_per_meter / 6));
+    const double wx0 = view.center.x() - W / 2.0 / view.pixels_per_meter, wx1 = view.center.x() + W / 2.0 / view.pixels_per_meter;
+    const double wy0 = view.center.y() - H / 2.0 / view.pixels_per_meter, wy1 = view.center.y() + H / 2.0 / view.pixels_per_meter;
+    for (double x = std::floor(wx0 / step) * step; x <= wx1; x += step)
+      canvas.StrokeLine(view.ToPixel({x, wy0}), view.ToPixel({x, wy1}), 1.0, kGridLine);
+    for (double y = std::floor(wy0 / step) * step; y <= wy1; y += step)
+      canvas.StrokeLine(view.ToPixel({wx0, y}), view.ToPixel({wx1, y}), 1.0, kGridLine);
+  }
+
+  // Lanes: a road band with dashed edge marks.
+  for (const LaneRecord& lane : record_.lanes) {
+    const Vec2 d = lane.to - lane.from;
+    if (d.norm() < 1e-6) continue;
+    const Vec2 n = Vec2(-d.y(), d.x()).normalized() * (lane.width / 2);
+    canvas.FillPolygon(ToPixels(view, {lane.from + n, lane.to + n, lane.to - n, lane.from - n}), kLane);
+  }
+  for (const LaneRecord& lane : record_.lanes) {
+    const Vec2 d = lane.to - lane.from;
+    if (d.norm() < 1e-6) continue;
+    const Vec2 n = Vec2(-d.y(), d.x()).normalized() * (lane.width / 2);
+    for (double side : {-1.0, 1.0})
+      canvas.StrokePolyline({view.ToPixel(lane.from + side * n), view.ToPixel(lane.to + side * n)}, 1.5 * ui, kLaneMark,
+                            false, 12 * ui);
+  }
+
+  const auto ego = record_.TruthAt("ego", t);
+
+  // Sensor fields of view.
+  if (options_.draw_fov && ego) {
+    const double reach = std::hypot(W, H) / view.pixels_per_meter;
+    for (const SensorRecord& s : record_.sensors) {
+      const Pose2 world_T_sensor = ego->world_T_object * s.vehicle_T_sensor;
+      const double r = std::min(s.max_range, reach);
+      std::vector<Vec2> wedge = {world_T_sensor.Translation()};
+      const int n = 48;
+      for (int i = 0; i <= n; ++i) {
+        const double a = s.min_azimuth + (s.max_azimuth - s.min_azimuth) * i / n;
+        wedge.push_back(world_T_sensor * Vec2(r * std::cos(a), r * std::sin(a)));
+      }
+      const auto px = ToPixels(view, wedge);
+      canvas.FillPolygon(px, kFov);
+      canvas.StrokeLine(px[0], px[1], 1.0, kFovEdge);
+      canvas.StrokeLine(px[0], px.back(), 1.0, kFovEdge);
+    }
+  }
+
+  const auto tracks = record_.TracksAt(t, max_age);
+
+  // Grid maps under everything that moves.
+  if (options_.draw_grids)
+    for (const GridRecord* g : record_.GridsAt(t, max_age)) DrawGrid(canvas, view, *g, 0.85f);
+
+  // Truth outlines.
+  std::vector<std::pair<std::string, Vec2>> labels;
+  for (const auto& [id, obj] : record_.objects) {
+    const auto truth = record_.TruthAt(id, t);
+    if (!truth) continue;
+    const auto px = ToPixels(view, Transform(truth->world_T_object, obj.polygon));
+    if (id == "ego") {
+      canvas.FillPolygon(px, kEgoFill);
+    } else if (obj.kind == "static") {
+      canvas.FillPolygon(px, kStatic.WithAlpha(0.85f));
+    } else {
+      canvas.FillPolygon(px, kTruthFill);
+      canvas.StrokePolyline(px, 1.6 * ui, kTruthEdge, true);
+    }
+    double top = std::numeric_limits<double>::infinity(), cx = 0;
+    for (const Vec2& p : px) {
+      top = std::min(top, p.y());
+      cx += p.x() / px.size();
+    }
+    labels.push_back({id, Vec2(cx, top - 4 * ui)});
+  }
+  // Truth polygons of objects without objects.json entries: a marker at their position.
+  for (const auto& [id, rows] : record_.truth) {
+    if (record_.objects.count(id)) continue;
+    const auto truth = record_.TruthAt(id, t);
+    if (!truth) continue;
+    const Vec2 p = view.ToPixel(truth->world_T_object.Translation());
+    canvas.StrokeCircle(p, 5 * ui, 1.5 * ui, kTruthEdge);
+    labels.push_back({id, p - Vec2(0, 8 * ui)});
+  }
+
+  // Beams and scan points of the current sweep.
+  const auto points = record_.PointsIn(t - record_.scan_period, t);
+  if (options_.draw_beams) {
+    for (const PointRecord* p : points) {
+      const auto ego_at = record_.TruthAt("ego", p->time);
+      if (!ego_at) continue;
+      for (const SensorRecord& s : record_.sensors)
+        if (s.id == p->sensor) {
+          const Vec2 origin = ego_at->world_T_object * s.vehicle_T_sensor.Translation();
+          canvas.StrokeLine(view.ToPixel(origin), view.ToPixel(p->p_world), 0.7, LayerColor(p->layer).WithAlpha(0.18f));
+        }
+    }
+  }
+  if (options_.draw_points)
+    for (const PointRecord* p : points) canvas.FillCircle(view.ToPixel(p->p_world), 2.2 * ui, LayerColor(p->layer));
+
+  // Tracks.
+  std::set<std::string> drawn_kinds;
+  for (const TrackRecord* tr : tracks) {
+    const int idx = static_cast<int>(std::find(record_.trackers.begin(), record_.trackers.end(), tr->tracker) -
+                                     record_.trackers.begin());
+    const Color color = TrackerColor(tr->tracker, idx);
+    const Vec2 ref = view.ToPixel(tr->reference);
+    if (!tr->hull.empty()) {
+      const auto hull = ToPixels(view, tr->hull);
+      if (IsGrid(tr->tracker)) canvas.StrokePolyline(hull, 2.2 * ui, kHull, true);
+      else canvas.StrokePolyline(hull, 1.6 * ui, color, true, 6 * ui);
+    }
+    const Vec2 tip = view.ToPixel(tr->reference + tr->velocity * 1.0);  // 1 s of motion
+    canvas.Arrow(ref, tip, 2.0 * ui, 9 * ui, color);
+    if (IsGrid(tr->tracker)) {
+      canvas.FillCircle(view.ToPixel(tr->anchor), 3.6 * ui, kAnchor);
+      canvas.FillCircle(ref, 3.6 * ui, kReference);
+      canvas.StrokeCircle(ref, 3.6 * ui, 1.0, kText);
+    } else if (IsMeanPoint(tr->tracker)) {
+      DrawDiamond(canvas, ref, 4.5 * ui, color, kText);
+    } else {
+      canvas.FillCircle(ref, 3.0 * ui, color);
+    }
+    drawn_kinds.insert(tr->tracker);
+  }
+
+  TextStyle label_style;
+  label_style.size = 13 * ui;
+  label_style.color = kText;
+  label_style.halign = HAlign::kCenter;
+  label_style.valign = VAlign::kBottom;
+  if (options_.label_objects)
+    for (const auto& [id, p] : labels) canvas.Text(p.x(), p.y(), id, label_style);
+
+  // HUD: title, time, true and estimated speeds per object.
+  if (options_.draw_hud) {
+    const double size = 15 * ui;
+    std::vector<std::pair<std::string, Color>> lines;
+    lines.push_back({(options_.title.empty() ? record_.scenario : options_.title) + "    t = " + Fixed(t, 2) + " s",
+                     kText});
+    if (ego) lines.push_back({"ego  " + Fixed(ego->velocity.norm(), 1) + " m/s", kText});
+    std::map<std::string, std::vector<const TrackRecord*>> by_object;
+    for (const TrackRecord* tr : tracks)
+      if (!tr->object.empty()) by_object[tr->object].push_back(tr);
+    for (const auto& [id, obj] : record_.objects) {
+      if (id == "ego" || obj.kind == "static") continue;
+      const auto truth = record_.TruthAt(id, t);
+      if (!truth) continue;
+      std::string line = id + "  true " + Fixed(truth->velocity.norm(), 1) + " m/s";
+      for (const TrackRecord* tr : by_object[id]) line += "   " + tr->tracker + " " + Fixed(tr->speed, 1);
+      lines.push_back({line, kText});
+    }
+    double w = 0;
+    for (const auto& l : lines) w = std::max(w, canvas.TextWidth(l.first, size));
+    const double row = size * 1.45;
+    canvas.FillRect(8, 8, 8 + w + 20, 8 + row * lines.size() + 10, Color::Rgb(255, 255, 255, 0.85f));
+    TextStyle ts;
+    ts.size = size;
+    ts.valign = VAlign::kMiddle;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      ts.color = lines[i].second;
+      ts.bold = i == 0;
+      canvas.Text(18, 13 + row * (i + 0.5), lines[i].first, ts);
+    }
+    DrawScaleBar(canvas, view, 16, H - 14 * ui);
+  }
+
+  if (options_.draw_legend) {
+    std::vector<LegendEntry> entries;
+    entries.push_back({LegendEntry::kFill, kTruthFill, "truth"});
+    if (!record_.sensors.empty() && options_.draw_fov) entries.push_back({LegendEntry::kFill, kFov.WithAlpha(0.3f), "sensor FOV"});
+    if (options_.draw_points && !record_.points.empty())
+      for (int l = 0; l < 4; ++l) entries.push_back({LegendEntry::kDot, LayerColor(l), "scan layer " + std::to_string(l)});
+    bool any_grid = false;
+    for (const std::string& name : record_.trackers) any_grid |= IsGrid(name);
+    if (any_grid) {
+      if (options_.draw_grids && !record_.grids.empty()) entries.push_back({LegendEntry::kGray, kText, "grid: free / unknown / occupied"});
+      entries.push_back({LegendEntry::kLine, kHull, "grid hull"});
+      entries.push_back({LegendEntry::kDot, kAnchor, "anchor"});
+      entries.push_back({LegendEntry::kDot, kReference, "reference point"});
+    }
+    for (std::size_t i = 0; i < record_.trackers.size(); ++i) {
+      const std::string& name = record_.trackers[i];
+      const Color c = TrackerColor(name, static_cast<int>(i));
+      if (IsMeanPoint(name)) entries.push_back({LegendEntry::kDiamond, c, name + " mean point"});
+      entries.push_back({LegendEntry::kArrow, c, name + " velocity (1 s)"});
+    }
+    DrawLegend(canvas, entries, W - 8, 8, 13 * ui);
+  }
+}
+
+Image RenderGridSnapshot(Canvas& canvas, const RunRecord& record, const GridRecord& grid, int size) {
+  if (canvas.width() != size || canvas.height() != size) canvas.Resize(size, size);
+  View view;
+  view.width = size;
+  view.height = size;
+  const double gw = grid.width * grid.cell_size, gh = grid.height * grid.cell_size;
+  view.center = grid.world_T_grid * Vec2(gw / 2, gh / 2);
+  const double extent = std::hypot(gw, gh) + 1.0;
+  view.pixels_per_meter = (size - 20) / extent;
+  canvas.Clear(Color::Rgb(255, 255, 255));
+  DrawGrid(canvas, view, grid, 1.0f);
+  // The track record of the same time: hull, anchor, reference.
+  const TrackRecord* match = nullptr;
+  for (const TrackRecord& tr : record.tracks)
+    if (tr.tracker == grid.tracker && tr.track == grid.track && std::abs(tr.time - grid.time) < 1e-6) match = &tr;
+  if (match && !match->object.empty()) {
+    const auto truth = record.TruthAt(match->object, grid.time);
+    const auto obj = record.objects.find(match->object);
+    if (truth && obj != record.objects.end())
+      canvas.StrokePolyline(ToPixels(view, Transform(truth->world_T_object, obj->second.polygon)), 1.5, kTruthEdge,
+                            true, 5);
+  }
+  if (match) {
+    if (!match->hull.empty()) canvas.StrokePolyline(ToPixels(view, match->hull), 2.2, kHull, true);
+    canvas.FillCircle(view.ToPixel(match->anchor), 4.0, kAnchor);
+    canvas.FillCircle(view.ToPixel(match->reference), 4.0, kReference);
+    canvas.StrokeCircle(view.ToPixel(match->reference), 4.0, 1.0, kText);
+  }
+  TextStyle ts;
+  ts.size = 13;
+  ts.color = kText;
+  ts.valign = VAlign::kTop;
+  canvas.Text(6, 5,
+              grid.tracker + " track " + std::to_string(grid.track) +
+                  (match && !match->object.empty() ? " (" + match->object + ")" : "") + "  t = " + Fixed(grid.time, 2) +
+                  " s",
+              ts);
+  // 1 m scale bar, bottom left.
+  const double px = view.pixels_per_meter;
+  canvas.FillRect(8, size - 10, 8 + px, size - 7, kText);
+  ts.valign = VAlign::kBottom;
+  canvas.Text(8, size - 12, "1 m", ts);
+  return canvas.Read();
+}
+
+}  // namespace shapetrack::render

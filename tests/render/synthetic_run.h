@@ -1,0 +1,29 @@
+// Writes small, fully known run folders (the docs/outputs.md contract) for render tests, so the
+// renderer is tested without the simulator or the harness.
+#pragma once
+
+#include <string>
+
+namespace shapetrack::render::testing {
+
+struct SyntheticRunOptions {
+  double duration = 2.0;
+  double scan_period = 0.08;
+  bool with_tracks = true;   ///< tracks.csv, shapes.csv, grids.jsonl, metrics.json, run.json
+};
+
+/// Layout (world frame): the ego drives along +x at 10 m/s from the origin; "car1" comes towards
+/// it on y = 3.5 from x = 40 at 8 m/s (yaw pi, a 4.6 x 1.8 m box); "wall" is a static concave L
+/// (x 20..30, y -8..-4, notch at x > 22, y > -6). The grid tracker's track 1 follows car1 with
+/// its grid, hull, anchor (1 m behind the car's center) and reference (0.1 m ahead of it);
+/// the kf's track 2 sits at the mean of the points.
+void WriteSyntheticRun(const std::string& dir, const SyntheticRunOptions& options = {});
+
+/// Car1's true center at time t.
+double Car1X(double t);
+constexpr double kCar1Y = 3.5;
+
+/// A fresh, empty folder under the build tree named after the current test.
+std::string TestDir(const std::string& name);
+
+}  // namespace shapetrack::render::testing

@@ -1,0 +1,139 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "shapetrack/render/run_record.h"
+#include "shapetrack/tracker/io.h"
+#include "synthetic_run.h"
+
+namespace shapetrack::render {
+namespace {
+
+using testing::TestDir;
+using testing::WriteSyntheticRun;
+
+TEST(RunRecord, LoadsEveryFileOfTheContract) {
+  const std::string dir = TestDir("LoadsEveryFile");
+  WriteSyntheticRun(dir);
+  const RunRecord rec = LoadRunRecord(dir);
+  EXPECT_EQ(rec.scenario, "synthetic");
+  EXPECT_EQ(rec.seed, 7u);
+  ASSERT_EQ(rec.trackers.size(), 2u);
+  EXPECT_EQ(rec.trackers[0], "grid");
+  ASSERT_EQ(rec.sensors.size(), 2u);
+  EXPECT_NEAR(rec.sensors[1].vehicle_T_sensor.y, -0.8, 1e-12);
+  ASSERT_EQ(rec.lanes.size(), 2u);
+  ASSERT_EQ(rec.objects.size(), 3u);
+  EXPECT_EQ(rec.objects.at("wall").polygon.size(), 6u);
+  EXPECT_EQ(rec.objects.at("wall").kind, "static");
+  EXPECT_EQ(rec.truth.at("car1").size(), 26u);
+  EXPECT_EQ(rec.points.size(), 25u * 8u);
+  EXPECT_FALSE(rec.tracks.empty());
+  EXPECT_FALSE(rec.grids.empty());
+  EXPECT_EQ(rec.grids.front().p.size(), 30u * 14u);
+  EXPECT_EQ(rec.tracks.front().tracker == "grid" ? rec.tracks.front().hull.size() : 4u, 4u);
+  EXPECT_TRUE(rec.metrics_json.is_object());
+  EXPECT_NEAR(rec.StartTime(), 0.0, 1e-12);
+  EXPECT_NEAR(rec.EndTime(), 2.0, 1e-9);
+}
+
+TEST(RunRecord, PointsAreInTheWorldFrame) {
+  const std::string dir = TestDir("PointsWorld");
+  WriteSyntheticRun(dir);
+  const RunRecord rec = LoadRunRecord(dir);
+  for (const PointRecord& p : rec.points) {
+    // Every synthetic point lies on car1's front edge x = Car1X(t) - 2.3 in the world.
+    EXPECT_NEAR(p.p_world.x(), testing::Car1X(p.time) - 2.3, 1e-3);
+  }
+}
+
+TEST(RunRecord, TruthIsInterpolatedAndYawWrapsTheShortWay) {
+  const std::string dir = TestDir("Interp");
+  WriteSyntheticRun(dir);
+  RunRecord rec = LoadRunRecord(dir);
+  const auto car = rec.TruthAt("car1", 0.04);
+  ASSERT_TRUE(car);
+  EXPECT_NEAR(car->world_T_object.x, testing::Car1X(0.04), 1e-3);
+  EXPECT_FALSE(rec.TruthAt("car1", 5.0));
+  EXPECT_FALSE(rec.TruthAt("nobody", 1.0));
+  // Yaw from +179 deg to -179 deg: the midpoint is 180 deg, not 0.
+  auto& rows = rec.truth["car1"];
+  rows[0].world_T_object.yaw = 3.124;
+  rows[1].world_T_object.yaw = -3.124;
+  const auto mid = rec.TruthAt("car1", (rows[0].time + rows[1].time) / 2);
+  ASSERT_TRUE(mid);
+  EXPECT_GT(std::abs(mid->world_T_object.yaw), 3.1);
+}
+
+TEST(RunRecord, TracksAtReturnsTheLatestAliveRecordPerTrack) {
+  const std::string dir = TestDir("TracksAt");
+  WriteSyntheticRun(dir);
+  const RunRecord rec = LoadRunRecord(dir);
+  const auto tracks = rec.TracksAt(1.0, 0.12);
+  ASSERT_EQ(tracks.size(), 2u);
+  for (const TrackRecord* t : tracks) EXPECT_NEAR(t->time, 0.96, 1e-9);
+  EXPECT_TRUE(rec.TracksAt(10.0, 0.12).empty());
+  EXPECT_EQ(rec.FinalGrids().size(), 1u);
+  EXPECT_NEAR(rec.FinalGrids()[0]->time, 2.0, 1e-9);
+}
+
+TEST(RunRecord, RunWithoutHarnessFilesLoads) {
+  const std::string dir = TestDir("SimOnly");
+  testing::SyntheticRunOptions o;
+  o.with_tracks = false;
+  WriteSyntheticRun(dir, o);
+  const RunRecord rec = LoadRunRecord(dir);
+  EXPECT_TRUE(rec.tracks.empty());
+  EXPECT_TRUE(rec.sensors.empty());
+  EXPECT_NEAR(rec.scan_period, 0.08, 1e-6);  // from the truth time steps
+}
+
+void Append(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::app) << text;
+}
+
+TEST(RunRecord, MalformedFilesNameFileAndLine) {
+  const std::string dir = TestDir("Malformed");
+  WriteSyntheticRun(dir);
+  Append(dir + "/truth.csv", "1.0,car1,abc,0,0,0,0,0,0,0\n");
+  try {
+    LoadRunRecord(dir);
+    FAIL() << "expected InputError";
+  } catch (const tracker::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("truth.csv:80"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RunRecord, BadGridLineIsReportedWithItsLineNumber) {
+  const std::string dir = TestDir("BadGrid");
+  WriteSyntheticRun(dir);
+  Append(dir + "/grids.jsonl",
+         R"({"time":2.1,"tracker":"grid","track":1,"cell_size":0.2,"width":2,"height":2,"world_T_grid":[0,0,0],"p":"00ff"})"
+         "\n");
+  try {
+    LoadRunRecord(dir);
+    FAIL() << "expected InputError";
+  } catch (const tracker::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("grids.jsonl:25"), std::string::npos) << what;
+    EXPECT_NE(what.find("8 hex digits"), std::string::npos) << what;
+  }
+}
+
+TEST(RunRecord, BadObjectsJsonNamesTheKeyPath) {
+  const std::string dir = TestDir("BadObjects");
+  WriteSyntheticRun(dir);
+  tracker::WriteFileAtomic(dir + "/objects.json", R"({"car1": {"polygon": [[0,0],[1,0],[1,"x"]]}})");
+  try {
+    LoadRunRecord(dir);
+    FAIL();
+  } catch (const tracker::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("car1.polygon[2][1]"), std::string::npos) << e.what();
+  }
+  tracker::WriteFileAtomic(dir + "/objects.json", "{\"car1\": [1,2,\n");
+  EXPECT_THROW(LoadRunRecord(dir), tracker::InputError);
+  EXPECT_THROW(LoadRunRecord(dir + "/nope"), tracker::InputError);
+}
+
+}  // namespace
+}  // namespace shapetrack::render

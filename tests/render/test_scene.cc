@@ -1,0 +1,206 @@
+// Pixel tests of scene frames drawn from a synthetic run folder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "shapetrack/render/scene.h"
+#include "synthetic_run.h"
+
+namespace shapetrack::render {
+namespace {
+
+using testing::TestDir;
+using testing::WriteSyntheticRun;
+
+struct Fixture : ::testing::Test {
+  void SetUp() override {
+    dir = TestDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    WriteSyntheticRun(dir);
+    rec = LoadRunRecord(dir);
+  }
+  std::string dir;
+  RunRecord rec;
+};
+
+FrameOptions Bare() {
+  FrameOptions o;
+  o.camera.mode = CameraMode::kFixed;
+  o.draw_legend = o.draw_hud = o.label_objects = o.draw_grids = o.draw_fov = o.draw_points = false;
+  return o;
+}
+
+std::array<int, 3> At(const Image& img, const Vec2& p) {
+  const auto* px = img.Pixel(static_cast<int>(p.x()), static_cast<int>(p.y()));
+  return {px[0], px[1], px[2]};
+}
+
+using SceneTest = Fixture;
+
+TEST_F(SceneTest, TruthPolygonsCoverTheirPixels) {
+  Canvas canvas({320, 200});
+  FrameRenderer r(rec, Bare());
+  const double t = 1.0;
+  const Image img = r.Render(canvas, t);
+  WritePng(img, dir + "/frame.png");
+  const View view = r.ViewAt(t, 320, 200);
+  // Inside car1 (translucent blue over the background): blue dominates.
+  const auto car = At(img, view.ToPixel({testing::Car1X(t) + 1.5, testing::kCar1Y + 0.5}));
+  EXPECT_GT(car[2], car[0] + 15);
+  // Inside the ego (dark fill).
+  const auto ego = At(img, view.ToPixel({10.0 * t + 1.4, 0.0}));
+  EXPECT_LT(ego[0], 80);
+  // The static L: its arm is filled, its notch is not.
+  const auto wall = At(img, view.ToPixel({26.0, -7.0}));
+  EXPECT_LT(wall[0], 160);
+  const auto notch = At(img, view.ToPixel({26.0, -5.0}));
+  EXPECT_GT(notch[0], 200);
+  // Far from everything: background.
+  const auto bg = At(img, view.ToPixel({0.0, -9.0}));
+  EXPECT_GT(bg[0], 220);
+}
+
+TEST_F(SceneTest, GridMapAnchorAndReferenceAreDrawnWhereTheRecordSays) {
+  Canvas canvas({640, 400});
+  FrameOptions o = Bare();
+  o.draw_grids = true;
+  o.camera = CameraFromString("car1");
+  o.camera.view_width = 16;
+  FrameRenderer r(rec, o);
+  const double t = 1.2;
+  const Image img = r.Render(canvas, t);
+  WritePng(img, dir + "/frame.png");
+  const View view = r.ViewAt(t, 640, 400);
+  const double cx = testing::Car1X(t);
+  EXPECT_NEAR(view.center.x(), cx, 1e-6);
+  // Anchor: red dot, 1 m behind the car center (x + 1).
+  const auto anchor = At(img, view.ToPixel({cx + 1.0, testing::kCar1Y}));
+  EXPECT_GT(anchor[0], 180);
+  EXPECT_LT(anchor[1], 80);
+  // Reference: cyan dot 0.1 m ahead.
+  const auto ref = At(img, view.ToPixel({cx - 0.1, testing::kCar1Y}));
+  EXPECT_LT(ref[0], 80);
+  EXPECT_GT(ref[2], 150);
+  // Occupied cells at the car's front (car x > 1.9, i.e. world x < cx - 1.9): dark gray.
+  const auto occ = At(img, view.ToPixel({cx - 2.1, testing::kCar1Y - 0.5}));
+  EXPECT_LT(occ[0], 110);
+  EXPECT_NEAR(occ[0], occ[1], 15);  // gray, tinted only by the translucent truth fill
+  // Free cells outside the car but inside the grid: near white.
+  const auto free_cell = At(img, view.ToPixel({cx, testing::kCar1Y + 1.3}));
+  EXPECT_GT(free_cell[0], 225);
+}
+
+TEST_F(SceneTest, ScanPointsUseTheirLayerColor) {
+  Canvas canvas({640, 400});
+  FrameOptions o = Bare();
+  o.draw_points = true;
+  o.camera = CameraFromString("car1");
+  o.camera.view_width = 12;
+  FrameRenderer r(rec, o);
+  const double t = 0.8;
+  const Image img = r.Render(canvas, t);
+  const View view = r.ViewAt(t, 640, 400);
+  int matched = 0;
+  for (const PointRecord* p : rec.PointsIn(t - rec.scan_period, t)) {
+    const auto c = At(img, view.ToPixel(p->p_world));
+    const Color want = LayerColor(p->layer);
+    if (std::abs(c[0] - want.r * 255) < 30 && std::abs(c[1] - want.g * 255) < 30 && std::abs(c[2] - want.b * 255) < 30)
+      ++matched;
+  }
+  EXPECT_GE(matched, 7);
+}
+
+TEST_F(SceneTest, HudAndLegendDrawText) {
+  Canvas canvas({640, 360});
+  FrameOptions o = Bare();
+  FrameRenderer bare(rec, o);
+  const Image without = bare.Render(canvas, 1.0);
+  o.draw_hud = o.draw_legend = true;
+  FrameRenderer full(rec, o);
+  const Image with = full.Render(canvas, 1.0);
+  auto dark = [](const Image& img, int x0, int y0, int x1, int y1) {
+    int n = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) n += img.Pixel(x, y)[0] < 90;
+    return n;
+  };
+  EXPECT_EQ(dark(without, 10, 10, 200, 40), 0);
+  EXPECT_GT(dark(with, 10, 10, 200, 40), 30);          // title and time
+  EXPECT_GT(dark(with, 440, 10, 630, 120), 30);         // legend entries
+}
+
+TEST_F(SceneTest, FollowEgoKeepsTheEgoInViewAndLooksAhead) {
+  FrameOptions o;
+  FrameRenderer r(rec, o);
+  const View v0 = r.ViewAt(0.0, 1280, 720), v1 = r.ViewAt(2.0, 1280, 720);
+  EXPECT_NEAR(v1.center.x() - v0.center.x(), 20.0, 1e-6);
+  EXPECT_GT(v0.center.x(), 0.0);
+  const Vec2 ego = v1.ToPixel({20.0, 0.0});
+  EXPECT_GT(ego.x(), 0);
+  EXPECT_LT(ego.x(), 640);
+  o.camera = CameraFromString("nobody");
+  EXPECT_THROW(FrameRenderer(rec, o), std::invalid_argument);
+}
+
+TEST_F(SceneTest, FixedCameraFitsTheWholeRun) {
+  FrameOptions o = Bare();
+  FrameRenderer r(rec, o);
+  const View v = r.ViewAt(0.0, 400, 300);
+  for (const Vec2& w : {Vec2(-1.0, 0.0), Vec2(42.3, 4.4), Vec2(30.0, -8.0), Vec2(23.8, 0.9)}) {
+    const Vec2 p = v.ToPixel(w);
+    EXPECT_GE(p.x(), 0);
+    EXPECT_LE(p.x(), 400);
+    EXPECT_GE(p.y(), 0);
+    EXPECT_LE(p.y(), 300);
+  }
+}
+
+TEST_F(SceneTest, GridSnapshotShowsOccupiedCellsAndHull) {
+  Canvas canvas({64, 64});
+  const auto grids = rec.FinalGrids();
+  ASSERT_EQ(grids.size(), 1u);
+  const Image img = RenderGridSnapshot(canvas, rec, *grids[0], 240);
+  ASSERT_EQ(img.width, 240);
+  int dark = 0, green = 0;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 240; ++x) {
+      const auto* p = img.Pixel(x, y);
+      dark += p[0] < 60 && p[1] < 60 && p[2] < 60;
+      green += p[1] > 130 && p[0] < 60 && p[2] < 60;
+    }
+  EXPECT_GT(dark, 100);
+  EXPECT_GT(green, 100);
+}
+
+TEST(Occupancy, GrayLevelsFollowThePaper) {
+  EXPECT_GT(OccupancyColor(0).r, OccupancyColor(128).r);
+  EXPECT_GT(OccupancyColor(128).r, OccupancyColor(255).r);
+  EXPECT_NEAR(OccupancyColor(128).r * 255, 200, 2);  // unknown: light gray
+  EXPECT_LT(OccupancyColor(255).r * 255, 30);        // occupied: dark
+}
+
+}  // namespace
+}  // namespace shapetrack::render
+
+namespace shapetrack::render {
+namespace {
+TEST_F(SceneTest, FullFrameArtifact) {
+  // A full-size frame with every layer on, kept for people to look at.
+  Canvas canvas({1280, 720});
+  FrameOptions o;
+  o.draw_beams = true;
+  FrameRenderer r(rec, o);
+  const Image img = r.Render(canvas, 1.2);
+  WritePng(img, dir + "/frame_1280x720.png");
+  int distinct = 0;
+  std::set<int> colors;
+  for (int y = 0; y < 720; y += 3)
+    for (int x = 0; x < 1280; x += 3) {
+      const auto* p = img.Pixel(x, y);
+      colors.insert(p[0] << 16 | p[1] << 8 | p[2]);
+    }
+  distinct = static_cast<int>(colors.size());
+  EXPECT_GT(distinct, 50);
+}
+}  // namespace
+}  // namespace shapetrack::render
