@@ -44,8 +44,8 @@ struct BoxTrackerOptions {
   double min_init_dt = 1e-3;       ///< s; a second scan closer in time re-does the first step
   double min_init_speed = 0.5;     ///< m/s; below, Psi0 is the box's long axis, not the motion
   // --- extent filter ---
-  double extent_grow = 1.0;        ///< 0..1: weight of a larger measured extent
-  double extent_shrink = 0.05;     ///< 0..1: weight of a smaller measured extent
+  double extent_grow = 0.3;        ///< 0..1: weight of a larger measured extent
+  double extent_shrink = 0.005;    ///< 0..1: weight of a smaller measured extent
   bool anchor_corner = true;       ///< re-anchor the center at the corner nearest the scanner
   /// Scanner origins (ScanPoint::sensor index) in the vehicle frame, for the nearest corner.
   /// Sensors not listed are assumed at the vehicle origin.

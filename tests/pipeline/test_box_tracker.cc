@@ -1,0 +1,162 @@
+// L-shape fitting (Zhang et al. 2017) and the box tracker's EKF on synthetic scans.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "shapetrack/tracker/box_tracker.h"
+#include "synthetic.h"
+
+namespace shapetrack::tracker {
+namespace {
+
+double AxisError(double a, double b) {  // difference modulo pi/2
+  double d = std::fmod(std::abs(a - b), M_PI / 2.0);
+  return std::min(d, M_PI / 2.0 - d);
+}
+
+TEST(LShape, RecoversRotatedRectangleFromTwoVisibleSides) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  for (double yaw : {0.0, 0.3, 0.7, 1.2, -0.4, 2.5}) {
+    const OrientedBox truth{Vec2(15.0, 3.0), yaw, 4.6, 1.9};
+    const Polygon c = BoxCorners(truth);
+    // The two sides facing the origin.
+    std::vector<Vec2> pts;
+    for (int e = 0; e < 4; ++e) {
+      const Vec2 a = c[e], b = c[(e + 1) % 4];
+      const Vec2 normal(b.y() - a.y(), a.x() - b.x());  // outward for CCW
+      if (normal.dot(-0.5 * (a + b)) <= 0.0) continue;
+      for (int i = 0; i <= 30; ++i)
+        pts.push_back(a + (b - a) * (i / 30.0) + Vec2(noise(rng), noise(rng)));
+    }
+    const LShapeFit fit = FitLShape(pts, BoxTrackerOptions{});
+    ASSERT_TRUE(fit.valid);
+    EXPECT_LT(AxisError(fit.box.yaw, yaw), 0.03) << "yaw " << yaw;
+    EXPECT_LT((fit.box.center - truth.center).norm(), 0.1) << "yaw " << yaw;
+    const double lmax = std::max(fit.box.length, fit.box.width);
+    const double lmin = std::min(fit.box.length, fit.box.width);
+    EXPECT_NEAR(lmax, 4.6, 0.1);
+    EXPECT_NEAR(lmin, 1.9, 0.1);
+  }
+}
+
+TEST(LShape, DegenerateInputs) {
+  EXPECT_FALSE(FitLShape({}, BoxTrackerOptions{}).valid);
+  const LShapeFit one = FitLShape({Vec2(1, 2)}, BoxTrackerOptions{});
+  ASSERT_TRUE(one.valid);
+  EXPECT_DOUBLE_EQ(one.box.length, BoxTrackerOptions{}.min_extent);
+  const LShapeFit line = FitLShape({Vec2(0, 0), Vec2(1, 1), Vec2(2, 2)}, BoxTrackerOptions{});
+  EXPECT_LT(AxisError(line.box.yaw, M_PI / 4.0), 0.02);
+  EXPECT_NEAR(std::max(line.box.length, line.box.width), std::sqrt(8.0), 0.02);
+}
+
+TEST(BoxTrackerOptions, ValidateNamesFields) {
+  BoxTrackerOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  o.center_sigma = 0.0;
+  o.extent_grow = 2.0;
+  const std::string e = o.Validate();
+  EXPECT_NE(e.find("center_sigma"), std::string::npos);
+  EXPECT_NE(e.find("extent_grow"), std::string::npos);
+  EXPECT_THROW(BoxTracker(o, 1), std::invalid_argument);
+}
+
+struct RunResult {
+  TrackEstimate estimate;
+  Vec2 truth_center;
+  double truth_yaw;
+};
+
+// A car driving ahead-left of a moving ego, scanned by the two front scanners at 25 Hz.
+RunResult RunCar(double speed, double yaw_rate, double duration) {
+  testing::SyntheticWorld w;
+  w.sensors = testing::FrontScanners();
+  w.ego_speed = 8.0;
+  w.ego_yaw_rate = 0.02;
+  testing::SyntheticObject car;
+  car.world_T_start = Pose2{25.0, 6.0, 0.4};
+  car.speed = speed;
+  car.yaw_rate = yaw_rate;
+  w.objects = {car};
+  BoxTrackerOptions opt;
+  for (const SensorInfo& s : w.sensors) opt.sensor_origins.push_back(s.vehicle_T_sensor.Translation());
+  BoxTracker tracker(opt, 7);
+  std::mt19937_64 rng(11);
+  const double period = 0.04;
+  for (double t0 = 0.0; t0 < duration; t0 += period) {
+    std::vector<ScanPoint> pts;
+    double tsum = 0.0;
+    for (int s = 0; s < 2; ++s) {
+      const Scan scan = w.Sweep(s, t0, period, rng, nullptr);
+      for (const ScanPoint& p : scan.points) {
+        pts.push_back(p);
+        tsum += p.time;
+      }
+    }
+    const double t = pts.empty() ? t0 + period / 2 : tsum / pts.size();
+    tracker.Predict(t, w.Ego(t0, t0 + period));
+    tracker.Update(pts);
+  }
+  RunResult r;
+  r.estimate = tracker.Estimate();
+  const double t = r.estimate.time;
+  r.truth_center = w.CenterInVehicle(0, t);
+  r.truth_yaw = WrapAngle(w.objects[0].At(t).yaw - w.WorldTVehicle(t).yaw);
+  return r;
+}
+
+TEST(BoxTracker, TracksStraightCarSpeedHeadingAndExtent) {
+  const RunResult r = RunCar(12.0, 0.0, 2.5);
+  ASSERT_TRUE(r.estimate.initialized);
+  EXPECT_EQ(r.estimate.track, 7);
+  EXPECT_NEAR(r.estimate.speed, 12.0, 0.4);
+  EXPECT_LT(std::abs(WrapAngle(r.estimate.yaw - r.truth_yaw)), 0.05);
+  EXPECT_LT((r.estimate.reference - r.truth_center).norm(), 0.35);
+  EXPECT_NEAR(r.estimate.box.length, 4.5, 0.3);
+  EXPECT_NEAR(r.estimate.box.width, 1.8, 0.3);
+  ASSERT_EQ(r.estimate.hull.size(), 4u);
+  // Velocity in vehicle axes is over ground: speed along yaw.
+  EXPECT_NEAR(r.estimate.velocity.norm(), std::abs(r.estimate.speed), 1e-9);
+}
+
+TEST(BoxTracker, FollowsATurningCar) {
+  const RunResult r = RunCar(8.0, 0.25, 3.0);
+  ASSERT_TRUE(r.estimate.initialized);
+  EXPECT_NEAR(r.estimate.speed, 8.0, 0.6);
+  EXPECT_NEAR(r.estimate.yaw_rate, 0.25, 0.08);
+  EXPECT_LT(std::abs(WrapAngle(r.estimate.yaw - r.truth_yaw)), 0.08);
+  EXPECT_LT((r.estimate.reference - r.truth_center).norm(), 0.5);
+}
+
+TEST(BoxTracker, TwoStepInitializationAndMisses) {
+  BoxTracker t(BoxTrackerOptions{}, 1);
+  EXPECT_FALSE(t.IsInitialized());
+  auto scan = [](double time, double x) {
+    std::vector<ScanPoint> pts;
+    for (int i = 0; i <= 20; ++i) {
+      ScanPoint p;
+      p.time = time;
+      p.p_vehicle = Vec2(x, -1.0 + 0.1 * i);  // the rear of a car, seen from behind
+      pts.push_back(p);
+    }
+    return pts;
+  };
+  t.Update(scan(0.0, 20.0));
+  EXPECT_FALSE(t.IsInitialized());
+  EXPECT_FALSE(t.Estimate().initialized);
+  t.Predict(0.1, EgoMotion{0.0, 0.1, 0.0, 0.0});
+  t.Update(scan(0.1, 21.0));
+  ASSERT_TRUE(t.IsInitialized());
+  EXPECT_NEAR(t.Estimate().speed, 10.0, 1e-6);
+  EXPECT_NEAR(t.Estimate().yaw, 0.0, 1e-6);
+  // A miss: the prediction moves the box on by v * dt.
+  const double x_before = t.Estimate().reference.x();
+  t.Predict(0.2, EgoMotion{0.1, 0.2, 0.0, 0.0});
+  t.Update({});
+  EXPECT_NEAR(t.Estimate().reference.x() - x_before, 1.0, 1e-6);
+  EXPECT_EQ(t.Estimate().num_points, 0);
+}
+
+}  // namespace
+}  // namespace shapetrack::tracker

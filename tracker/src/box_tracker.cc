@@ -1,0 +1,380 @@
+#include "shapetrack/tracker/box_tracker.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace shapetrack::tracker {
+namespace {
+
+using State = Eigen::Matrix<double, 5, 1>;
+using Cov = Eigen::Matrix<double, 5, 5>;
+
+// CTRV prediction of the box center over ground (the paper's Eq. 3-7, and Eq. 8-12 for small
+// omega), on state [x, y, Psi, v, omega].
+State CtrvPredict(const State& x, double dt) {
+  State out = x;
+  const double psi = x(2), v = x(3), w = x(4);
+  if (std::abs(w * dt) > 1e-6) {
+    out(0) = x(0) + v / w * (std::sin(psi + w * dt) - std::sin(psi));  // Eq. (3)
+    out(1) = x(1) + v / w * (std::cos(psi) - std::cos(psi + w * dt));  // Eq. (4)
+  } else {
+    out(0) = x(0) + v * dt * std::cos(psi);  // Eq. (8)
+    out(1) = x(1) + v * dt * std::sin(psi);  // Eq. (9)
+  }
+  out(2) = WrapAngle(psi + w * dt);  // Eq. (5) / (10); v and omega constant, Eq. (6-7)
+  return out;
+}
+
+// Jacobian of CtrvPredict by central differences: exact to ~1e-8 and, unlike the closed form,
+// without a separate branch for small omega.
+Cov CtrvJacobian(const State& x, double dt) {
+  Cov f;
+  for (int k = 0; k < 5; ++k) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x(k)));
+    State a = x, b = x;
+    a(k) += h;
+    b(k) -= h;
+    State d = CtrvPredict(a, dt) - CtrvPredict(b, dt);
+    d(2) = WrapAngle(d(2));
+    f.col(k) = d / (2.0 * h);
+  }
+  return f;
+}
+
+std::string Join(std::ostringstream& e) {
+  std::string s = e.str();
+  if (s.size() >= 2) s.resize(s.size() - 2);
+  return s;
+}
+
+// Nearest of theta + k * pi/2 to `reference`; `k_out` tells whether the axes swap (odd k).
+double NearestAxisHeading(double theta, double reference, int* k_out) {
+  double best = theta;
+  int best_k = 0;
+  double best_err = 1e300;
+  for (int k = 0; k < 4; ++k) {
+    const double h = WrapAngle(theta + k * M_PI / 2.0);
+    const double err = std::abs(WrapAngle(h - reference));
+    if (err < best_err) {
+      best_err = err;
+      best = h;
+      best_k = k;
+    }
+  }
+  if (k_out) *k_out = best_k;
+  return best;
+}
+
+}  // namespace
+
+std::string BoxTrackerOptions::Validate() const {
+  std::ostringstream e;
+  auto positive = [&](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) e << name << ": must be a positive number; ";
+  };
+  positive("fit_angle_step", fit_angle_step);
+  if (fit_angle_step > M_PI / 4.0) e << "fit_angle_step: must be <= pi/4; ";
+  positive("closeness_d0", closeness_d0);
+  positive("min_extent", min_extent);
+  positive("center_sigma", center_sigma);
+  positive("yaw_sigma", yaw_sigma);
+  positive("accel_sigma", accel_sigma);
+  positive("yaw_accel_sigma", yaw_accel_sigma);
+  positive("init_speed_sigma", init_speed_sigma);
+  positive("init_yaw_sigma", init_yaw_sigma);
+  positive("init_yaw_rate_sigma", init_yaw_rate_sigma);
+  positive("min_init_dt", min_init_dt);
+  if (!(min_init_speed >= 0.0) || !std::isfinite(min_init_speed)) e << "min_init_speed: must be >= 0; ";
+  if (!(extent_grow > 0.0 && extent_grow <= 1.0)) e << "extent_grow: must be in (0, 1]; ";
+  if (!(extent_shrink >= 0.0 && extent_shrink <= 1.0)) e << "extent_shrink: must be in [0, 1]; ";
+  for (std::size_t i = 0; i < sensor_origins.size(); ++i)
+    if (!sensor_origins[i].allFinite()) e << "sensor_origins[" << i << "]: must be finite; ";
+  return Join(e);
+}
+
+LShapeFit FitLShape(const std::vector<Vec2>& points, const BoxTrackerOptions& options) {
+  LShapeFit fit;
+  if (points.empty()) return fit;
+  fit.valid = true;
+  if (points.size() == 1) {
+    fit.box.center = points[0];
+    fit.box.length = fit.box.width = options.min_extent;
+    return fit;
+  }
+  const int n = static_cast<int>(points.size());
+  Eigen::VectorXd c1(n), c2(n);
+  double best_score = -1.0, best_theta = 0.0;
+  const int steps = std::max(1, static_cast<int>(std::ceil(M_PI / 2.0 / options.fit_angle_step)));
+  for (int s = 0; s < steps; ++s) {
+    const double theta = s * (M_PI / 2.0) / steps;
+    const double c = std::cos(theta), sn = std::sin(theta);
+    for (int i = 0; i < n; ++i) {
+      c1(i) = c * points[i].x() + sn * points[i].y();   // projection on e1
+      c2(i) = -sn * points[i].x() + c * points[i].y();  // projection on e2
+    }
+    // Closeness criterion (Zhang et al. 2017, Alg. 4): per axis take the bounding edge the
+    // points are closer to as a whole, then score every point by its distance to the nearer
+    // of the two chosen edges.
+    const Eigen::VectorXd d1max = c1.maxCoeff() - c1.array(), d1min = c1.array() - c1.minCoeff();
+    const Eigen::VectorXd d2max = c2.maxCoeff() - c2.array(), d2min = c2.array() - c2.minCoeff();
+    const Eigen::VectorXd& d1 = d1max.norm() < d1min.norm() ? d1max : d1min;
+    const Eigen::VectorXd& d2 = d2max.norm() < d2min.norm() ? d2max : d2min;
+    double score = 0.0;
+    for (int i = 0; i < n; ++i) score += 1.0 / std::max(std::min(d1(i), d2(i)), options.closeness_d0);
+    if (score > best_score) {
+      best_score = score;
+      best_theta = theta;
+    }
+  }
+  const double c = std::cos(best_theta), sn = std::sin(best_theta);
+  double a_min = 1e300, a_max = -1e300, b_min = 1e300, b_max = -1e300;
+  for (const Vec2& p : points) {
+    const double a = c * p.x() + sn * p.y(), b = -sn * p.x() + c * p.y();
+    a_min = std::min(a_min, a);
+    a_max = std::max(a_max, a);
+    b_min = std::min(b_min, b);
+    b_max = std::max(b_max, b);
+  }
+  const Vec2 e1(c, sn), e2(-sn, c);
+  fit.box.center = e1 * 0.5 * (a_min + a_max) + e2 * 0.5 * (b_min + b_max);
+  fit.box.yaw = best_theta;
+  fit.box.length = std::max(a_max - a_min, options.min_extent);
+  fit.box.width = std::max(b_max - b_min, options.min_extent);
+  fit.score = best_score;
+  return fit;
+}
+
+Polygon BoxCorners(const OrientedBox& box) {
+  const Vec2 h = Rotate(Vec2(0.5 * box.length, 0.0), box.yaw);
+  const Vec2 w = Rotate(Vec2(0.0, 0.5 * box.width), box.yaw);
+  return {box.center - h - w, box.center + h - w, box.center + h + w, box.center - h + w};
+}
+
+BoxTracker::BoxTracker(const BoxTrackerOptions& options, int track_id)
+    : options_(options), track_id_(track_id) {
+  const std::string problems = options.Validate();
+  if (!problems.empty()) throw std::invalid_argument("box tracker options: " + problems);
+}
+
+void BoxTracker::Predict(double t, const EgoMotion& ego) {
+  last_ego_ = ego;
+  if (!has_time_) {
+    time_ = t;
+    has_time_ = true;
+    return;
+  }
+  const double dt = t - time_;
+  time_ = t;
+  if (stage_ == 0 || dt == 0.0) return;
+  // Ego compensation: the new vehicle frame seen from the old one is CtrvDelta over dt.
+  const Pose2 new_T_old = CtrvDelta(ego.speed, ego.yaw_rate, dt).Inverse();
+  if (stage_ == 1) {
+    first_center_ = new_T_old * first_center_;
+    first_box_.center = new_T_old * first_box_.center;
+    first_box_.yaw = WrapAngle(first_box_.yaw + new_T_old.yaw);
+    return;
+  }
+  // Motion over ground (Eq. 3-12 on the box center), then into the new vehicle frame.
+  const Cov f = CtrvJacobian(x_, dt);
+  const State pred = CtrvPredict(x_, dt);
+  Eigen::Matrix<double, 5, 2> g = Eigen::Matrix<double, 5, 2>::Zero();
+  g(0, 0) = 0.5 * dt * dt * std::cos(x_(2));
+  g(1, 0) = 0.5 * dt * dt * std::sin(x_(2));
+  g(2, 1) = 0.5 * dt * dt;
+  g(3, 0) = dt;
+  g(4, 1) = dt;
+  const Eigen::Vector2d q(options_.accel_sigma * options_.accel_sigma,
+                          options_.yaw_accel_sigma * options_.yaw_accel_sigma);
+  P_ = f * P_ * f.transpose() + g * q.asDiagonal() * g.transpose();
+  x_ = pred;
+  const Vec2 p = new_T_old * Vec2(x_(0), x_(1));
+  x_(0) = p.x();
+  x_(1) = p.y();
+  x_(2) = WrapAngle(x_(2) + new_T_old.yaw);
+  Cov j = Cov::Identity();
+  j.topLeftCorner<2, 2>() = new_T_old.Rotation();
+  P_ = j * P_ * j.transpose();
+}
+
+std::vector<Vec2> BoxTracker::CompensatedPoints(const std::vector<ScanPoint>& points) const {
+  // A point measured at t_i in the vehicle frame of t_i, moved into the frame of the track time.
+  std::vector<Vec2> out;
+  out.reserve(points.size());
+  for (const ScanPoint& p : points)
+    out.push_back(CtrvDelta(last_ego_.speed, last_ego_.yaw_rate, p.time - time_) * p.p_vehicle);
+  return out;
+}
+
+Vec2 BoxTracker::MeasuredCenter(const LShapeFit& fit, double yaw, double length, double width,
+                                const std::vector<ScanPoint>& points) const {
+  if (!options_.anchor_corner) return fit.box.center;
+  // The scanner that saw most of the points.
+  std::map<int, int> votes;
+  for (const ScanPoint& p : points) ++votes[p.sensor];
+  int sensor = 0, best = -1;
+  for (const auto& [id, count] : votes)
+    if (count > best) {
+      best = count;
+      sensor = id;
+    }
+  const Vec2 origin = sensor >= 0 && sensor < static_cast<int>(options_.sensor_origins.size())
+                          ? options_.sensor_origins[static_cast<std::size_t>(sensor)]
+                          : Vec2::Zero();
+  const Vec2 h(std::cos(yaw), std::sin(yaw)), nrm(-std::sin(yaw), std::cos(yaw));
+  double a_min = 1e300, a_max = -1e300, b_min = 1e300, b_max = -1e300;
+  for (const Vec2& c : BoxCorners(fit.box)) {
+    a_min = std::min(a_min, c.dot(h));
+    a_max = std::max(a_max, c.dot(h));
+    b_min = std::min(b_min, c.dot(nrm));
+    b_max = std::max(b_max, c.dot(nrm));
+  }
+  // Per axis: if the scanner looks at the box from one side, the edge facing it is seen and the
+  // far edge may be hidden: keep the near edge and extend the filtered extent away from it.
+  auto anchored = [](double lo, double hi, double o, double extent) {
+    if (o <= lo) return lo + 0.5 * extent;
+    if (o >= hi) return hi - 0.5 * extent;
+    return 0.5 * (lo + hi);
+  };
+  const double a = anchored(a_min, a_max, origin.dot(h), length);
+  const double b = anchored(b_min, b_max, origin.dot(nrm), width);
+  return a * h + b * nrm;
+}
+
+void BoxTracker::Update(const std::vector<ScanPoint>& points) {
+  num_points_ = static_cast<int>(points.size());
+  if (points.empty()) return;  // missed detection: the prediction stands
+  if (!has_time_) {
+    double t = 0.0;
+    for (const ScanPoint& p : points) t += p.time;
+    time_ = t / static_cast<double>(points.size());
+    has_time_ = true;
+  }
+  const std::vector<Vec2> pts = CompensatedPoints(points);
+  const LShapeFit fit = FitLShape(pts, options_);
+
+  auto first_step = [&]() {
+    // Two-step initialization, step 1 (Sec. V): the box and its center, no motion yet.
+    first_box_ = fit.box;
+    if (first_box_.width > first_box_.length) {  // yaw along the long side
+      std::swap(first_box_.length, first_box_.width);
+      first_box_.yaw = WrapAngle(first_box_.yaw + M_PI / 2.0);
+    }
+    first_center_ = fit.box.center;
+    first_time_ = time_;
+    length_ = first_box_.length;
+    width_ = first_box_.width;
+    x_.setZero();
+    x_(0) = first_center_.x();
+    x_(1) = first_center_.y();
+    x_(2) = first_box_.yaw;
+    stage_ = 1;
+  };
+
+  if (stage_ == 0) {
+    first_step();
+    return;
+  }
+  if (stage_ == 1) {
+    const double dt = time_ - first_time_;
+    if (dt < options_.min_init_dt) {
+      first_step();
+      return;
+    }
+    // Step 2: v0 and Psi0 from the displacement of the box center.
+    const Vec2 d = fit.box.center - first_center_;
+    const double moved_speed = d.norm() / dt;
+    double psi0;
+    double v0;
+    int k = 0;
+    if (moved_speed >= options_.min_init_speed) {
+      psi0 = NearestAxisHeading(fit.box.yaw, std::atan2(d.y(), d.x()), &k);
+      v0 = std::max(0.0, d.dot(Vec2(std::cos(psi0), std::sin(psi0))) / dt);
+    } else {
+      // Barely moving: heading along the long side, pointing the way it crept.
+      const double long_axis = fit.box.length >= fit.box.width ? fit.box.yaw : fit.box.yaw + M_PI / 2.0;
+      const double ref = d.norm() > 0.0 ? std::atan2(d.y(), d.x()) : long_axis;
+      psi0 = std::abs(WrapAngle(long_axis - ref)) <= M_PI / 2.0 ? WrapAngle(long_axis)
+                                                                : WrapAngle(long_axis + M_PI);
+      NearestAxisHeading(fit.box.yaw, psi0, &k);
+      v0 = moved_speed;
+    }
+    const double lm = (k % 2 == 0) ? fit.box.length : fit.box.width;
+    const double wm = (k % 2 == 0) ? fit.box.width : fit.box.length;
+    // Extents: the larger of the two views along each heading axis.
+    const bool first_along = std::abs(std::sin(first_box_.yaw - psi0)) < std::sqrt(0.5);
+    length_ = std::max(lm, first_along ? first_box_.length : first_box_.width);
+    width_ = std::max(wm, first_along ? first_box_.width : first_box_.length);
+    const Vec2 c = MeasuredCenter(fit, psi0, length_, width_, points);
+    x_ << c.x(), c.y(), psi0, v0, 0.0;
+    P_.setZero();
+    P_(0, 0) = P_(1, 1) = options_.center_sigma * options_.center_sigma;
+    P_(2, 2) = options_.init_yaw_sigma * options_.init_yaw_sigma;
+    P_(3, 3) = options_.init_speed_sigma * options_.init_speed_sigma;
+    P_(4, 4) = options_.init_yaw_rate_sigma * options_.init_yaw_rate_sigma;
+    stage_ = 2;
+    return;
+  }
+
+  // Initialized: box heading nearest the prediction; extents in heading axes.
+  int k = 0;
+  const double yaw_meas = NearestAxisHeading(fit.box.yaw, x_(2), &k);
+  const double lm = (k % 2 == 0) ? fit.box.length : fit.box.width;
+  const double wm = (k % 2 == 0) ? fit.box.width : fit.box.length;
+  length_ += (lm > length_ ? options_.extent_grow : options_.extent_shrink) * (lm - length_);
+  width_ += (wm > width_ ? options_.extent_grow : options_.extent_shrink) * (wm - width_);
+  const Vec2 c = MeasuredCenter(fit, yaw_meas, length_, width_, points);
+
+  Eigen::Matrix<double, 3, 5> h = Eigen::Matrix<double, 3, 5>::Zero();
+  h(0, 0) = h(1, 1) = h(2, 2) = 1.0;
+  Eigen::Vector3d y(c.x() - x_(0), c.y() - x_(1), WrapAngle(yaw_meas - x_(2)));
+  Eigen::Matrix3d r = Eigen::Matrix3d::Zero();
+  r(0, 0) = r(1, 1) = options_.center_sigma * options_.center_sigma;
+  // A fit of very few points says little about the heading.
+  const double yaw_sigma = points.size() >= 3 ? options_.yaw_sigma : 10.0 * options_.yaw_sigma;
+  r(2, 2) = yaw_sigma * yaw_sigma;
+  const Eigen::Matrix3d s = h * P_ * h.transpose() + r;
+  const Eigen::Matrix<double, 5, 3> gain = P_ * h.transpose() * s.inverse();
+  x_ += gain * y;
+  x_(2) = WrapAngle(x_(2));
+  P_ = (Cov::Identity() - gain * h) * P_;
+  P_ = 0.5 * (P_ + P_.transpose());
+}
+
+TrackEstimate BoxTracker::Estimate() const {
+  TrackEstimate e;
+  e.track = track_id_;
+  e.time = time_;
+  e.initialized = stage_ >= 2;
+  e.num_points = num_points_;
+  if (stage_ == 0) return e;
+  if (stage_ == 1) {
+    e.reference = e.anchor = first_center_;
+    e.yaw = first_box_.yaw;
+    e.box = first_box_;
+    e.hull = BoxCorners(first_box_);
+    e.covariance.setZero();
+    e.covariance(0, 0) = e.covariance(1, 1) = options_.center_sigma * options_.center_sigma;
+    e.covariance(2, 2) = M_PI * M_PI;
+    e.covariance(3, 3) = 100.0;
+    e.covariance(4, 4) = 1.0;
+    return e;
+  }
+  e.reference = e.anchor = Vec2(x_(0), x_(1));
+  e.yaw = x_(2);
+  e.speed = x_(3);
+  e.yaw_rate = x_(4);
+  e.velocity = x_(3) * Vec2(std::cos(x_(2)), std::sin(x_(2)));
+  e.covariance = P_;
+  e.box.center = e.reference;
+  e.box.yaw = e.yaw;
+  e.box.length = length_;
+  e.box.width = width_;
+  e.hull = BoxCorners(e.box);
+  return e;
+}
+
+}  // namespace shapetrack::tracker
