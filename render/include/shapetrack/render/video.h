@@ -1,0 +1,72 @@
+// Headless videos of recorded runs: frames from FrameRenderer piped as raw RGB into the ffmpeg
+// program (H.264, yuv420p so every player accepts it), written to a temporary name and renamed.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <sys/types.h>
+
+#include "shapetrack/render/image.h"
+#include "shapetrack/render/run_record.h"
+#include "shapetrack/render/scene.h"
+
+namespace shapetrack::render {
+
+struct VideoOptions {
+  int width = 1280;   ///< even (yuv420p)
+  int height = 720;   ///< even
+  double fps = 25.0;  ///< frames per second of video; frames sample the run at 1/fps, so the video plays in real time
+  int crf = 23;                        ///< x264 quality (lower = better, bigger)
+  std::string preset = "veryfast";     ///< x264 preset
+  std::string ffmpeg = "ffmpeg";       ///< program name or path
+  /// Progress bar on stderr: shown only when stderr is a terminal.
+  bool progress = true;
+  int samples = 4;                     ///< MSAA samples
+
+  void Validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// Parses "WxH" (e.g. "1280x720"); throws std::invalid_argument.
+void ParseSize(const std::string& text, int& width, int& height);
+
+/// One ffmpeg process fed raw RGB frames through a pipe.
+class VideoEncoder {
+ public:
+  /// Starts ffmpeg writing to a temporary file next to `path`. Throws std::runtime_error.
+  VideoEncoder(const std::string& path, const VideoOptions& options);
+  /// Without Finish(): ffmpeg is stopped and the temporary file removed.
+  ~VideoEncoder();
+  VideoEncoder(const VideoEncoder&) = delete;
+  VideoEncoder& operator=(const VideoEncoder&) = delete;
+
+  /// Throws std::runtime_error if the image has the wrong size or ffmpeg died.
+  void AddFrame(const Image& frame);
+  /// Closes the pipe, waits for ffmpeg, checks its status and renames the file into place.
+  void Finish();
+  int frames() const { return frames_; }
+
+ private:
+  void Abort();
+  std::string path_, tmp_path_;
+  VideoOptions options_;
+  int fd_ = -1;
+  pid_t pid_ = -1;
+  int frames_ = 0;
+  bool finished_ = false;
+};
+
+struct VideoStats {
+  int frames = 0;
+  double video_seconds = 0.0;   ///< frames / fps
+  double wall_seconds = 0.0;    ///< render + encode
+  double render_seconds = 0.0;  ///< drawing + read-back only
+};
+
+/// Frame times of a video of the run: t0 + k / fps for every k with t <= end.
+std::vector<double> VideoFrameTimes(const RunRecord& record, double fps);
+
+/// Renders every frame of the run and encodes it to `path` (.mp4).
+VideoStats RenderRunVideo(const RunRecord& record, const FrameOptions& frame_options, const VideoOptions& options,
+                          const std::string& path);
+
+}  // namespace shapetrack::render

@@ -1,0 +1,203 @@
+#include "shapetrack/render/video.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "shapetrack/tracker/io.h"
+
+extern char** environ;
+
+namespace shapetrack::render {
+
+void VideoOptions::Validate() const {
+  if (width < 16 || width > 7680 || width % 2 != 0)
+    throw std::invalid_argument("video width must be even and in [16, 7680]");
+  if (height < 16 || height > 4320 || height % 2 != 0)
+    throw std::invalid_argument("video height must be even and in [16, 4320]");
+  if (!(fps >= 1.0 && fps <= 240.0)) throw std::invalid_argument("video fps must be in [1, 240]");
+  if (crf < 0 || crf > 51) throw std::invalid_argument("video crf must be in [0, 51]");
+  if (preset.empty()) throw std::invalid_argument("video preset is empty");
+  if (ffmpeg.empty()) throw std::invalid_argument("video ffmpeg program is empty");
+  if (samples < 1 || samples > 16) throw std::invalid_argument("video samples must be in [1, 16]");
+}
+
+void ParseSize(const std::string& text, int& width, int& height) {
+  const auto x = text.find('x');
+  auto parse = [&](const std::string& s) {
+    if (s.empty() || s.size() > 5 || s.find_first_not_of("0123456789") != std::string::npos)
+      throw std::invalid_argument("size '" + text + "': expected WxH, e.g. 1280x720");
+    return std::stoi(s);
+  };
+  if (x == std::string::npos) throw std::invalid_argument("size '" + text + "': expected WxH, e.g. 1280x720");
+  width = parse(text.substr(0, x));
+  height = parse(text.substr(x + 1));
+}
+
+VideoEncoder::VideoEncoder(const std::string& path, const VideoOptions& options) : path_(path), options_(options) {
+  options_.Validate();
+  tmp_path_ = path + ".tmp." + std::to_string(::getpid());
+  int pipe_fds[2];
+  if (::pipe(pipe_fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  const std::string size = std::to_string(options_.width) + "x" + std::to_string(options_.height);
+  const std::string fps = tracker::FormatFixed(options_.fps, 3);
+  const std::string crf = std::to_string(options_.crf);
+  std::vector<std::string> args = {options_.ffmpeg, "-hide_banner", "-loglevel", "error", "-nostdin", "-y",
+                                   "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", fps, "-i", "-",
+                                   "-an", "-c:v", "libx264", "-preset", options_.preset, "-crf", crf,
+                                   "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", tmp_path_};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[0], STDIN_FILENO);
+  posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
+  posix_spawn_file_actions_addclose(&actions, pipe_fds[1]);
+  const int rc = posix_spawnp(&pid_, options_.ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(pipe_fds[0]);
+  if (rc != 0) {
+    ::close(pipe_fds[1]);
+    pid_ = -1;
+    throw std::runtime_error("cannot start '" + options_.ffmpeg + "': " + std::strerror(rc) +
+                             " (ffmpeg is a dependency: apt-get install ffmpeg)");
+  }
+  fd_ = pipe_fds[1];
+  ::fcntl(fd_, F_SETFD, FD_CLOEXEC);
+}
+
+VideoEncoder::~VideoEncoder() {
+  if (!finished_) Abort();
+}
+
+void VideoEncoder::Abort() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+  }
+  pid_ = -1;
+  std::remove(tmp_path_.c_str());
+}
+
+void VideoEncoder::AddFrame(const Image& frame) {
+  if (fd_ < 0) throw std::runtime_error("VideoEncoder: already finished");
+  if (frame.width != options_.width || frame.height != options_.height)
+    throw std::runtime_error("VideoEncoder: frame is " + std::to_string(frame.width) + "x" +
+                             std::to_string(frame.height) + ", video is " + std::to_string(options_.width) + "x" +
+                             std::to_string(options_.height));
+  // A dead ffmpeg must surface as an error, not kill us with SIGPIPE.
+  struct sigaction ignore {}, old {};
+  ignore.sa_handler = SIG_IGN;
+  ::sigaction(SIGPIPE, &ignore, &old);
+  const auto* data = reinterpret_cast<const char*>(frame.rgb.data());
+  std::size_t left = frame.rgb.size();
+  int err = 0;
+  while (left > 0) {
+    const ssize_t n = ::write(fd_, data, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      err = errno;
+      break;
+    }
+    data += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  ::sigaction(SIGPIPE, &old, nullptr);
+  if (err != 0) {
+    Abort();
+    finished_ = true;
+    throw std::runtime_error("ffmpeg stopped accepting frames (" + std::string(std::strerror(err)) + ")");
+  }
+  ++frames_;
+}
+
+void VideoEncoder::Finish() {
+  if (finished_) return;
+  finished_ = true;
+  ::close(fd_);
+  fd_ = -1;
+  int status = 0;
+  while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  pid_ = -1;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::remove(tmp_path_.c_str());
+    throw std::runtime_error("ffmpeg failed (exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                             ") writing " + path_);
+  }
+  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp_path_.c_str());
+    throw std::runtime_error(path_ + ": rename failed: " + std::strerror(e));
+  }
+}
+
+std::vector<double> VideoFrameTimes(const RunRecord& record, double fps) {
+  const double t0 = record.StartTime(), t1 = record.EndTime();
+  const long n = static_cast<long>(std::floor((t1 - t0) * fps + 1e-6)) + 1;
+  std::vector<double> times;
+  times.reserve(static_cast<std::size_t>(n));
+  for (long k = 0; k < n; ++k) times.push_back(t0 + static_cast<double>(k) / fps);
+  return times;
+}
+
+namespace {
+void Progress(int done, int total, double seconds) {
+  const int width = 40;
+  const int filled = total > 0 ? done * width / total : width;
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(width, '.');
+  std::fprintf(stderr, "\r[%s] %3d%% %d/%d frames, %.1f fps", bar.c_str(), total > 0 ? done * 100 / total : 100,
+               done, total, seconds > 0 ? done / seconds : 0.0);
+  std::fflush(stderr);
+}
+}  // namespace
+
+VideoStats RenderRunVideo(const RunRecord& record, const FrameOptions& frame_options, const VideoOptions& options,
+                          const std::string& path) {
+  options.Validate();
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const FrameRenderer renderer(record, frame_options);
+  CanvasOptions canvas_options;
+  canvas_options.width = options.width;
+  canvas_options.height = options.height;
+  canvas_options.samples = options.samples;
+  Canvas canvas(canvas_options);
+  const std::vector<double> times = VideoFrameTimes(record, options.fps);
+  const bool bar = options.progress && ::isatty(STDERR_FILENO);
+  VideoEncoder encoder(path, options);
+  VideoStats stats;
+  double render_seconds = 0;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const auto r0 = Clock::now();
+    const Image frame = renderer.Render(canvas, times[k]);
+    render_seconds += std::chrono::duration<double>(Clock::now() - r0).count();
+    encoder.AddFrame(frame);
+    if (bar && (k % 5 == 0 || k + 1 == times.size()))
+      Progress(static_cast<int>(k + 1), static_cast<int>(times.size()),
+               std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  encoder.Finish();
+  if (bar) std::fprintf(stderr, "\n");
+  stats.frames = encoder.frames();
+  stats.video_seconds = stats.frames / options.fps;
+  stats.render_seconds = render_seconds;
+  stats.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return stats;
+}
+
+}  // namespace shapetrack::render
