@@ -1,0 +1,12 @@
+# shapetrack::sim — scenario model + YAML loader, Box2D world, scripted motion, LD-MRS sensor,
+# truth and the `simulate` output writer. yaml-cpp and Box2D stay private to this library.
+file(GLOB SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+add_library(shapetrack_sim STATIC ${SIM_SOURCES})
+add_library(shapetrack::sim ALIAS shapetrack_sim)
+target_include_directories(shapetrack_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(shapetrack_sim
+  PUBLIC shapetrack::tracker
+  PRIVATE box2d::box2d yaml-cpp Boost::boost nlohmann_json::nlohmann_json)
+shapetrack_warnings(shapetrack_sim)
+# Boost.Geometry's union_ trips a known GCC 12 false positive (rescale_policy.hpp 'factor').
+set_source_files_properties(src/polygon.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

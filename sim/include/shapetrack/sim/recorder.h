@@ -1,0 +1,37 @@
+// Writes the `shapetrack simulate` output contract (docs/outputs.md) into a folder:
+// scans.csv, truth.csv, objects.json, ego.csv, scenario.yaml — each written atomically.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "shapetrack/sim/scenario.h"
+#include "shapetrack/sim/simulation.h"
+
+namespace shapetrack::sim {
+
+class SimulationRecorder {
+ public:
+  SimulationRecorder(const Simulation& sim, const ScenarioSpec& spec);
+  void Add(const SimFrame& frame);
+  /// Creates `dir` if needed and writes every file. Throws std::runtime_error on I/O failure.
+  void Write(const std::string& dir) const;
+
+  // The file contents, for tests and in-memory use.
+  std::string ScansCsv() const;
+  std::string TruthCsv() const;
+  std::string EgoCsv() const;
+  std::string ObjectsJson() const;
+  std::string ScenarioYaml() const;
+
+ private:
+  std::vector<ObjectInfo> objects_;
+  ObjectInfo ego_;
+  std::string scenario_yaml_;
+  std::string scans_, truth_, ego_rows_;
+};
+
+/// Runs a whole scenario and records it (what `shapetrack simulate` does).
+void SimulateToFolder(const ScenarioSpec& spec, uint64_t seed, const std::string& dir);
+
+}  // namespace shapetrack::sim

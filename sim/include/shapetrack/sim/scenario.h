@@ -1,0 +1,188 @@
+// Scenario model of the simulator and its YAML loader (docs/scenarios.md is the format).
+//
+// A ScenarioSpec is fully resolved: templates are expanded to polygons, every default is filled
+// in, so ResolvedYaml(spec) loads back to the same spec and reproduces the run. Frames: world
+// frame for poses and motion; object frame for shapes (templates: origin at the rear axle
+// center, x forward, y left, as the ego's vehicle frame); sensor mounts in the ego vehicle frame.
+// Lengths m, times s, angles rad inside (YAML: degrees under *_deg keys).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shapetrack/tracker/geometry.h"
+
+namespace shapetrack::sim {
+
+/// One validation problem, located in the YAML source (1-based line/column; 0 if unknown).
+struct Diagnostic {
+  std::string file;
+  int line = 0;
+  int column = 0;
+  std::string key_path;  ///< e.g. "objects[1].motion.segments[0].duration"
+  std::string message;
+  /// "FILE:LINE:COL: key.path: message".
+  std::string ToString() const;
+};
+
+/// One piece of a shape with its own height band, e.g. a trailer bed 0.5-0.9 m.
+struct ShapePart {
+  tracker::Polygon polygon;  ///< object frame, CCW, simple (concave allowed)
+  double z_min = 0.3;        ///< m above ground
+  double z_max = 1.5;
+};
+
+/// A shape: one or more parts whose union (seen from above) is one simple polygon.
+struct ShapeSpec {
+  std::vector<ShapePart> parts;
+};
+
+/// One scripted motion segment: for `duration` s the body accelerates with `acceleration`
+/// along its heading and turns with `yaw_rate` (unicycle, integrated in closed form).
+/// If `set_speed` is given the speed jumps to it at the start of the segment.
+struct MotionSegment {
+  double duration = 1.0;                 ///< s, > 0
+  std::optional<double> set_speed;       ///< m/s
+  double acceleration = 0.0;             ///< m/s^2
+  double yaw_rate = 0.0;                 ///< rad/s
+};
+
+/// A waypoint of a waypoint path: the body drives straight lines between waypoints, with the
+/// corners rounded by circular arcs of radius <= corner_radius, and its speed changes with
+/// constant acceleration (in time) between consecutive waypoints.
+struct Waypoint {
+  tracker::Vec2 position = tracker::Vec2::Zero();  ///< world frame
+  double speed = 0.0;                              ///< m/s when passing the waypoint
+};
+
+/// Scripted, exact motion of a body (world frame).
+struct MotionSpec {
+  enum class Kind { kSegments, kWaypoints };
+  Kind kind = Kind::kSegments;
+  tracker::Pose2 start;                  ///< world_T_object at t = 0 (segments only)
+  double start_speed = 0.0;              ///< m/s (segments only)
+  std::vector<MotionSegment> segments;   ///< after the last one: constant speed, straight
+  std::vector<Waypoint> waypoints;       ///< >= 2; after the last: constant speed, straight
+  double corner_radius = 5.0;            ///< m, waypoint paths only; 0 = sharp corners
+};
+
+struct ObjectSpec {
+  std::string id;
+  std::string kind;            ///< "car", "pedestrian", "static", ... (template name by default)
+  ShapeSpec shape;
+  MotionSpec motion;           ///< statics: a segments motion with no segments and speed 0
+  bool is_static = false;
+  double appear = 0.0;         ///< s: present in [appear, disappear)
+  double disappear = std::numeric_limits<double>::infinity();
+};
+
+/// One layer of an LD-MRS: elevation and horizontal FOV (sensor frame, rad).
+struct LayerSpec {
+  double elevation = 0.0;
+  double min_azimuth = 0.0;
+  double max_azimuth = 0.0;
+};
+
+/// An LD-MRS scanner (defaults: LD-MRS400001). Layers are ordered lowest (0) to topmost.
+struct SensorSpec {
+  tracker::Pose2 mount;        ///< vehicle_T_sensor (x, y, yaw)
+  double z = 0.5;              ///< m, mount height
+  double pitch = 0.0;          ///< rad, positive = nose up
+  double frequency = 25.0;     ///< Hz: 12.5, 25 or 50
+  double angular_step = 0.25 * 3.14159265358979323846 / 180.0;  ///< rad
+  std::vector<LayerSpec> layers;
+  double min_range = 0.5;      ///< m
+  double max_range = 300.0;    ///< m
+  double range_resolution = 0.04;  ///< m; 0 = no quantization
+  double range_sigma = 0.1;    ///< m, Gaussian range noise (1-sigma)
+  double azimuth_jitter = 0.04 * 3.14159265358979323846 / 180.0;  ///< rad, 1-sigma
+  // Dropouts: p = base_rate below incidence_onset, rising quadratically to 1 at incidence_max.
+  double dropout_rate = 0.01;
+  double incidence_onset = 60.0 * 3.14159265358979323846 / 180.0;  ///< rad from the normal
+  double incidence_max = 80.0 * 3.14159265358979323846 / 180.0;    ///< rad: nothing beyond
+  bool ground = true;          ///< beams reaching the flat ground (z = 0) return `ground`
+  double ground_dropout_rate = 0.1;
+  double clutter_rate = 0.0;   ///< expected clutter returns per sensor per scan (Poisson)
+  double clutter_max_range = 50.0;  ///< m
+};
+
+/// Noise of the ego motion as a localization module reports it (per scan).
+struct EgoNoiseSpec {
+  double speed_sigma = 0.05;     ///< m/s
+  double yaw_rate_sigma = 0.002; ///< rad/s
+  double speed_bias = 0.0;       ///< m/s
+  double yaw_rate_bias = 0.0;    ///< rad/s
+};
+
+/// Monte-Carlo perturbations: ranges [lo, hi] drawn uniformly per run (and per object).
+struct Range {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+struct PerturbationSpec {
+  std::optional<Range> speed_scale;     ///< multiplies every speed/acceleration of moving objects
+  std::optional<Range> ego_speed_scale; ///< same for the ego
+  std::optional<Range> longitudinal_offset;  ///< m, along each moving object's start heading
+  std::optional<Range> lateral_offset;       ///< m, to the left of it
+  std::optional<Range> yaw_offset;           ///< rad, added to the start heading (segments)
+  std::optional<Range> range_sigma;          ///< m, replaces every sensor's range noise
+  bool Empty() const {
+    return !speed_scale && !ego_speed_scale && !longitudinal_offset && !lateral_offset &&
+           !yaw_offset && !range_sigma;
+  }
+};
+
+/// Decorative road lane (for rendering; no physics).
+struct LaneSpec {
+  tracker::Vec2 from = tracker::Vec2::Zero();
+  tracker::Vec2 to = tracker::Vec2::Zero();
+  double width = 3.5;
+};
+
+struct ScenarioSpec {
+  std::string name;
+  std::string description;
+  double duration = 20.0;      ///< s
+  double physics_dt = 0.001;   ///< s; beams use the body poses of the nearest physics step
+  ObjectSpec ego;              ///< id "ego"
+  std::vector<ObjectSpec> objects;  ///< moving objects and statics (is_static)
+  std::vector<SensorSpec> sensors;
+  EgoNoiseSpec ego_noise;
+  PerturbationSpec perturbations;
+  std::vector<LaneSpec> lanes;
+};
+
+struct LoadResult {
+  std::optional<ScenarioSpec> scenario;  ///< set iff errors is empty
+  std::vector<Diagnostic> errors;
+  std::vector<Diagnostic> warnings;
+};
+
+/// Loads and validates a scenario; every problem found is reported (not just the first).
+LoadResult LoadScenarioFile(const std::string& path);
+/// Same from text; `name` is used as FILE in diagnostics.
+LoadResult LoadScenarioString(const std::string& yaml, const std::string& name);
+
+/// The resolved scenario as YAML, every default filled in; loads back to the same spec.
+std::string ResolvedYaml(const ScenarioSpec& spec);
+
+/// Draws the scenario's perturbations from `seed`. Returns the spec unchanged if it has none.
+ScenarioSpec ApplyPerturbations(const ScenarioSpec& spec, uint64_t seed);
+
+/// Names of the shape templates (car, estate, van, truck, bus, car_trailer, bicycle,
+/// pedestrian, pickup).
+std::vector<std::string> ShapeTemplateNames();
+/// The template's shape; throws std::invalid_argument for an unknown name.
+ShapeSpec ShapeTemplate(const std::string& name);
+
+/// The default sensor set: two LD-MRS at the front corners of the ego (x = 3.6, y = +-0.8,
+/// z = 0.5, yaw = +-15 deg), 4 layers over 85 deg, the two lower ones widening to 110 deg
+/// (towards the vehicle's center line).
+std::vector<SensorSpec> DefaultSensors();
+/// LD-MRS400001 layers; `mirrored` flips the azimuths (for a right-hand mount).
+std::vector<LayerSpec> DefaultLayers(bool mirrored);
+
+}  // namespace shapetrack::sim

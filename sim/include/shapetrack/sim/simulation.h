@@ -1,0 +1,108 @@
+// The simulated world: kinematic bodies on scripted exact trajectories, ray-cast by LD-MRS
+// sensor models, with exact truth kept apart from the measurements.
+//
+// Step() advances one scan period of all sensors (they share one frequency). Within a sweep the
+// mirror turns at 2*pi*frequency rad/s from each sensor's largest azimuth to its smallest, so
+// every point has its own timestamp; the bodies are posed at the physics step nearest to a
+// beam's time (physics_dt), the ego/sensor pose is exact at the beam's time.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shapetrack/sim/scenario.h"
+#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/scan.h"
+
+namespace shapetrack::sim {
+
+struct ObjectInfo {
+  std::string id;
+  std::string kind;
+  tracker::Polygon polygon;  ///< outline (union of the parts), object frame, CCW, m
+  double z_min = 0.0;        ///< lowest z_min of the parts
+  double z_max = 0.0;        ///< highest z_max of the parts
+  bool is_static = false;
+  std::vector<ShapePart> parts;  ///< as authored (each with its height band)
+  double appear = 0.0;
+  double disappear = 0.0;    ///< +inf if never
+};
+
+struct TruthState {
+  double time = 0.0;
+  std::string object;              ///< object id, or "ego"
+  tracker::Pose2 world_T_object;
+  tracker::Vec2 velocity = tracker::Vec2::Zero();  ///< world frame, m/s, of the object origin
+  double yaw_rate = 0.0;           ///< rad/s
+  tracker::Vec2 cog_world = tracker::Vec2::Zero(); ///< outline centroid in the world frame
+  bool present = true;
+};
+
+struct PointTruth {
+  std::string label;               ///< object id, "ground" or "clutter"
+  tracker::Vec2 true_world = tracker::Vec2::Zero();  ///< noise-free hit point, world frame
+};
+
+struct ObjectScanStats {
+  std::string object;
+  int sensor = 0;
+  int points = 0;                  ///< returns of this sensor on the object in this scan
+  bool in_fov = false;             ///< some outline point inside a layer's FOV and range
+  double visible_fraction = 0.0;   ///< fraction of the outline length in line of sight
+};
+
+struct SimFrame {
+  double start_time = 0.0;
+  double end_time = 0.0;
+  std::vector<tracker::Scan> scans;                  ///< one per sensor
+  std::vector<std::vector<PointTruth>> point_truth;  ///< parallel to scans[i].points
+  tracker::EgoMotion ego;                            ///< with its noise
+  std::vector<TruthState> truth;   ///< every physics step in (start, end], every object + ego
+  std::vector<ObjectScanStats> stats;                ///< per present object and sensor
+};
+
+/// Closed-form trajectory of one body (exposed for tests and tools).
+class Trajectory {
+ public:
+  explicit Trajectory(const MotionSpec& motion);
+  /// world_T_object, speed along heading and yaw rate at time t >= 0 (t < 0: start pose).
+  struct State {
+    tracker::Pose2 pose;
+    double speed = 0.0;
+    double yaw_rate = 0.0;
+  };
+  State At(double t) const;
+
+ private:
+  struct Impl;  // pieces of constant acceleration and yaw rate, or lines and arcs
+  std::shared_ptr<const Impl> impl_;
+};
+
+class Simulation {
+ public:
+  /// `seed` derives independent streams per sensor and for the ego motion (DeriveSeed).
+  Simulation(const ScenarioSpec& spec, uint64_t seed);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  const std::vector<ObjectInfo>& Objects() const;  ///< not including the ego
+  const ObjectInfo& Ego() const;
+  std::vector<tracker::SensorInfo> Sensors() const;
+  double Duration() const;
+  double ScanPeriod() const;
+  double PhysicsDt() const;
+  bool Done() const;
+  /// Advances one scan period. Throws std::logic_error when Done().
+  SimFrame Step();
+  /// Exact truth at any t ("ego" too). Throws std::invalid_argument for an unknown id.
+  TruthState TruthAt(const std::string& object, double t) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shapetrack::sim

@@ -1,0 +1,1110 @@
+// YAML scenario loader: reads every key it knows, rejects unknown and duplicate keys, and
+// collects every problem as FILE:LINE:COL: key.path: message (docs/scenarios.md).
+#include "shapetrack/sim/scenario.h"
+
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <tuple>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "shapetrack/sim/polygon.h"
+#include "shapetrack/sim/simulation.h"
+#include "shapetrack/tracker/random.h"
+
+namespace shapetrack::sim {
+using tracker::Polygon;
+using tracker::Pose2;
+using tracker::Vec2;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+  return s;
+}
+
+class Loader {
+ public:
+  explicit Loader(std::string file) : file_(std::move(file)) {}
+  void Error(const YAML::Node& n, const std::string& path, const std::string& msg) {
+    errors.push_back(Make(n, path, msg));
+  }
+  void ErrorAt(const YAML::Mark& m, const std::string& path, const std::string& msg) {
+    errors.push_back(MakeMark(m, path, msg));
+  }
+  void Warn(const YAML::Node& n, const std::string& path, const std::string& msg) {
+    warnings.push_back(Make(n, path, msg));
+  }
+  std::vector<Diagnostic> errors, warnings;
+  const std::string& file() const { return file_; }
+
+ private:
+  Diagnostic Make(const YAML::Node& n, const std::string& path, const std::string& msg) const {
+    return MakeMark(n.IsDefined() ? n.Mark() : YAML::Mark::null_mark(), path, msg);
+  }
+  Diagnostic MakeMark(const YAML::Mark& m, const std::string& path, const std::string& msg) const {
+    Diagnostic d;
+    d.file = file_;
+    d.line = m.line >= 0 ? m.line + 1 : 0;
+    d.column = m.column >= 0 ? m.column + 1 : 0;
+    d.key_path = path;
+    d.message = msg;
+    return d;
+  }
+  std::string file_;
+};
+
+bool IsNonFiniteText(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (!s.empty() && (s[0] == '+' || s[0] == '-')) s = s.substr(1);
+  return s == "nan" || s == ".nan" || s == "inf" || s == ".inf" || s == "infinity";
+}
+
+// A mapping being read: remembers which keys were read, reports duplicates and unknown keys.
+class MapReader {
+ public:
+  MapReader(Loader& L, const YAML::Node& node, std::string path, bool required_map = true)
+      : L_(L), node_(node), path_(std::move(path)) {
+    if (!node.IsDefined() || node.IsNull()) {
+      ok_ = false;
+      if (required_map) L_.Error(node, path_, "expected a mapping");
+      return;
+    }
+    if (!node.IsMap()) {
+      ok_ = false;
+      L_.Error(node, path_, "expected a mapping");
+      return;
+    }
+    std::map<std::string, int> first_line;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar()) {
+        L_.Error(it->first, path_, "keys must be plain scalars");
+        continue;
+      }
+      const std::string key = it->first.Scalar();
+      if (first_line.count(key)) {
+        L_.Error(it->first, Sub(key),
+                 "duplicate key '" + key + "' (first defined at line " + std::to_string(first_line[key]) + ")");
+        continue;
+      }
+      first_line[key] = it->first.Mark().line + 1;
+      entries_.emplace_back(key, it->first, it->second);
+    }
+  }
+  bool ok() const { return ok_; }
+  const YAML::Node& node() const { return node_; }
+  const std::string& path() const { return path_; }
+  std::string Sub(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  bool Has(const std::string& key) const {
+    for (const auto& e : entries_) if (std::get<0>(e) == key) return true;
+    return false;
+  }
+  /// The value node (undefined if absent); marks the key as read.
+  YAML::Node Get(const std::string& key) {
+    known_.insert(key);
+    for (const auto& e : entries_) if (std::get<0>(e) == key) return std::get<2>(e);
+    return YAML::Node(YAML::NodeType::Undefined);
+  }
+  void Allow(const std::string& key) { known_.insert(key); }
+  /// Reports keys never read.
+  void Finish() {
+    if (!ok_) return;
+    std::vector<std::string> known(known_.begin(), known_.end());
+    for (const auto& e : entries_) {
+      if (!known_.count(std::get<0>(e))) {
+        L_.Error(std::get<1>(e), Sub(std::get<0>(e)),
+                 "unknown key '" + std::get<0>(e) + "' (expected one of: " + Join(known) + ")");
+      }
+    }
+  }
+
+ private:
+  Loader& L_;
+  YAML::Node node_;
+  std::string path_;
+  bool ok_ = true;
+  std::vector<std::tuple<std::string, YAML::Node, YAML::Node>> entries_;
+  std::set<std::string> known_;
+};
+
+bool ReadNumber(Loader& L, const YAML::Node& n, const std::string& path, double* out) {
+  if (!n.IsScalar()) {
+    L.Error(n, path, "expected a number");
+    return false;
+  }
+  double v = 0.0;
+  if (IsNonFiniteText(n.Scalar())) {
+    L.Error(n, path, "must be a finite number (got '" + n.Scalar() + "')");
+    return false;
+  }
+  if (!YAML::convert<double>::decode(n, v)) {
+    L.Error(n, path, "expected a number (got '" + n.Scalar() + "')");
+    return false;
+  }
+  if (!std::isfinite(v)) {
+    L.Error(n, path, "must be a finite number (got '" + n.Scalar() + "')");
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+// Optional number: keeps *out if absent. Checks lo <= v <= hi (strict where asked).
+struct Bounds {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  bool hi_open = false;
+};
+Bounds AtLeast(double lo) { return Bounds{lo, std::numeric_limits<double>::infinity(), false, false}; }
+Bounds Above(double lo) { return Bounds{lo, std::numeric_limits<double>::infinity(), true, false}; }
+Bounds Between(double lo, double hi) { return Bounds{lo, hi, false, false}; }
+Bounds Any() { return Bounds{}; }
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+bool CheckBounds(Loader& L, const YAML::Node& n, const std::string& path, double v, const Bounds& b) {
+  const bool lo_bad = b.lo_open ? !(v > b.lo) : !(v >= b.lo);
+  const bool hi_bad = b.hi_open ? !(v < b.hi) : !(v <= b.hi);
+  if (lo_bad || hi_bad) {
+    std::string range;
+    if (std::isinf(b.hi)) {
+      range = (b.lo_open ? "> " : ">= ") + Num(b.lo);
+    } else if (std::isinf(b.lo)) {
+      range = (b.hi_open ? "< " : "<= ") + Num(b.hi);
+    } else {
+      range = "in [" + Num(b.lo) + ", " + Num(b.hi) + "]";
+    }
+    L.Error(n, path, "value " + Num(v) + " out of range: must be " + range);
+    return false;
+  }
+  return true;
+}
+
+bool Number(Loader& L, MapReader& m, const std::string& key, double* out, Bounds b = Any(),
+            double scale = 1.0, bool required = false) {
+  YAML::Node n = m.Get(key);
+  if (!n.IsDefined()) {
+    if (required && m.ok()) L.Error(m.node(), m.Sub(key), "missing required key '" + key + "'");
+    return !required;
+  }
+  double v;
+  if (!ReadNumber(L, n, m.Sub(key), &v)) return false;
+  if (!CheckBounds(L, n, m.Sub(key), v, b)) return false;
+  *out = v * scale;
+  return true;
+}
+
+bool Bool(Loader& L, MapReader& m, const std::string& key, bool* out) {
+  YAML::Node n = m.Get(key);
+  if (!n.IsDefined()) return true;
+  bool v;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) {
+    L.Error(n, m.Sub(key), "expected true or false");
+    return false;
+  }
+  *out = v;
+  return true;
+}
+
+bool String(Loader& L, MapReader& m, const std::string& key, std::string* out, bool required = false) {
+  YAML::Node n = m.Get(key);
+  if (!n.IsDefined()) {
+    if (required && m.ok()) L.Error(m.node(), m.Sub(key), "missing required key '" + key + "'");
+    return !required;
+  }
+  if (!n.IsScalar()) {
+    L.Error(n, m.Sub(key), "expected a string");
+    return false;
+  }
+  *out = n.Scalar();
+  return true;
+}
+
+bool ReadVec2(Loader& L, const YAML::Node& n, const std::string& path, Vec2* out) {
+  if (!n.IsSequence() || n.size() != 2) {
+    L.Error(n, path, "expected a pair [x, y]");
+    return false;
+  }
+  double x, y;
+  const bool okx = ReadNumber(L, n[0], path + "[0]", &x);
+  const bool oky = ReadNumber(L, n[1], path + "[1]", &y);
+  if (!okx || !oky) return false;
+  *out = Vec2(x, y);
+  return true;
+}
+
+bool ReadRange(Loader& L, MapReader& m, const std::string& key, std::optional<Range>* out, Bounds b,
+               double scale = 1.0) {
+  YAML::Node n = m.Get(key);
+  if (!n.IsDefined()) return true;
+  Vec2 v;
+  if (!ReadVec2(L, n, m.Sub(key), &v)) return false;
+  bool ok = CheckBounds(L, n[0], m.Sub(key) + "[0]", v.x(), b);
+  ok = CheckBounds(L, n[1], m.Sub(key) + "[1]", v.y(), b) && ok;
+  if (ok && v.x() > v.y()) {
+    L.Error(n, m.Sub(key), "range [lo, hi] has lo > hi");
+    ok = false;
+  }
+  if (ok) *out = Range{v.x() * scale, v.y() * scale};
+  return ok;
+}
+
+template <typename F>
+void ForEachItem(Loader& L, const YAML::Node& n, const std::string& path, F&& f) {
+  if (!n.IsDefined()) return;
+  if (!n.IsSequence()) {
+    L.Error(n, path, "expected a list");
+    return;
+  }
+  for (std::size_t i = 0; i < n.size(); ++i) f(n[i], path + "[" + std::to_string(i) + "]", i);
+}
+
+bool ReadPolygon(Loader& L, const YAML::Node& n, const std::string& path, Polygon* out) {
+  if (!n.IsSequence()) {
+    L.Error(n, path, "expected a list of [x, y] vertices");
+    return false;
+  }
+  Polygon p;
+  bool ok = true;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    Vec2 v;
+    if (ReadVec2(L, n[i], path + "[" + std::to_string(i) + "]", &v)) p.push_back(v); else ok = false;
+  }
+  if (!ok) return false;
+  const auto problems = PolygonProblems(p);
+  for (const auto& msg : problems) L.Error(n, path, msg);
+  if (!problems.empty()) return false;
+  *out = Normalized(p);
+  return true;
+}
+
+bool ReadHeight(Loader& L, const YAML::Node& n, const std::string& path, double* z_min, double* z_max) {
+  Vec2 h;
+  if (!ReadVec2(L, n, path, &h)) return false;
+  if (!(h.x() >= 0.0) || !(h.y() > h.x()) || !(h.y() <= 20.0)) {
+    L.Error(n, path, "height band [z_min, z_max] must satisfy 0 <= z_min < z_max <= 20");
+    return false;
+  }
+  *z_min = h.x();
+  *z_max = h.y();
+  return true;
+}
+
+// shape: TEMPLATE | {template | box | polygon | parts, height}
+bool ReadShape(Loader& L, const YAML::Node& n, const std::string& path, ShapeSpec* out,
+               std::string* template_name) {
+  ShapeSpec s;
+  if (n.IsScalar()) {
+    const std::string name = n.Scalar();
+    const auto names = ShapeTemplateNames();
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      L.Error(n, path, "unknown shape template '" + name + "' (expected one of: " + Join(names) + ")");
+      return false;
+    }
+    *out = ShapeTemplate(name);
+    *template_name = name;
+    return true;
+  }
+  MapReader m(L, n, path);
+  if (!m.ok()) return false;
+  const char* forms[] = {"template", "box", "polygon", "parts"};
+  int count = 0;
+  for (const char* f : forms) count += m.Has(f) ? 1 : 0;
+  if (count != 1) {
+    for (const char* f : forms) m.Allow(f);
+    m.Allow("height");
+    m.Finish();
+    L.Error(n, path, "a shape needs exactly one of: template, box, polygon, parts");
+    return false;
+  }
+  bool ok = true;
+  if (m.Has("template")) {
+    std::string name;
+    ok = String(L, m, "template", &name);
+    const auto names = ShapeTemplateNames();
+    if (ok && std::find(names.begin(), names.end(), name) == names.end()) {
+      L.Error(m.Get("template"), m.Sub("template"),
+              "unknown shape template '" + name + "' (expected one of: " + Join(names) + ")");
+      ok = false;
+    }
+    if (ok) {
+      s = ShapeTemplate(name);
+      *template_name = name;
+    }
+  } else if (m.Has("box")) {
+    MapReader b(L, m.Get("box"), m.Sub("box"));
+    double length = 0, width = 0;
+    Vec2 center = Vec2::Zero();
+    ok = b.ok();
+    ok = Number(L, b, "length", &length, Above(0.01), 1.0, true) && ok;
+    ok = Number(L, b, "width", &width, Above(0.01), 1.0, true) && ok;
+    if (b.Has("center")) ok = ReadVec2(L, b.Get("center"), b.Sub("center"), &center) && ok;
+    b.Allow("center");
+    b.Finish();
+    if (ok) {
+      const double hx = length / 2, hy = width / 2;
+      s.parts.push_back(ShapePart{{center + Vec2(-hx, -hy), center + Vec2(hx, -hy), center + Vec2(hx, hy),
+                                   center + Vec2(-hx, hy)}, 0.3, 1.5});
+    }
+  } else if (m.Has("polygon")) {
+    ShapePart part;
+    ok = ReadPolygon(L, m.Get("polygon"), m.Sub("polygon"), &part.polygon);
+    if (ok) s.parts.push_back(part);
+  } else {
+    ForEachItem(L, m.Get("parts"), m.Sub("parts"), [&](const YAML::Node& pn, const std::string& pp, std::size_t) {
+      MapReader pr(L, pn, pp);
+      if (!pr.ok()) { ok = false; return; }
+      ShapePart part;
+      bool pok = true;
+      if (!pr.Has("polygon")) {
+        L.Error(pn, pp, "missing required key 'polygon'");
+        pok = false;
+      } else {
+        pok = ReadPolygon(L, pr.Get("polygon"), pr.Sub("polygon"), &part.polygon);
+      }
+      if (!pr.Has("height")) {
+        L.Error(pn, pp, "missing required key 'height'");
+        pok = false;
+      } else {
+        pok = ReadHeight(L, pr.Get("height"), pr.Sub("height"), &part.z_min, &part.z_max) && pok;
+      }
+      pr.Finish();
+      if (pok) s.parts.push_back(part); else ok = false;
+    });
+    if (ok && s.parts.empty()) {
+      L.Error(m.Get("parts"), m.Sub("parts"), "a shape needs at least one part");
+      ok = false;
+    }
+  }
+  if (m.Has("height")) {
+    double z0, z1;
+    if (ReadHeight(L, m.Get("height"), m.Sub("height"), &z0, &z1)) {
+      if (m.Has("parts")) {
+        L.Error(m.Get("height"), m.Sub("height"), "height is given per part in 'parts'");
+        ok = false;
+      } else if (ok && s.parts.size() > 1) {
+        L.Error(m.Get("height"), m.Sub("height"),
+                "this template has several parts with their own heights; write them out with 'parts'");
+        ok = false;
+      } else if (ok) {
+        s.parts[0].z_min = z0;
+        s.parts[0].z_max = z1;
+      }
+    } else {
+      ok = false;
+    }
+  }
+  m.Finish();
+  if (!ok) return false;
+  // Everything Box2D will see must decompose; the parts must form one outline.
+  std::vector<Polygon> polys;
+  for (std::size_t i = 0; i < s.parts.size(); ++i) {
+    try {
+      const auto pieces = ConvexDecomposition(s.parts[i].polygon);
+      for (const auto& piece : pieces) {
+        if (!IsStrictlyConvex(piece, 1e-4) || piece.size() > 8 || SignedArea(piece) < 1e-6) {
+          throw std::invalid_argument("decomposition produced a degenerate piece");
+        }
+      }
+    } catch (const std::exception& e) {
+      L.Error(n, path, std::string("polygon cannot be decomposed into convex pieces: ") + e.what());
+      ok = false;
+    }
+    polys.push_back(s.parts[i].polygon);
+  }
+  if (ok) {
+    try {
+      const Polygon outline = UnionOutline(polys);
+      if (!PolygonProblems(outline).empty()) throw std::invalid_argument("outline is degenerate");
+    } catch (const std::exception& e) {
+      L.Error(n, path, e.what());
+      ok = false;
+    }
+  }
+  if (ok) *out = s;
+  return ok;
+}
+
+bool ReadMotion(Loader& L, const YAML::Node& n, const std::string& path, MotionSpec* out) {
+  MapReader m(L, n, path);
+  if (!m.ok()) return false;
+  MotionSpec mo;
+  bool ok = true;
+  const bool has_wp = m.Has("waypoints");
+  if (has_wp && (m.Has("start") || m.Has("segments"))) {
+    L.Error(n, path, "use either 'start' + 'segments' or 'waypoints', not both");
+    ok = false;
+  }
+  if (!has_wp) {
+    mo.kind = MotionSpec::Kind::kSegments;
+    if (m.Has("start")) {
+      MapReader s(L, m.Get("start"), m.Sub("start"));
+      ok = s.ok() && ok;
+      ok = Number(L, s, "x", &mo.start.x) && ok;
+      ok = Number(L, s, "y", &mo.start.y) && ok;
+      double yaw = 0;
+      ok = Number(L, s, "yaw_deg", &yaw, Between(-360, 360), kDeg) && ok;
+      mo.start.yaw = tracker::WrapAngle(yaw);
+      ok = Number(L, s, "speed", &mo.start_speed, Between(0, 200)) && ok;
+      s.Finish();
+    } else {
+      m.Get("start");
+    }
+    double v = mo.start_speed;
+    ForEachItem(L, m.Get("segments"), m.Sub("segments"), [&](const YAML::Node& sn, const std::string& sp, std::size_t) {
+      MapReader s(L, sn, sp);
+      if (!s.ok()) { ok = false; return; }
+      MotionSegment seg;
+      bool sok = Number(L, s, "duration", &seg.duration, Bounds{0.0, 1e5, true, false}, 1.0, true);
+      if (s.Has("speed")) {
+        double sp_v = 0;
+        if (Number(L, s, "speed", &sp_v, Between(0, 200))) seg.set_speed = sp_v; else sok = false;
+      } else {
+        s.Get("speed");
+      }
+      sok = Number(L, s, "acceleration", &seg.acceleration, Between(-50, 50)) && sok;
+      sok = Number(L, s, "yaw_rate_deg", &seg.yaw_rate, Between(-720, 720), kDeg) && sok;
+      s.Finish();
+      if (sok) {
+        const double v0 = seg.set_speed ? *seg.set_speed : v;
+        const double v1 = v0 + seg.acceleration * seg.duration;
+        if (v1 < -1e-9) {
+          L.Error(sn, sp, "speed becomes negative (" + Num(v1) + " m/s at the end of this segment)");
+          sok = false;
+        }
+        v = std::max(0.0, v1);
+        mo.segments.push_back(seg);
+      }
+      ok = sok && ok;
+    });
+  } else {
+    mo.kind = MotionSpec::Kind::kWaypoints;
+    const YAML::Node wn = m.Get("waypoints");
+    ForEachItem(L, wn, m.Sub("waypoints"), [&](const YAML::Node& pn, const std::string& pp, std::size_t) {
+      MapReader w(L, pn, pp);
+      if (!w.ok()) { ok = false; return; }
+      Waypoint wp;
+      double x = 0, y = 0;
+      bool wok = Number(L, w, "x", &x, Any(), 1.0, true);
+      wok = Number(L, w, "y", &y, Any(), 1.0, true) && wok;
+      wok = Number(L, w, "speed", &wp.speed, Between(0, 200), 1.0, true) && wok;
+      w.Finish();
+      wp.position = Vec2(x, y);
+      if (wok) mo.waypoints.push_back(wp); else ok = false;
+    });
+    ok = Number(L, m, "corner_radius", &mo.corner_radius, Between(0, 1000)) && ok;
+    if (ok) {
+      const auto& wp = mo.waypoints;
+      if (wp.size() < 2) {
+        L.Error(wn, m.Sub("waypoints"), "a waypoint path needs at least 2 waypoints");
+        ok = false;
+      }
+      for (std::size_t i = 0; ok && i + 1 < wp.size(); ++i) {
+        const std::string pi = m.Sub("waypoints") + "[" + std::to_string(i + 1) + "]";
+        if ((wp[i + 1].position - wp[i].position).norm() < 0.01) {
+          L.Error(wn[i + 1], pi, "waypoint coincides with the previous one");
+          ok = false;
+        } else if (wp[i].speed + wp[i + 1].speed <= 0.0) {
+          L.Error(wn[i + 1], pi, "speed is 0 at both ends of this leg: the object would never get there");
+          ok = false;
+        } else if (i > 0) {
+          const Vec2 a = (wp[i].position - wp[i - 1].position).normalized();
+          const Vec2 b = (wp[i + 1].position - wp[i].position).normalized();
+          if (a.dot(b) < std::cos(175.0 * kDeg)) {
+            L.Error(wn[i], m.Sub("waypoints") + "[" + std::to_string(i) + "]", "the path doubles back here (turn > 175 deg)");
+            ok = false;
+          }
+        }
+      }
+    }
+  }
+  if (!has_wp) m.Allow("corner_radius");
+  if (!has_wp && m.Has("corner_radius")) {
+    L.Error(m.Get("corner_radius"), m.Sub("corner_radius"), "corner_radius applies to waypoints only");
+    ok = false;
+  }
+  m.Finish();
+  if (ok) *out = mo;
+  return ok;
+}
+
+bool ValidId(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (unsigned char c : id) {
+    if (!(std::isalnum(c) || c == '_' || c == '-' || c == '.')) return false;
+  }
+  return true;
+}
+
+// Reads one object (moving or static) into `out`.
+bool ReadObject(Loader& L, const YAML::Node& n, const std::string& path, bool is_static, ObjectSpec* out,
+                std::set<std::string>* ids) {
+  MapReader m(L, n, path);
+  if (!m.ok()) return false;
+  ObjectSpec o;
+  o.is_static = is_static;
+  bool ok = String(L, m, "id", &o.id, true);
+  if (ok) {
+    if (!ValidId(o.id)) {
+      L.Error(m.Get("id"), m.Sub("id"), "id must be 1-64 characters of [A-Za-z0-9_.-]");
+      ok = false;
+    } else if (o.id == "ego" || o.id == "ground" || o.id == "clutter") {
+      L.Error(m.Get("id"), m.Sub("id"), "id '" + o.id + "' is reserved");
+      ok = false;
+    } else if (!ids->insert(o.id).second) {
+      L.Error(m.Get("id"), m.Sub("id"), "duplicate object id '" + o.id + "'");
+      ok = false;
+    }
+  }
+  std::string template_name;
+  if (!m.Has("shape")) {
+    L.Error(n, path, "missing required key 'shape'");
+    ok = false;
+  } else {
+    ok = ReadShape(L, m.Get("shape"), m.Sub("shape"), &o.shape, &template_name) && ok;
+  }
+  o.kind = is_static ? "static" : (template_name.empty() ? "object" : template_name);
+  ok = String(L, m, "kind", &o.kind) && ok;
+  ok = Number(L, m, "appear", &o.appear, AtLeast(0)) && ok;
+  if (m.Has("disappear")) {
+    ok = Number(L, m, "disappear", &o.disappear, AtLeast(0)) && ok;
+    if (ok && !(o.disappear > o.appear)) {
+      L.Error(m.Get("disappear"), m.Sub("disappear"), "disappear must be later than appear");
+      ok = false;
+    }
+  } else {
+    m.Get("disappear");
+  }
+  if (is_static) {
+    MapReader p(L, m.Get("pose"), m.Sub("pose"), false);
+    if (!m.Has("pose")) {
+      L.Error(n, path, "missing required key 'pose'");
+      ok = false;
+    } else if (p.ok()) {
+      ok = Number(L, p, "x", &o.motion.start.x, Any(), 1.0, true) && ok;
+      ok = Number(L, p, "y", &o.motion.start.y, Any(), 1.0, true) && ok;
+      double yaw = 0;
+      ok = Number(L, p, "yaw_deg", &yaw, Between(-360, 360), kDeg) && ok;
+      o.motion.start.yaw = tracker::WrapAngle(yaw);
+      p.Finish();
+    } else {
+      ok = false;
+    }
+  } else {
+    if (!m.Has("motion")) {
+      L.Error(n, path, "missing required key 'motion'");
+      ok = false;
+    } else {
+      ok = ReadMotion(L, m.Get("motion"), m.Sub("motion"), &o.motion) && ok;
+    }
+  }
+  m.Finish();
+  if (ok) *out = o;
+  return ok;
+}
+
+// A sensor's keys come from its own mapping, else from `sensor_defaults`, else the built-in default.
+class Layered {
+ public:
+  Layered(MapReader* own, MapReader* defaults) : own_(own), defaults_(defaults) {}
+  MapReader* For(const std::string& key) {
+    if (own_ && own_->Has(key)) {
+      if (defaults_) defaults_->Get(key);
+      return own_;
+    }
+    if (defaults_ && defaults_->Has(key)) {
+      if (own_) own_->Get(key);
+      return defaults_;
+    }
+    return own_ ? own_ : defaults_;
+  }
+
+ private:
+  MapReader* own_;
+  MapReader* defaults_;
+};
+
+bool ReadSensor(Loader& L, MapReader* own, MapReader* defaults, SensorSpec* s) {
+  Layered lay(own, defaults);
+  bool ok = true;
+  auto num = [&](const std::string& key, double* out, Bounds b, double scale = 1.0) {
+    MapReader* r = lay.For(key);
+    if (!r) return;
+    ok = Number(L, *r, key, out, b, scale) && ok;
+  };
+  num("x", &s->mount.x, Between(-50, 50));
+  num("y", &s->mount.y, Between(-50, 50));
+  double yaw = s->mount.yaw / kDeg;
+  num("yaw_deg", &yaw, Between(-180, 180));
+  s->mount.yaw = yaw * kDeg;
+  num("z", &s->z, Between(0.05, 10));
+  num("pitch_deg", &s->pitch, Between(-10, 10), kDeg);
+  if (MapReader* r = lay.For("frequency_hz")) {
+    double f = s->frequency;
+    if (Number(L, *r, "frequency_hz", &f)) {
+      if (f != 12.5 && f != 25.0 && f != 50.0) {
+        L.Error(r->Get("frequency_hz"), r->Sub("frequency_hz"), "scan frequency must be 12.5, 25 or 50 Hz");
+        ok = false;
+      } else {
+        s->frequency = f;
+        s->angular_step = (f == 12.5 ? 0.125 : f == 25.0 ? 0.25 : 0.5) * kDeg;
+      }
+    } else {
+      ok = false;
+    }
+  }
+  num("step_deg", &s->angular_step, Between(0.01, 5), kDeg);
+  bool mirrored = s->mount.y < 0.0;
+  if (MapReader* r = lay.For("mirrored")) ok = Bool(L, *r, "mirrored", &mirrored) && ok;
+  if (MapReader* r = lay.For("layers"); r && r->Has("layers")) {
+    s->layers.clear();
+    const YAML::Node ln = r->Get("layers");
+    ForEachItem(L, ln, r->Sub("layers"), [&](const YAML::Node& n, const std::string& p, std::size_t) {
+      MapReader lr(L, n, p);
+      if (!lr.ok()) { ok = false; return; }
+      LayerSpec l;
+      bool lok = Number(L, lr, "elevation_deg", &l.elevation, Between(-30, 30), kDeg, true);
+      lok = Number(L, lr, "min_azimuth_deg", &l.min_azimuth, Between(-180, 180), kDeg, true) && lok;
+      lok = Number(L, lr, "max_azimuth_deg", &l.max_azimuth, Between(-180, 180), kDeg, true) && lok;
+      lr.Finish();
+      if (lok && !(l.max_azimuth > l.min_azimuth)) {
+        L.Error(n, p, "max_azimuth_deg must be larger than min_azimuth_deg");
+        lok = false;
+      }
+      if (lok) s->layers.push_back(l); else ok = false;
+    });
+    if (ok && (s->layers.empty() || s->layers.size() > 16)) {
+      L.Error(ln, r->Sub("layers"), "a sensor needs 1 to 16 layers");
+      ok = false;
+    }
+  } else {
+    s->layers = DefaultLayers(mirrored);
+  }
+  num("min_range", &s->min_range, Between(0.01, 100));
+  num("max_range", &s->max_range, Between(0.1, 2000));
+  if (ok && !(s->max_range > s->min_range)) {
+    MapReader* r = lay.For("max_range");
+    L.Error(r ? r->node() : YAML::Node(), r ? r->Sub("max_range") : "sensors", "max_range must exceed min_range");
+    ok = false;
+  }
+  num("range_resolution", &s->range_resolution, Between(0, 1));
+  num("range_sigma", &s->range_sigma, Between(0, 10));
+  num("azimuth_jitter_deg", &s->azimuth_jitter, Between(0, 5), kDeg);
+  num("dropout_rate", &s->dropout_rate, Between(0, 1));
+  num("incidence_onset_deg", &s->incidence_onset, Between(0, 90), kDeg);
+  num("incidence_max_deg", &s->incidence_max, Between(0, 90), kDeg);
+  if (ok && !(s->incidence_max > s->incidence_onset)) {
+    MapReader* r = lay.For("incidence_max_deg");
+    L.Error(r ? r->node() : YAML::Node(), r ? r->Sub("incidence_max_deg") : "sensors",
+            "incidence_max_deg must exceed incidence_onset_deg");
+    ok = false;
+  }
+  if (MapReader* r = lay.For("ground")) ok = Bool(L, *r, "ground", &s->ground) && ok;
+  num("ground_dropout_rate", &s->ground_dropout_rate, Between(0, 1));
+  num("clutter_rate", &s->clutter_rate, Between(0, 10000));
+  num("clutter_max_range", &s->clutter_max_range, Between(0.1, 2000));
+  return ok;
+}
+
+void ParseScenario(Loader& L, const YAML::Node& root, const std::string& default_name, ScenarioSpec* out, bool* ok_out) {
+  MapReader m(L, root, "");
+  if (!m.ok()) {
+    *ok_out = false;
+    return;
+  }
+  ScenarioSpec s;
+  bool ok = true;
+  s.name = default_name;
+  ok = String(L, m, "name", &s.name) && ok;
+  ok = String(L, m, "description", &s.description) && ok;
+  ok = Number(L, m, "duration", &s.duration, Bounds{0.0, 3600.0, true, false}) && ok;
+  ok = Number(L, m, "physics_dt", &s.physics_dt, Bounds{1e-4, 0.02, false, false}) && ok;
+
+  // Ego.
+  s.ego.id = "ego";
+  s.ego.kind = "car";
+  s.ego.shape = ShapeTemplate("car");
+  s.ego.motion.kind = MotionSpec::Kind::kSegments;
+  if (m.Has("ego")) {
+    MapReader e(L, m.Get("ego"), "ego");
+    if (e.ok()) {
+      std::string tname;
+      if (e.Has("shape")) {
+        ok = ReadShape(L, e.Get("shape"), "ego.shape", &s.ego.shape, &tname) && ok;
+        if (!tname.empty()) s.ego.kind = tname;
+      }
+      ok = String(L, e, "kind", &s.ego.kind) && ok;
+      if (e.Has("motion")) ok = ReadMotion(L, e.Get("motion"), "ego.motion", &s.ego.motion) && ok;
+      e.Finish();
+    } else {
+      ok = false;
+    }
+  } else {
+    m.Get("ego");
+  }
+
+  std::set<std::string> ids;
+  ForEachItem(L, m.Get("objects"), "objects", [&](const YAML::Node& n, const std::string& p, std::size_t) {
+    ObjectSpec o;
+    if (ReadObject(L, n, p, false, &o, &ids)) s.objects.push_back(o); else ok = false;
+  });
+  ForEachItem(L, m.Get("statics"), "statics", [&](const YAML::Node& n, const std::string& p, std::size_t) {
+    ObjectSpec o;
+    if (ReadObject(L, n, p, true, &o, &ids)) s.objects.push_back(o); else ok = false;
+  });
+
+  // Sensors.
+  std::optional<MapReader> defaults;
+  if (m.Has("sensor_defaults")) {
+    defaults.emplace(L, m.Get("sensor_defaults"), "sensor_defaults");
+    if (!defaults->ok()) { ok = false; defaults.reset(); }
+  } else {
+    m.Get("sensor_defaults");
+  }
+  if (m.Has("sensors")) {
+    const YAML::Node sn = m.Get("sensors");
+    ForEachItem(L, sn, "sensors", [&](const YAML::Node& n, const std::string& p, std::size_t) {
+      MapReader own(L, n, p);
+      if (!own.ok()) { ok = false; return; }
+      SensorSpec sensor;
+      sensor.mount = Pose2{3.6, 0.0, 0.0};
+      sensor.layers = DefaultLayers(false);
+      ok = ReadSensor(L, &own, defaults ? &*defaults : nullptr, &sensor) && ok;
+      own.Finish();
+      s.sensors.push_back(sensor);
+    });
+    if (sn.IsSequence() && sn.size() == 0) {
+      L.Error(sn, "sensors", "at least one sensor is needed (omit 'sensors' for the default pair)");
+      ok = false;
+    }
+  } else {
+    m.Get("sensors");
+    for (SensorSpec sensor : DefaultSensors()) {
+      if (defaults) ok = ReadSensor(L, nullptr, &*defaults, &sensor) && ok;
+      s.sensors.push_back(sensor);
+    }
+  }
+  if (defaults) defaults->Finish();
+  for (std::size_t i = 1; i < s.sensors.size(); ++i) {
+    if (s.sensors[i].frequency != s.sensors[0].frequency) {
+      L.Error(m.Get("sensors"), "sensors[" + std::to_string(i) + "].frequency_hz",
+              "all sensors must share one scan frequency");
+      ok = false;
+    }
+  }
+
+  if (m.Has("ego_noise")) {
+    MapReader e(L, m.Get("ego_noise"), "ego_noise");
+    ok = e.ok() && ok;
+    ok = Number(L, e, "speed_sigma", &s.ego_noise.speed_sigma, Between(0, 10)) && ok;
+    ok = Number(L, e, "yaw_rate_sigma_deg", &s.ego_noise.yaw_rate_sigma, Between(0, 90), kDeg) && ok;
+    ok = Number(L, e, "speed_bias", &s.ego_noise.speed_bias, Between(-10, 10)) && ok;
+    ok = Number(L, e, "yaw_rate_bias_deg", &s.ego_noise.yaw_rate_bias, Between(-90, 90), kDeg) && ok;
+    e.Finish();
+  } else {
+    m.Get("ego_noise");
+  }
+
+  if (m.Has("perturbations")) {
+    MapReader p(L, m.Get("perturbations"), "perturbations");
+    ok = p.ok() && ok;
+    auto& P = s.perturbations;
+    ok = ReadRange(L, p, "speed_scale", &P.speed_scale, Bounds{0.0, 10.0, true, false}) && ok;
+    ok = ReadRange(L, p, "ego_speed_scale", &P.ego_speed_scale, Bounds{0.0, 10.0, true, false}) && ok;
+    ok = ReadRange(L, p, "longitudinal_offset", &P.longitudinal_offset, Between(-1000, 1000)) && ok;
+    ok = ReadRange(L, p, "lateral_offset", &P.lateral_offset, Between(-100, 100)) && ok;
+    ok = ReadRange(L, p, "yaw_offset_deg", &P.yaw_offset, Between(-180, 180), kDeg) && ok;
+    ok = ReadRange(L, p, "range_sigma", &P.range_sigma, Between(0, 10)) && ok;
+    p.Finish();
+  } else {
+    m.Get("perturbations");
+  }
+
+  ForEachItem(L, m.Get("lanes"), "lanes", [&](const YAML::Node& n, const std::string& p, std::size_t) {
+    MapReader lr(L, n, p);
+    if (!lr.ok()) { ok = false; return; }
+    LaneSpec lane;
+    bool lok = true;
+    if (!lr.Has("from") || !lr.Has("to")) {
+      L.Error(n, p, "a lane needs 'from' and 'to'");
+      lok = false;
+    }
+    if (lr.Has("from")) lok = ReadVec2(L, lr.Get("from"), lr.Sub("from"), &lane.from) && lok;
+    if (lr.Has("to")) lok = ReadVec2(L, lr.Get("to"), lr.Sub("to"), &lane.to) && lok;
+    lr.Allow("from");
+    lr.Allow("to");
+    lok = Number(L, lr, "width", &lane.width, Bounds{0.0, 100.0, true, false}) && lok;
+    lr.Finish();
+    if (lok) s.lanes.push_back(lane); else ok = false;
+  });
+  m.Finish();
+  *ok_out = ok && L.errors.empty();
+  if (*ok_out) *out = s;
+}
+
+std::string StemOf(const std::string& path) {
+  std::string base = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+  const auto dot = base.find_last_of('.');
+  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
+}
+
+// ---- resolved YAML writer ----
+
+std::string D(double v) {  // shortest text that reads back as the same double
+  char buf[64];
+  for (int prec : {15, 16, 17}) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::string s = buf;
+  if (s == "-0") s = "0";
+  return s;
+}
+std::string Deg(double rad) { return D(rad / kDeg); }
+
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') { out += '\\'; out += static_cast<char>(c); }
+    else if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (c < 0x20) { char b[8]; std::snprintf(b, sizeof b, "\\x%02x", c); out += b; }
+    else out += static_cast<char>(c);
+  }
+  return out + "\"";
+}
+
+std::string PolygonYaml(const Polygon& p) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < p.size(); ++i) s += (i ? ", [" : "[") + D(p[i].x()) + ", " + D(p[i].y()) + "]";
+  return s + "]";
+}
+
+void ShapeYaml(std::ostringstream& o, const ShapeSpec& shape, const std::string& ind) {
+  o << ind << "shape:\n" << ind << "  parts:\n";
+  for (const ShapePart& part : shape.parts) {
+    o << ind << "    - polygon: " << PolygonYaml(part.polygon) << "\n";
+    o << ind << "      height: [" << D(part.z_min) << ", " << D(part.z_max) << "]\n";
+  }
+}
+
+void MotionYaml(std::ostringstream& o, const MotionSpec& m, const std::string& ind) {
+  o << ind << "motion:\n";
+  if (m.kind == MotionSpec::Kind::kSegments) {
+    o << ind << "  start: {x: " << D(m.start.x) << ", y: " << D(m.start.y) << ", yaw_deg: " << Deg(m.start.yaw)
+      << ", speed: " << D(m.start_speed) << "}\n";
+    if (m.segments.empty()) {
+      o << ind << "  segments: []\n";
+    } else {
+      o << ind << "  segments:\n";
+      for (const MotionSegment& seg : m.segments) {
+        o << ind << "    - {duration: " << D(seg.duration);
+        if (seg.set_speed) o << ", speed: " << D(*seg.set_speed);
+        o << ", acceleration: " << D(seg.acceleration) << ", yaw_rate_deg: " << Deg(seg.yaw_rate) << "}\n";
+      }
+    }
+  } else {
+    o << ind << "  waypoints:\n";
+    for (const Waypoint& w : m.waypoints) {
+      o << ind << "    - {x: " << D(w.position.x()) << ", y: " << D(w.position.y()) << ", speed: " << D(w.speed) << "}\n";
+    }
+    o << ind << "  corner_radius: " << D(m.corner_radius) << "\n";
+  }
+}
+
+void ObjectYaml(std::ostringstream& o, const ObjectSpec& obj) {
+  o << "  - id: " << Quote(obj.id) << "\n";
+  o << "    kind: " << Quote(obj.kind) << "\n";
+  ShapeYaml(o, obj.shape, "    ");
+  o << "    appear: " << D(obj.appear) << "\n";
+  if (std::isfinite(obj.disappear)) o << "    disappear: " << D(obj.disappear) << "\n";
+  if (obj.is_static) {
+    o << "    pose: {x: " << D(obj.motion.start.x) << ", y: " << D(obj.motion.start.y)
+      << ", yaw_deg: " << Deg(obj.motion.start.yaw) << "}\n";
+  } else {
+    MotionYaml(o, obj.motion, "    ");
+  }
+}
+
+std::string RangeYaml(const Range& r, double scale = 1.0) { return "[" + D(r.lo / scale) + ", " + D(r.hi / scale) + "]"; }
+
+}  // namespace
+
+std::string Diagnostic::ToString() const {
+  return file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " +
+         (key_path.empty() ? std::string("(top level)") : key_path) + ": " + message;
+}
+
+LoadResult LoadScenarioString(const std::string& yaml, const std::string& name) {
+  LoadResult result;
+  Loader L(name);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::DeepRecursion& e) {
+    L.ErrorAt(e.mark, "", "YAML nesting is too deep (more than " + std::to_string(e.depth()) + " levels)");
+    result.errors = L.errors;
+    return result;
+  } catch (const YAML::Exception& e) {
+    L.ErrorAt(e.mark, "", "YAML syntax error: " + e.msg);
+    result.errors = L.errors;
+    return result;
+  }
+  if (!root.IsDefined() || root.IsNull()) {
+    L.ErrorAt(YAML::Mark::null_mark(), "", "the scenario is empty");
+    result.errors = L.errors;
+    return result;
+  }
+  ScenarioSpec spec;
+  bool ok = false;
+  try {
+    ParseScenario(L, root, StemOf(name), &spec, &ok);
+  } catch (const YAML::Exception& e) {
+    L.ErrorAt(e.mark, "", std::string("cannot read the scenario: ") + e.msg);
+    ok = false;
+  }
+  result.errors = L.errors;
+  result.warnings = L.warnings;
+  if (ok && result.errors.empty()) result.scenario = std::move(spec);
+  return result;
+}
+
+LoadResult LoadScenarioFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    LoadResult r;
+    r.errors.push_back(Diagnostic{path, 0, 0, "", "cannot open the file"});
+    return r;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return LoadScenarioString(ss.str(), path);
+}
+
+std::string ResolvedYaml(const ScenarioSpec& s) {
+  std::ostringstream o;
+  o << "# Resolved scenario: every default filled in; `shapetrack simulate` on this file reproduces the run.\n";
+  o << "name: " << Quote(s.name) << "\n";
+  o << "description: " << Quote(s.description) << "\n";
+  o << "duration: " << D(s.duration) << "\n";
+  o << "physics_dt: " << D(s.physics_dt) << "\n";
+  o << "ego:\n  kind: " << Quote(s.ego.kind) << "\n";
+  ShapeYaml(o, s.ego.shape, "  ");
+  MotionYaml(o, s.ego.motion, "  ");
+  bool any_moving = false, any_static = false;
+  for (const auto& obj : s.objects) (obj.is_static ? any_static : any_moving) = true;
+  o << "objects:" << (any_moving ? "\n" : " []\n");
+  for (const auto& obj : s.objects) if (!obj.is_static) ObjectYaml(o, obj);
+  o << "statics:" << (any_static ? "\n" : " []\n");
+  for (const auto& obj : s.objects) if (obj.is_static) ObjectYaml(o, obj);
+  o << "sensors:\n";
+  const std::string head = o.str();
+  std::ostringstream so;
+  for (const SensorSpec& x : s.sensors) {
+    so << "  - x: " << D(x.mount.x) << "\n    y: " << D(x.mount.y) << "\n    z: " << D(x.z)
+       << "\n    yaw_deg: " << Deg(x.mount.yaw) << "\n    pitch_deg: " << Deg(x.pitch)
+       << "\n    frequency_hz: " << D(x.frequency) << "\n    step_deg: " << Deg(x.angular_step) << "\n    layers:\n";
+    for (const LayerSpec& l : x.layers) {
+      so << "      - {elevation_deg: " << Deg(l.elevation) << ", min_azimuth_deg: " << Deg(l.min_azimuth)
+         << ", max_azimuth_deg: " << Deg(l.max_azimuth) << "}\n";
+    }
+    so << "    min_range: " << D(x.min_range) << "\n    max_range: " << D(x.max_range)
+       << "\n    range_resolution: " << D(x.range_resolution) << "\n    range_sigma: " << D(x.range_sigma)
+       << "\n    azimuth_jitter_deg: " << Deg(x.azimuth_jitter) << "\n    dropout_rate: " << D(x.dropout_rate)
+       << "\n    incidence_onset_deg: " << Deg(x.incidence_onset) << "\n    incidence_max_deg: " << Deg(x.incidence_max)
+       << "\n    ground: " << (x.ground ? "true" : "false") << "\n    ground_dropout_rate: " << D(x.ground_dropout_rate)
+       << "\n    clutter_rate: " << D(x.clutter_rate) << "\n    clutter_max_range: " << D(x.clutter_max_range) << "\n";
+  }
+  std::ostringstream tail;
+  tail << "ego_noise: {speed_sigma: " << D(s.ego_noise.speed_sigma) << ", yaw_rate_sigma_deg: "
+       << Deg(s.ego_noise.yaw_rate_sigma) << ", speed_bias: " << D(s.ego_noise.speed_bias)
+       << ", yaw_rate_bias_deg: " << Deg(s.ego_noise.yaw_rate_bias) << "}\n";
+  const auto& P = s.perturbations;
+  if (!P.Empty()) {
+    tail << "perturbations:\n";
+    if (P.speed_scale) tail << "  speed_scale: " << RangeYaml(*P.speed_scale) << "\n";
+    if (P.ego_speed_scale) tail << "  ego_speed_scale: " << RangeYaml(*P.ego_speed_scale) << "\n";
+    if (P.longitudinal_offset) tail << "  longitudinal_offset: " << RangeYaml(*P.longitudinal_offset) << "\n";
+    if (P.lateral_offset) tail << "  lateral_offset: " << RangeYaml(*P.lateral_offset) << "\n";
+    if (P.yaw_offset) tail << "  yaw_offset_deg: " << RangeYaml(*P.yaw_offset, kDeg) << "\n";
+    if (P.range_sigma) tail << "  range_sigma: " << RangeYaml(*P.range_sigma) << "\n";
+  }
+  if (!s.lanes.empty()) {
+    tail << "lanes:\n";
+    for (const LaneSpec& l : s.lanes) {
+      tail << "  - {from: [" << D(l.from.x()) << ", " << D(l.from.y()) << "], to: [" << D(l.to.x()) << ", "
+           << D(l.to.y()) << "], width: " << D(l.width) << "}\n";
+    }
+  }
+  return head + so.str() + tail.str();
+}
+
+ScenarioSpec ApplyPerturbations(const ScenarioSpec& spec, uint64_t seed) {
+  const PerturbationSpec& P = spec.perturbations;
+  if (P.Empty()) return spec;
+  ScenarioSpec out = spec;
+  tracker::Rng rng(tracker::DeriveSeed(seed, "perturbations"));
+  auto draw = [&](const std::optional<Range>& r, double none) {
+    if (!r) return none;
+    std::uniform_real_distribution<double> u(r->lo, r->hi);
+    return r->hi > r->lo ? u(rng) : r->lo;
+  };
+  auto scale_motion = [](MotionSpec& m, double k) {
+    m.start_speed *= k;
+    for (auto& seg : m.segments) {
+      if (seg.set_speed) *seg.set_speed *= k;
+      seg.acceleration *= k;
+    }
+    for (auto& w : m.waypoints) w.speed *= k;
+  };
+  // Draws happen in a fixed order for every object (whether or not a range is set), so adding
+  // one range never shifts the others.
+  const double ego_k = draw(P.ego_speed_scale, 1.0);
+  scale_motion(out.ego.motion, ego_k);
+  for (ObjectSpec& o : out.objects) {
+    const double k = draw(P.speed_scale, 1.0);
+    const double dlon = draw(P.longitudinal_offset, 0.0);
+    const double dlat = draw(P.lateral_offset, 0.0);
+    const double dyaw = draw(P.yaw_offset, 0.0);
+    if (o.is_static) continue;
+    scale_motion(o.motion, k);
+    MotionSpec& m = o.motion;
+    double heading = m.start.yaw;
+    if (m.kind == MotionSpec::Kind::kWaypoints) {
+      const Vec2 d = m.waypoints[1].position - m.waypoints[0].position;
+      heading = std::atan2(d.y(), d.x());
+    }
+    const Vec2 shift = tracker::Rotate(Vec2(dlon, dlat), heading);
+    if (m.kind == MotionSpec::Kind::kSegments) {
+      m.start.x += shift.x();
+      m.start.y += shift.y();
+      m.start.yaw = tracker::WrapAngle(m.start.yaw + dyaw);
+    } else {
+      for (auto& w : m.waypoints) w.position += shift;
+    }
+  }
+  const double sigma = draw(P.range_sigma, -1.0);
+  if (P.range_sigma) for (SensorSpec& s : out.sensors) s.range_sigma = sigma;
+  out.perturbations = PerturbationSpec{};  // the drawn scenario reproduces itself
+  return out;
+}
+
+}  // namespace shapetrack::sim
