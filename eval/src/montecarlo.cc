@@ -1,0 +1,221 @@
+#include "shapetrack/eval/montecarlo.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "shapetrack/eval/statistics.h"
+#include "shapetrack/eval/writers.h"
+#include "shapetrack/sim/scenario.h"
+#include "shapetrack/tracker/io.h"
+#include "shapetrack/tracker/random.h"
+
+namespace shapetrack::eval {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw tracker::InputError(path, 0, "cannot read file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string RunFileName(int run) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "run-%06d.json", run);
+  return buf;
+}
+
+}  // namespace
+
+void MonteCarloOptions::Validate() const {
+  if (runs < 1) throw std::invalid_argument("runs: must be >= 1");
+  if (jobs < 0) throw std::invalid_argument("jobs: must be >= 0 (0 = all cores)");
+  if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
+    throw std::invalid_argument("shard: need 0 <= I < N (got " + std::to_string(shard_index) + "/" +
+                                std::to_string(shard_count) + ")");
+  if (out_dir.empty()) throw std::invalid_argument("out: an output folder is needed");
+  RunOptions r = run;
+  r.out_dir.clear();
+  r.Validate();
+}
+
+namespace {
+
+std::string Clock(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  const long s = std::lround(seconds);
+  char buf[32];
+  if (s >= 3600)
+    std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  else
+    std::snprintf(buf, sizeof(buf), "%02ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+// Progress on stderr: a redrawn bar with ETA on a terminal, a line every ~5 % otherwise.
+class Progress {
+ public:
+  Progress(bool enabled, int total, int already)
+      : enabled_(enabled && total > 0), tty_(::isatty(2) == 1), total_(total), already_(already),
+        start_(std::chrono::steady_clock::now()) {
+    if (enabled_ && already_ > 0)
+      std::fprintf(stderr, "mc: resuming, %d of %d runs of this shard already done\n", already_,
+                   total_ + already_);
+  }
+  void Done(bool failed) {
+    if (!enabled_) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    ++done_;
+    failed_ += failed;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = elapsed / done_ * (total_ - done_);
+    if (tty_) {
+      const int width = 30;
+      const int filled = done_ * width / total_;
+      std::string bar(filled, '#');
+      bar += std::string(width - filled, '.');
+      std::fprintf(stderr, "\r[%s] %d/%d runs, %d failed, %s elapsed, ETA %s ", bar.c_str(), done_,
+                   total_, failed_, Clock(elapsed).c_str(), Clock(eta).c_str());
+      if (done_ == total_) std::fprintf(stderr, "\n");
+    } else {
+      const int step = std::max(1, total_ / 20);
+      if (done_ % step == 0 || done_ == total_)
+        std::fprintf(stderr, "mc: %d/%d runs done, %d failed, elapsed %s, ETA %s\n", done_, total_,
+                     failed_, Clock(elapsed).c_str(), Clock(eta).c_str());
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  bool enabled_, tty_;
+  int total_, already_;
+  int done_ = 0, failed_ = 0;
+  std::chrono::steady_clock::time_point start_;
+  std::mutex mu_;
+};
+
+}  // namespace
+
+MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction run_fn) {
+  options.Validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  const sim::ScenarioSpec spec = LoadScenarioOrThrow(options.run.scenario_path);
+  if (!run_fn)
+    run_fn = [](const sim::ScenarioSpec& s, const RunOptions& o, int) { return RunScenarioSpec(s, o); };
+
+  BatchInfo info;
+  info.scenario = spec.name;
+  info.scenario_file = options.run.scenario_path;
+  info.seed = options.seed;
+  info.runs = options.runs;
+  info.trackers = options.run.trackers;
+  info.association = options.run.association;
+  info.shard_index = options.shard_index;
+  info.shard_count = options.shard_count;
+
+  const std::string dir = options.out_dir;
+  fs::create_directories(fs::path(dir) / "runs");
+  const std::string info_path = dir + "/mc.json";
+  if (fs::exists(info_path)) {
+    const BatchInfo old = ParseBatchInfo(ReadFile(info_path), info_path);
+    if (!old.SameBatch(info) || old.shard_index != info.shard_index ||
+        old.shard_count != info.shard_count)
+      throw tracker::InputError(info_path, 0,
+                                "the folder holds a different batch (scenario, seed, runs, trackers, "
+                                "association or shard differ); use a new --out folder");
+  }
+  tracker::WriteFileAtomic(info_path, BatchInfoJson(info));
+
+  std::set<int> done;
+  for (const RunRecord& r : ReadRunRecords(dir)) {
+    if (r.run >= options.runs || r.run % options.shard_count != options.shard_index)
+      throw tracker::InputError(dir + "/runs/" + RunFileName(r.run), 0,
+                                "run is not part of this batch or shard");
+    done.insert(r.run);
+  }
+  std::vector<int> pending;
+  int planned = 0;
+  for (int i = options.shard_index; i < options.runs; i += options.shard_count) {
+    ++planned;
+    if (!done.count(i)) pending.push_back(i);
+  }
+
+  int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
+  jobs = std::max(1, std::min<int>(jobs, static_cast<int>(pending.size())));
+  Progress progress(options.progress, static_cast<int>(pending.size()), static_cast<int>(done.size()));
+  std::atomic<std::size_t> next{0};
+  std::mutex error_mu;
+  std::string io_error;
+  auto worker = [&]() {
+    for (;;) {
+      const std::size_t n = next.fetch_add(1);
+      if (n >= pending.size()) return;
+      const int i = pending[n];
+      const uint64_t seed = MonteCarloRunSeed(options.seed, i);
+      RunRecord record;
+      try {
+        RunOptions ro = options.run;
+        ro.seed = seed;
+        ro.out_dir.clear();
+        ro.perturb = true;
+        ro.timing = false;
+        ro.keep_samples = false;
+        const sim::ScenarioSpec perturbed =
+            sim::ApplyPerturbations(spec, tracker::DeriveSeed(seed, "perturbation"));
+        record = MakeRunRecord(i, seed, run_fn(perturbed, ro, i));
+      } catch (const std::exception& e) {
+        record = RunRecord{};
+        record.run = i;
+        record.seed = seed;
+        record.status = "error";
+        record.error = e.what();
+        for (const std::string& t : options.run.trackers) record.metrics[t];
+      }
+      try {
+        tracker::WriteFileAtomic(dir + "/runs/" + RunFileName(i), RunRecordJson(record));
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mu);
+        if (io_error.empty()) io_error = e.what();
+        next.store(pending.size());  // stop: the batch cannot persist results
+        return;
+      }
+      progress.Done(record.status != "ok");
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  if (!io_error.empty()) throw std::runtime_error(io_error);
+
+  const std::vector<RunRecord> records = ReadRunRecords(dir);
+  WriteBatchOutputs(dir, info, records);
+  MonteCarloSummary s;
+  s.planned = planned;
+  s.skipped = static_cast<int>(done.size());
+  s.ran = static_cast<int>(pending.size());
+  for (const RunRecord& r : records) s.failed += r.status != "ok";
+  s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+}  // namespace shapetrack::eval

@@ -1,0 +1,522 @@
+#include "shapetrack/eval/runner.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "shapetrack/eval/shape_metrics.h"
+#include "shapetrack/eval/writers.h"
+#include "shapetrack/sim/recorder.h"
+#include "shapetrack/sim/simulation.h"
+#include "shapetrack/tracker/factory.h"
+#include "shapetrack/tracker/gospa.h"
+#include "shapetrack/tracker/io.h"
+#include "shapetrack/tracker/random.h"
+
+namespace shapetrack::eval {
+using tracker::Pose2;
+using tracker::Vec2;
+
+void RunOptions::Validate() const {
+  if (trackers.empty()) throw std::invalid_argument("trackers: at least one tracker is needed");
+  const std::vector<std::string> known = tracker::TrackerNames();
+  std::set<std::string> seen;
+  for (const std::string& t : trackers) {
+    if (std::find(known.begin(), known.end(), t) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw std::invalid_argument("trackers: unknown tracker '" + t + "' (known: " + list + ")");
+    }
+    if (!seen.insert(t).second) throw std::invalid_argument("trackers: '" + t + "' given twice");
+  }
+  if (association != "oracle" && association != "pipeline")
+    throw std::invalid_argument("association: '" + association + "' is not oracle or pipeline");
+  if (max_misses < 1) throw std::invalid_argument("max_misses: must be >= 1");
+  if (!(gospa_c > 0.0) || !(gospa_p >= 1.0))
+    throw std::invalid_argument("gospa: c must be > 0 and p >= 1");
+  if (const std::string e = tracker_options.Validate(); !e.empty())
+    throw std::invalid_argument("tracker options: " + e);
+  if (association == "pipeline")
+    if (const std::string e = pipeline_options.Validate(); !e.empty())
+      throw std::invalid_argument("pipeline options: " + e);
+}
+
+const ObjectResult& RunResult::Get(const std::string& tracker, const std::string& object) const {
+  for (const ObjectResult& o : objects)
+    if (o.tracker == tracker && o.object == object) return o;
+  throw std::out_of_range("no result for tracker '" + tracker + "' and object '" + object + "'");
+}
+
+sim::ScenarioSpec LoadScenarioOrThrow(const std::string& path) {
+  sim::LoadResult loaded = sim::LoadScenarioFile(path);
+  if (!loaded.scenario) {
+    std::string msg = "invalid scenario (" + std::to_string(loaded.errors.size()) + " error" +
+                      (loaded.errors.size() == 1 ? "" : "s") + ")";
+    for (const sim::Diagnostic& d : loaded.errors) msg += "\n  " + d.ToString();
+    throw tracker::InputError(path, 0, msg);
+  }
+  return *loaded.scenario;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+// Velocity of the outline centroid: the truth reports the object origin's velocity.
+Vec2 CogVelocity(const sim::TruthState& t) {
+  const Vec2 r = t.cog_world - t.world_T_object.Translation();
+  return t.velocity + t.yaw_rate * Vec2(-r.y(), r.x());
+}
+
+tracker::Polygon Transform(const Pose2& a_T_b, const tracker::Polygon& polygon_b) {
+  tracker::Polygon out;
+  out.reserve(polygon_b.size());
+  for (const Vec2& p : polygon_b) out.push_back(a_T_b * p);
+  return out;
+}
+
+// Everything of one (tracker kind, object) pair over the run.
+struct PairState {
+  std::unique_ptr<tracker::ObjectTracker> tracker;  // oracle only
+  int track_id = -1;
+  int misses = 0;
+  double last_time = 0.0;
+  int tracks_created = 0;
+  std::vector<ScoredSample> samples;
+  std::vector<double> hull_iou_all;
+  // Last estimate that had points (its shape is the final shape).
+  bool has_final = false;
+  tracker::TrackEstimate final_estimate;
+  Pose2 final_world_T_vehicle;
+  Pose2 final_world_T_object;
+  // Pipeline: the track chosen for this object in the previous scan, and ID switches.
+  int chosen_track = -1;
+  int id_switches = 0;
+};
+
+struct SceneAccum {
+  double gospa_sum = 0.0, loc_sum = 0.0;
+  double false_sum = 0.0, missed_sum = 0.0;
+  int scans = 0;
+};
+
+class Runner {
+ public:
+  Runner(const sim::ScenarioSpec& spec, const RunOptions& options)
+      : spec_(spec), options_(options), sim_(spec, tracker::DeriveSeed(options.seed, "sim")) {
+    for (const sim::ObjectInfo& o : sim_.Objects())
+      if (!o.is_static) targets_.push_back(o.id);
+    for (std::size_t i = 0; i < sim_.Objects().size(); ++i) object_index_[sim_.Objects()[i].id] = i;
+    pairs_.resize(options.trackers.size());
+    for (auto& row : pairs_) row.resize(targets_.size());
+    scene_.resize(options.trackers.size());
+    next_track_id_.assign(options.trackers.size(), 1);
+    if (options.association == "pipeline") {
+      for (std::size_t k = 0; k < options.trackers.size(); ++k)
+        pipelines_.emplace_back(options.trackers[k], options.tracker_options,
+                                options.pipeline_options, sim_.Sensors(), TrackerSeed(k));
+      track_labels_.resize(options.trackers.size());
+    }
+    writing_ = !options.out_dir.empty();
+    if (writing_) recorder_ = std::make_unique<sim::SimulationRecorder>(sim_, spec_);
+  }
+
+  RunResult Run() {
+    const auto t0 = Clock::now();
+    int scans = 0;
+    while (!sim_.Done()) {
+      const sim::SimFrame frame = sim_.Step();
+      ++scans;
+      if (recorder_) recorder_->Add(frame);
+      Visibility(frame);
+      if (options_.association == "oracle")
+        Oracle(frame);
+      else
+        PipelineStep(frame);
+    }
+    RunResult result;
+    result.scenario = spec_.name;
+    result.seed = options_.seed;
+    result.trackers = options_.trackers;
+    result.association = options_.association;
+    result.duration = sim_.Duration();
+    result.scans = scans;
+    Score(result);
+    result.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (writing_) Write(result);
+    return result;
+  }
+
+ private:
+  uint64_t TrackerSeed(std::size_t k) const {
+    return tracker::DeriveSeed(options_.seed, "tracker", k);
+  }
+
+  void Visibility(const sim::SimFrame& frame) {
+    visible_.clear();
+    in_fov_.clear();
+    returns_.clear();
+    for (const sim::ObjectScanStats& s : frame.stats) {
+      visible_[s.object] = std::max(visible_[s.object], s.visible_fraction);
+      in_fov_[s.object] = in_fov_[s.object] || s.in_fov;
+      returns_[s.object] += s.points;
+    }
+  }
+
+  std::vector<std::vector<tracker::ScanPoint>> PointsByTarget(const sim::SimFrame& frame) const {
+    std::map<std::string, std::size_t> index;
+    for (std::size_t i = 0; i < targets_.size(); ++i) index[targets_[i]] = i;
+    std::vector<std::vector<tracker::ScanPoint>> points(targets_.size());
+    for (std::size_t s = 0; s < frame.scans.size(); ++s)
+      for (std::size_t j = 0; j < frame.scans[s].points.size(); ++j) {
+        const auto it = index.find(frame.point_truth[s][j].label);
+        if (it != index.end()) points[it->second].push_back(frame.scans[s].points[j]);
+      }
+    // Merge the sensors' sweeps by time (ties: sensor), as a driver would deliver them.
+    for (auto& v : points)
+      std::stable_sort(v.begin(), v.end(), [](const tracker::ScanPoint& a, const tracker::ScanPoint& b) {
+        return a.time < b.time;
+      });
+    return points;
+  }
+
+  void Oracle(const sim::SimFrame& frame) {
+    const auto points = PointsByTarget(frame);
+    const double mid = 0.5 * (frame.start_time + frame.end_time);
+    for (std::size_t k = 0; k < options_.trackers.size(); ++k)
+      for (std::size_t o = 0; o < targets_.size(); ++o) {
+        PairState& st = pairs_[k][o];
+        const auto& pts = points[o];
+        if (!st.tracker && pts.empty()) continue;
+        double t = mid;
+        if (!pts.empty()) {
+          double sum = 0.0;
+          for (const auto& p : pts) sum += p.time;
+          t = sum / static_cast<double>(pts.size());
+        }
+        const auto c0 = Clock::now();
+        if (!st.tracker) {
+          st.track_id = next_track_id_[k]++;
+          st.tracker = tracker::MakeObjectTracker(
+              options_.trackers[k], options_.tracker_options,
+              tracker::DeriveSeed(TrackerSeed(k), "track", static_cast<uint64_t>(st.track_id)),
+              st.track_id);
+          ++st.tracks_created;
+          st.last_time = t;
+          st.misses = 0;
+        }
+        tracker::EgoMotion ego = frame.ego;
+        ego.start_time = st.last_time;
+        ego.end_time = t;
+        st.tracker->Predict(t, ego);
+        st.tracker->Update(pts);
+        const tracker::TrackEstimate est = st.tracker->Estimate();
+        const double ms = Ms(Clock::now() - c0);
+        st.last_time = t;
+        st.misses = pts.empty() ? st.misses + 1 : 0;
+        Record(k, o, est, static_cast<int>(pts.size()), ms);
+        if (st.misses >= options_.max_misses) st.tracker.reset();
+      }
+  }
+
+  // Majority truth label of a pipeline track's points this sweep ("" if not a target).
+  std::string MajorityLabel(const sim::SimFrame& frame, const tracker::PipelineTrack& track) const {
+    std::map<std::string, int> votes;
+    for (const auto& [s, j] : track.points) ++votes[frame.point_truth[s][j].label];
+    std::string best;
+    int best_n = 0;
+    for (const auto& [label, n] : votes)
+      if (n > best_n) best = label, best_n = n;
+    if (2 * best_n < static_cast<int>(track.points.size())) return "";
+    return std::find(targets_.begin(), targets_.end(), best) != targets_.end() ? best : "";
+  }
+
+  void PipelineStep(const sim::SimFrame& frame) {
+    for (std::size_t k = 0; k < options_.trackers.size(); ++k) {
+      const auto c0 = Clock::now();
+      const tracker::PipelineOutput out = pipelines_[k].Process(frame.scans, frame.ego);
+      const double ms = Ms(Clock::now() - c0);
+      auto& labels = track_labels_[k];
+      std::set<int> alive;
+      for (const tracker::PipelineTrack& tr : out.tracks) {
+        alive.insert(tr.id);
+        if (!tr.points.empty()) labels[tr.id] = MajorityLabel(frame, tr);
+      }
+      for (auto it = labels.begin(); it != labels.end();)
+        it = alive.count(it->first) ? std::next(it) : labels.erase(it);
+      // Choose per target the confirmed track with most points this sweep, else keep the last.
+      std::vector<const tracker::PipelineTrack*> chosen(targets_.size(), nullptr);
+      for (std::size_t o = 0; o < targets_.size(); ++o) {
+        PairState& st = pairs_[k][o];
+        const tracker::PipelineTrack* best = nullptr;
+        for (const tracker::PipelineTrack& tr : out.tracks) {
+          if (!tr.confirmed || labels[tr.id] != targets_[o]) continue;
+          if (!best || tr.points.size() > best->points.size() ||
+              (tr.id == st.chosen_track && tr.points.size() == best->points.size()))
+            best = &tr;
+        }
+        chosen[o] = best;
+        if (!best) continue;
+        if (st.chosen_track != best->id) {
+          if (st.chosen_track >= 0) ++st.id_switches;
+          ++st.tracks_created;
+          st.chosen_track = best->id;
+        }
+      }
+      // Rows for every initialized track; samples for the chosen ones; GOSPA on confirmed movers.
+      std::vector<Vec2> estimates;
+      for (const tracker::PipelineTrack& tr : out.tracks) {
+        const std::string label = labels.count(tr.id) ? labels.at(tr.id) : "";
+        const Pose2 world_T_vehicle = sim_.TruthAt("ego", tr.estimate.time).world_T_object;
+        if (tr.estimate.initialized) WriteRows(k, tr.estimate, world_T_vehicle, label);
+        if (tr.confirmed && tr.moving && tr.estimate.initialized)
+          estimates.push_back(world_T_vehicle * tr.estimate.reference);
+      }
+      for (std::size_t o = 0; o < targets_.size(); ++o)
+        if (chosen[o])
+          Score(k, o, chosen[o]->estimate, static_cast<int>(chosen[o]->points.size()), ms);
+      std::vector<Vec2> truths;
+      for (const std::string& id : targets_) {
+        const sim::TruthState t = sim_.TruthAt(id, out.time);
+        if (t.present && returns_[id] >= 3) truths.push_back(t.cog_world);
+      }
+      const tracker::GospaResult g =
+          tracker::Gospa(estimates, truths, options_.gospa_c, options_.gospa_p);
+      SceneAccum& sc = scene_[k];
+      sc.gospa_sum += g.distance;
+      sc.loc_sum += g.num_assigned > 0 ? std::pow(g.localization / g.num_assigned, 1.0 / options_.gospa_p) : 0.0;
+      sc.false_sum += g.num_false;
+      sc.missed_sum += g.num_missed;
+      ++sc.scans;
+    }
+  }
+
+  // Oracle: one estimate of the tracker of pair (k, o).
+  void Record(std::size_t k, std::size_t o, const tracker::TrackEstimate& est, int num_points,
+              double ms) {
+    if (!est.initialized) return;
+    const Pose2 world_T_vehicle = sim_.TruthAt("ego", est.time).world_T_object;
+    WriteRows(k, est, world_T_vehicle, targets_[o]);
+    Score(k, o, est, num_points, ms);
+  }
+
+  void Score(std::size_t k, std::size_t o, const tracker::TrackEstimate& est, int num_points,
+             double ms) {
+    PairState& st = pairs_[k][o];
+    const std::string& id = targets_[o];
+    const sim::TruthState truth = sim_.TruthAt(id, est.time);
+    if (!truth.present) return;
+    const Pose2 world_T_vehicle = sim_.TruthAt("ego", est.time).world_T_object;
+    ScoredSample s;
+    StepSample& x = s.step;
+    x.time = est.time;
+    x.track = est.track;
+    x.initialized = est.initialized;
+    x.num_points = num_points;
+    x.reference = world_T_vehicle * est.reference;
+    x.anchor = world_T_vehicle * est.anchor;
+    x.yaw = tracker::WrapAngle(world_T_vehicle.yaw + est.yaw);
+    x.speed = est.speed;
+    x.yaw_rate = est.yaw_rate;
+    x.velocity = tracker::Rotate(est.velocity, world_T_vehicle.yaw);
+    x.world_T_object = truth.world_T_object;
+    x.true_cog = truth.cog_world;
+    x.true_velocity = CogVelocity(truth);
+    x.true_yaw_rate = truth.yaw_rate;
+    x.ego_position = world_T_vehicle.Translation();
+    x.update_ms = ms;
+    s.visible_fraction = visible_.count(id) ? visible_.at(id) : 0.0;
+    s.in_fov = in_fov_.count(id) ? in_fov_.at(id) : false;
+    const sim::ObjectInfo& info = sim_.Objects()[object_index_.at(id)];
+    if (est.hull.size() >= 3) {
+      s.has_hull = true;
+      s.hull_iou = ScoreHull(Transform(truth.world_T_object, info.polygon),
+                             Transform(world_T_vehicle, est.hull)).iou;
+      st.hull_iou_all.push_back(s.hull_iou);
+    }
+    if (num_points > 0) {
+      st.has_final = true;
+      st.final_estimate = est;
+      st.final_world_T_vehicle = world_T_vehicle;
+      st.final_world_T_object = truth.world_T_object;
+    }
+    st.samples.push_back(std::move(s));
+  }
+
+  void WriteRows(std::size_t k, const tracker::TrackEstimate& est, const Pose2& world_T_vehicle,
+                 const std::string& object) {
+    if (!writing_) return;
+    writer_.AddEstimate(options_.trackers[k], object, est, world_T_vehicle, options_.write_grids);
+  }
+
+  void Score(RunResult& result) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t k = 0; k < options_.trackers.size(); ++k) {
+      for (std::size_t o = 0; o < targets_.size(); ++o) {
+        PairState& st = pairs_[k][o];
+        ObjectResult r;
+        r.tracker = options_.trackers[k];
+        r.object = targets_[o];
+        std::vector<StepSample> steps;
+        steps.reserve(st.samples.size());
+        for (const ScoredSample& s : st.samples) steps.push_back(s.step);
+        r.metrics = TrajectoryMetrics(steps, options_.timing);
+        r.metrics["track_losses"] = std::max(0, st.tracks_created - 1);
+        if (options_.association == "pipeline") r.metrics["id_switches"] = st.id_switches;
+        double mean_iou = nan;
+        if (!st.hull_iou_all.empty()) {
+          double sum = 0;
+          for (double v : st.hull_iou_all) sum += v;
+          mean_iou = sum / static_cast<double>(st.hull_iou_all.size());
+        }
+        r.metrics["hull_iou_mean"] = mean_iou;
+        r.metrics["hull_iou"] = r.metrics["hull_coverage"] = r.metrics["hull_excess_area"] = nan;
+        r.metrics["cell_precision"] = r.metrics["cell_recall"] = nan;
+        if (st.has_final) {
+          const sim::ObjectInfo& info = sim_.Objects()[object_index_.at(targets_[o])];
+          const tracker::Polygon truth_world = Transform(st.final_world_T_object, info.polygon);
+          if (st.final_estimate.hull.size() >= 3) {
+            const HullScore h =
+                ScoreHull(truth_world, Transform(st.final_world_T_vehicle, st.final_estimate.hull));
+            r.metrics["hull_iou"] = h.iou;
+            r.metrics["hull_coverage"] = h.coverage;
+            r.metrics["hull_excess_area"] = h.excess_area;
+          }
+          if (st.final_estimate.has_grid && st.final_estimate.grid.cell_size > 0.0) {
+            CellScoreOptions copt;
+            copt.occupied_threshold = options_.tracker_options.grid.hull_threshold;
+            const CellScore c = ScoreGridCells(
+                st.final_estimate.grid, st.final_world_T_vehicle * st.final_estimate.grid.vehicle_T_grid,
+                truth_world, copt);
+            r.metrics["cell_precision"] = c.precision;
+            r.metrics["cell_recall"] = c.recall;
+          }
+        }
+        if (options_.keep_samples) r.samples = std::move(st.samples);
+        result.objects.push_back(std::move(r));
+      }
+      if (options_.association == "pipeline") {
+        const SceneAccum& sc = scene_[k];
+        const double n = std::max(1, sc.scans);
+        MetricMap m;
+        m["gospa_mean"] = sc.gospa_sum / n;
+        m["gospa_localization_mean"] = sc.loc_sum / n;
+        m["false_tracks_mean"] = sc.false_sum / n;
+        m["missed_objects_mean"] = sc.missed_sum / n;
+        double switches = 0;
+        for (const PairState& st : pairs_[k]) switches += st.id_switches;
+        m["id_switches"] = switches;
+        result.scene[options_.trackers[k]] = m;
+      }
+    }
+  }
+
+  void Write(const RunResult& result) {
+    const std::string& dir = options_.out_dir;
+    std::filesystem::create_directories(dir);
+    recorder_->Write(dir);
+    tracker::WriteFileAtomic(dir + "/run.json", RunJson(result));
+    writer_.Write(dir);
+    tracker::WriteFileAtomic(dir + "/metrics.json", MetricsJson(result));
+  }
+
+  std::string RunJson(const RunResult& result) const {
+    nlohmann::ordered_json j;
+    j["scenario"] = spec_.name;
+    j["scenario_file"] = options_.scenario_path;
+    j["seed"] = options_.seed;
+    j["trackers"] = options_.trackers;
+    j["association"] = options_.association;
+    j["perturbed"] = options_.perturb;
+    j["duration"] = result.duration;
+    j["scan_period"] = sim_.ScanPeriod();
+    j["scans"] = result.scans;
+    j["sensors"] = nlohmann::ordered_json::array();
+    for (const tracker::SensorInfo& s : sim_.Sensors()) {
+      nlohmann::ordered_json js;
+      js["id"] = s.id;
+      js["x"] = s.vehicle_T_sensor.x;
+      js["y"] = s.vehicle_T_sensor.y;
+      js["z"] = s.mount_height;
+      js["yaw"] = s.vehicle_T_sensor.yaw;
+      js["pitch"] = s.pitch;
+      js["min_azimuth"] = s.min_azimuth;
+      js["max_azimuth"] = s.max_azimuth;
+      js["max_range"] = s.max_range;
+      j["sensors"].push_back(js);
+    }
+    if (!spec_.lanes.empty()) {
+      j["lanes"] = nlohmann::ordered_json::array();
+      for (const sim::LaneSpec& l : spec_.lanes)
+        j["lanes"].push_back({{"from", {l.from.x(), l.from.y()}}, {"to", {l.to.x(), l.to.y()}},
+                              {"width", l.width}});
+    }
+    nlohmann::ordered_json statics = nlohmann::ordered_json::array();
+    for (const sim::ObjectInfo& o : sim_.Objects())
+      if (o.is_static) statics.push_back(o.id);
+    if (!statics.empty()) j["statics"] = statics;
+    j["targets"] = targets_;
+    return j.dump(2) + "\n";
+  }
+
+  const sim::ScenarioSpec& spec_;
+  const RunOptions& options_;
+  sim::Simulation sim_;
+  std::vector<std::string> targets_;  // tracked objects: moving, not the ego
+  std::map<std::string, std::size_t> object_index_;
+  std::vector<std::vector<PairState>> pairs_;  // [tracker kind][target]
+  std::vector<SceneAccum> scene_;
+  std::vector<int> next_track_id_;
+  std::vector<tracker::Pipeline> pipelines_;
+  std::vector<std::map<int, std::string>> track_labels_;  // pipeline track id -> target label
+  std::map<std::string, double> visible_;
+  std::map<std::string, bool> in_fov_;
+  std::map<std::string, int> returns_;
+  bool writing_ = false;
+  std::unique_ptr<sim::SimulationRecorder> recorder_;
+  TrackWriter writer_;
+};
+
+}  // namespace
+
+RunResult RunScenarioSpec(const sim::ScenarioSpec& spec, const RunOptions& options) {
+  options.Validate();
+  Runner runner(spec, options);
+  return runner.Run();
+}
+
+RunResult RunScenario(const RunOptions& options) {
+  sim::ScenarioSpec spec = LoadScenarioOrThrow(options.scenario_path);
+  if (options.perturb)
+    spec = sim::ApplyPerturbations(spec, tracker::DeriveSeed(options.seed, "perturbation"));
+  return RunScenarioSpec(spec, options);
+}
+
+std::string MetricsJson(const RunResult& result) {
+  nlohmann::ordered_json j;
+  j["scenario"] = result.scenario;
+  j["seed"] = result.seed;
+  j["association"] = result.association;
+  j["trackers"] = nlohmann::ordered_json::object();
+  for (const std::string& t : result.trackers) {
+    nlohmann::ordered_json objects = nlohmann::ordered_json::object();
+    for (const ObjectResult& o : result.objects)
+      if (o.tracker == t) objects[o.object] = MetricsToJson(o.metrics);
+    j["trackers"][t]["objects"] = objects;
+    if (result.scene.count(t)) j["trackers"][t]["scene"] = MetricsToJson(result.scene.at(t));
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace shapetrack::eval
