@@ -20,7 +20,8 @@
 //  6. M-of-N confirmation; deletion after `max_coast_time` without points, when a missed track's
 //     reference leaves every scanner's field of view, or a tentative track misses twice.
 //  7. Moving vs static from the track's motion over ground (speed and displacement since birth,
-//     with hysteresis), so static obstacles never become moving tracks.
+//     with hysteresis, and the aperture rule for line-like segments), so static obstacles never
+//     become moving tracks.
 #pragma once
 
 #include <cstdint>
@@ -65,12 +66,18 @@ struct TrackManagementOptions {
 };
 
 struct MotionClassOptions {
-  double moving_speed = 1.5;      ///< m/s over ground to become moving ...
+  double moving_speed = 0.8;      ///< m/s over ground to become moving ...
   double min_displacement = 1.5;  ///< m ... having moved this far over ground since birth ...
   int min_moving_updates = 3;     ///< ... for this many consecutive initialized updates
-  double static_speed = 0.5;      ///< m/s; a moving track below this ...
+  double static_speed = 0.3;      ///< m/s; a moving track below this ...
   int min_static_updates = 25;    ///< ... for this many consecutive updates becomes static
   double max_moving_extent = 25.0;///< m; segments longer than this (walls, kerbs) never move
+  /// Aperture rule: a line-like segment (thinner than line_max_width across its main axis and
+  /// longer than line_min_length along it, e.g. a piece of wall seen at a grazing angle) only
+  /// counts as moving if its velocity across the line exceeds moving_speed: motion along a
+  /// straight line cannot be observed, and a static wall piece seems to move with the ego.
+  double line_max_width = 0.3;    ///< m
+  double line_min_length = 1.5;   ///< m
 
   std::string Validate() const;
 };

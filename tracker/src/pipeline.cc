@@ -1,0 +1,117 @@
+#include "shapetrack/tracker/pipeline.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "shapetrack/tracker/factory.h"
+#include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/scan_merge.h"
+
+namespace shapetrack::tracker {
+namespace {
+
+void AppendPrefixed(std::string& out, const std::string& prefix, const std::string& errors) {
+  std::size_t start = 0;
+  while (start < errors.size()) {
+    std::size_t end = errors.find("; ", start);
+    if (end == std::string::npos) end = errors.size();
+    if (!out.empty()) out += "; ";
+    out += prefix + "." + errors.substr(start, end - start);
+    start = end + 2;
+  }
+}
+
+// The trackers that model the scanner geometry get the mount poses unless the caller set them.
+TrackerOptions WithSensors(TrackerOptions options, const std::vector<SensorInfo>& sensors) {
+  int max_id = -1;
+  for (const SensorInfo& s : sensors) max_id = std::max(max_id, s.id);
+  if (max_id < 0) return options;
+  if (options.box.sensor_origins.empty()) {
+    options.box.sensor_origins.assign(static_cast<std::size_t>(max_id + 1), Vec2::Zero());
+    for (const SensorInfo& s : sensors)
+      if (s.id >= 0) options.box.sensor_origins[static_cast<std::size_t>(s.id)] = s.vehicle_T_sensor.Translation();
+  }
+  if (options.grid.vehicle_T_sensor.empty()) {
+    options.grid.vehicle_T_sensor.assign(static_cast<std::size_t>(max_id + 1), Pose2{});
+    for (const SensorInfo& s : sensors)
+      if (s.id >= 0) options.grid.vehicle_T_sensor[static_cast<std::size_t>(s.id)] = s.vehicle_T_sensor;
+  }
+  return options;
+}
+
+TrackerFactory NamedFactory(const std::string& name, const TrackerOptions& options,
+                            const std::vector<SensorInfo>& sensors) {
+  const std::vector<std::string> names = TrackerNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string known;
+    for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("unknown tracker '" + name + "' (known: " + known + ")");
+  }
+  const TrackerOptions with = WithSensors(options, sensors);
+  const std::string problems = with.Validate();
+  if (!problems.empty()) throw std::invalid_argument("tracker options: " + problems);
+  return [name, with](int track_id, uint64_t seed) { return MakeObjectTracker(name, with, seed, track_id); };
+}
+
+}  // namespace
+
+std::string PipelineOptions::Validate() const {
+  std::string out;
+  AppendPrefixed(out, "segmentation", segmentation.Validate());
+  AppendPrefixed(out, "gating", gating.Validate());
+  AppendPrefixed(out, "management", management.Validate());
+  AppendPrefixed(out, "motion", motion.Validate());
+  return out;
+}
+
+Pipeline::Pipeline(std::string tracker, const TrackerOptions& tracker_options,
+                   const PipelineOptions& options, std::vector<SensorInfo> sensors, uint64_t seed)
+    : Pipeline(NamedFactory(tracker, tracker_options, sensors), options, sensors, seed) {}
+
+Pipeline::Pipeline(TrackerFactory factory, const PipelineOptions& options,
+                   std::vector<SensorInfo> sensors, uint64_t seed)
+    : sensors_(std::move(sensors)), options_(options) {
+  const std::string problems = options.Validate();
+  if (!problems.empty()) throw std::invalid_argument("pipeline options: " + problems);
+  manager_ = std::make_unique<TrackManager>(std::move(factory), options.gating, options.management,
+                                            options.motion, sensors_, DeriveSeed(seed, "pipeline"));
+}
+
+Pipeline::~Pipeline() = default;
+Pipeline::Pipeline(Pipeline&&) noexcept = default;
+Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
+
+PipelineOutput Pipeline::Process(const std::vector<Scan>& scans, const EgoMotion& ego) {
+  const MergedScan merged = MergeScans(scans, sensors_);
+  const std::vector<ScanPoint>& points = merged.scan.points;
+  // Sweep reference time: the mean point timestamp (robust to scanners with offset sweeps);
+  // with no points the end of the ego interval.
+  double time = ego.end_time;
+  if (!points.empty()) {
+    double sum = 0.0;
+    for (const ScanPoint& p : points) sum += p.time;
+    time = sum / static_cast<double>(points.size());
+  }
+  const SegmentationResult seg = SegmentSweep(points, sensors_, options_.segmentation);
+  const std::vector<ManagedTrackView> views = manager_->Step(points, seg.segments, time, ego);
+
+  PipelineOutput out;
+  out.time = time;
+  out.num_segments = static_cast<int>(seg.segments.size());
+  out.dropped_invalid_points = merged.dropped_invalid_points;
+  out.num_ground_points = seg.num_ground;
+  out.tracks.reserve(views.size());
+  for (const ManagedTrackView& v : views) {
+    PipelineTrack t;
+    t.id = v.id;
+    t.confirmed = v.confirmed;
+    t.moving = v.moving;
+    t.estimate = v.estimate;
+    t.points.reserve(v.point_indices.size());
+    for (int i : v.point_indices) t.points.push_back(merged.source[static_cast<std::size_t>(i)]);
+    out.tracks.push_back(std::move(t));
+  }
+  return out;
+}
+
+}  // namespace shapetrack::tracker
