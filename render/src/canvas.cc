@@ -271,6 +271,72 @@ struct Canvas::Impl {
     Tri(a, c, d, color);
   }
 
+  void QuadC(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d, const Color& ca, const Color& cb,
+             const Color& cc, const Color& cd) {
+    Push(a, ca); Push(b, cb); Push(c, cc);
+    Push(a, ca); Push(c, cc); Push(d, cd);
+  }
+
+  // Fringe anti-aliasing (used when the framebuffer is not multisampled): every edge gets a
+  // 1 px wide strip whose alpha falls from the fill's alpha to 0, centered on the true edge.
+  bool fringe() const { return samples <= 1; }
+
+  void FillConvex(const std::vector<Vec2>& p, const Color& color) {
+    const std::size_t n = p.size();
+    if (!fringe()) {
+      for (std::size_t i = 1; i + 1 < n; ++i) Tri(p[0], p[i], p[i + 1], color);
+      return;
+    }
+    double area = 0;
+    for (std::size_t i = 0; i < n; ++i) area += p[i].x() * p[(i + 1) % n].y() - p[(i + 1) % n].x() * p[i].y();
+    const double orient = area >= 0 ? 1.0 : -1.0;  // +1: counter-clockwise in (x right, y down) math sense
+    std::vector<Vec2> inner(n), outer(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2& prev = p[(i + n - 1) % n];
+      const Vec2& next = p[(i + 1) % n];
+      Vec2 d0 = p[i] - prev, d1 = next - p[i];
+      if (d0.norm() < 1e-12 || d1.norm() < 1e-12) { inner[i] = outer[i] = p[i]; continue; }
+      d0.normalize(); d1.normalize();
+      // Outward normals for the polygon's orientation.
+      const Vec2 n0 = orient * Vec2(d0.y(), -d0.x()), n1 = orient * Vec2(d1.y(), -d1.x());
+      Vec2 mid = n0 + n1;
+      if (mid.norm() < 1e-9) mid = n0;
+      mid.normalize();
+      const double cosine = std::max(mid.dot(n1), 0.25);
+      const Vec2 off = mid * (0.5 / cosine);
+      inner[i] = p[i] - off;
+      outer[i] = p[i] + off;
+    }
+    const Color clear = color.WithAlpha(0.0f);
+    for (std::size_t i = 1; i + 1 < n; ++i) Tri(inner[0], inner[i], inner[i + 1], color);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t j = (i + 1) % n;
+      QuadC(inner[i], inner[j], outer[j], outer[i], color, color, clear, clear);
+    }
+  }
+
+  // One stroke strip between per-vertex centers with offset vectors `dir` (length = 1 px offset).
+  void StrokeStrip(const std::vector<Vec2>& pts, const std::vector<Vec2>& dir, double width, const Color& color) {
+    const double h = width / 2.0;
+    if (!fringe()) {
+      for (std::size_t i = 0; i + 1 < pts.size(); ++i)
+        Quad(pts[i] + dir[i] * h, pts[i + 1] + dir[i + 1] * h, pts[i + 1] - dir[i + 1] * h, pts[i] - dir[i] * h, color);
+      return;
+    }
+    // Lines thinner than 1 px: a 1 px strip with coverage folded into alpha.
+    const double core = std::max(h - 0.5, 0.0);
+    const Color body = width < 1.0 ? color.WithAlpha(color.a * static_cast<float>(width)) : color;
+    const Color clear = color.WithAlpha(0.0f);
+    const double outer = core + 1.0;
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+      const Vec2 li = pts[i] + dir[i] * core, lj = pts[i + 1] + dir[i + 1] * core;
+      const Vec2 ri = pts[i] - dir[i] * core, rj = pts[i + 1] - dir[i + 1] * core;
+      if (core > 0) Quad(li, lj, rj, ri, body);
+      QuadC(li, lj, pts[i + 1] + dir[i + 1] * outer, pts[i] + dir[i] * outer, body, body, clear, clear);
+      QuadC(ri, rj, pts[i + 1] - dir[i + 1] * outer, pts[i] - dir[i] * outer, body, body, clear, clear);
+    }
+  }
+
   void Flush() {
     if (batch.empty()) return;
     glUniform2f(u_size, static_cast<float>(width), static_cast<float>(height));
@@ -365,7 +431,7 @@ void Canvas::FillPolygon(const std::vector<Vec2>& points, const Color& color) {
   if (points.size() < 3) return;
   Impl& m = *impl_;
   if (IsConvex(points)) {
-    for (std::size_t i = 1; i + 1 < points.size(); ++i) m.Tri(points[0], points[i], points[i + 1], color);
+    m.FillConvex(points, color);
     return;
   }
   // Non-convex: the stencil trick. Every fan triangle inverts the stencil; pixels covered an odd
@@ -388,6 +454,24 @@ void Canvas::FillPolygon(const std::vector<Vec2>& points, const Color& color) {
   m.Quad({x0 - 1, y0 - 1}, {x1 + 1, y0 - 1}, {x1 + 1, y1 + 1}, {x0 - 1, y1 + 1}, color);
   m.Flush();
   glDisable(GL_STENCIL_TEST);
+  if (m.fringe()) {
+    // Edge fringe outside the stencil-filled interior.
+    const std::size_t n = points.size();
+    double area = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      area += points[i].x() * points[(i + 1) % n].y() - points[(i + 1) % n].x() * points[i].y();
+    const double orient = area >= 0 ? 1.0 : -1.0;
+    const Color clear = color.WithAlpha(0.0f);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2& a = points[i];
+      const Vec2& b = points[(i + 1) % n];
+      Vec2 d = b - a;
+      if (d.norm() < 1e-12) continue;
+      d.normalize();
+      const Vec2 out = orient * Vec2(d.y(), -d.x()) * 0.75;
+      m.QuadC(a, b, b + out, a + out, color, color, clear, clear);
+    }
+  }
 }
 
 void Canvas::FillRect(double x0, double y0, double x1, double y1, const Color& color) {
@@ -407,13 +491,13 @@ void Canvas::FillQuads(const std::vector<Vec2>& corners, const std::vector<Color
 void Canvas::FillCircle(const Vec2& center, double radius, const Color& color) {
   if (radius <= 0) return;
   const int n = std::clamp(static_cast<int>(radius * 2.0), 12, 96);
-  Vec2 prev = center + Vec2(radius, 0);
-  for (int i = 1; i <= n; ++i) {
+  std::vector<Vec2> pts;
+  pts.reserve(n);
+  for (int i = 0; i < n; ++i) {
     const double a = 2.0 * kPi * i / n;
-    const Vec2 cur = center + Vec2(radius * std::cos(a), radius * std::sin(a));
-    impl_->Tri(center, prev, cur, color);
-    prev = cur;
+    pts.push_back(center + Vec2(radius * std::cos(a), radius * std::sin(a)));
   }
+  impl_->FillConvex(pts, color);
 }
 
 void Canvas::StrokePolyline(const std::vector<Vec2>& input, double width, const Color& color, bool closed,
@@ -439,8 +523,8 @@ void Canvas::StrokePolyline(const std::vector<Vec2>& input, double width, const 
         const double step = std::min(seg, left);
         const Vec2 e = a + dir * step;
         if (on) {
-          const Vec2 n(-dir.y() * h, dir.x() * h);
-          impl_->Quad(a + n, e + n, e - n, a - n, color);
+          const Vec2 n(-dir.y(), dir.x());
+          impl_->StrokeStrip({a, e}, {n, n}, width, color);
         }
         a = e;
         seg -= step;
@@ -454,31 +538,29 @@ void Canvas::StrokePolyline(const std::vector<Vec2>& input, double width, const 
     return;
   }
   const std::size_t n = pts.size();
-  // Offsets at each vertex (miter, limited to 3 half-widths; beyond that the join is beveled).
-  std::vector<Vec2> left(n), right(n);
+  // Miter direction at each vertex, scaled so that 1 unit is 1 px of perpendicular offset
+  // (limited to 3 px per px; beyond that the join is clipped).
+  std::vector<Vec2> dirs(n);
   auto normal = [&](std::size_t i) {
     const Vec2 d = (pts[i + 1] - pts[i]).normalized();
     return Vec2(-d.y(), d.x());
   };
   for (std::size_t i = 0; i < n; ++i) {
-    Vec2 off;
     if (i == 0 && !closed) {
-      off = normal(0) * h;
+      dirs[i] = normal(0);
     } else if (i == n - 1 && !closed) {
-      off = normal(n - 2) * h;
+      dirs[i] = normal(n - 2);
     } else {
       const Vec2 n0 = normal(i == 0 ? n - 2 : i - 1);
       const Vec2 n1 = normal(i == n - 1 ? 0 : i);
       Vec2 mid = n0 + n1;
       if (mid.norm() < 1e-9) mid = n0;
       mid.normalize();
-      const double cosine = std::max(mid.dot(n1), 1.0 / 3.0);
-      off = mid * (h / cosine);
+      dirs[i] = mid / std::max(mid.dot(n1), 1.0 / 3.0);
     }
-    left[i] = pts[i] + off;
-    right[i] = pts[i] - off;
   }
-  for (std::size_t i = 0; i + 1 < n; ++i) impl_->Quad(left[i], left[i + 1], right[i + 1], right[i], color);
+  (void)h;
+  impl_->StrokeStrip(pts, dirs, width, color);
 }
 
 void Canvas::StrokeLine(const Vec2& a, const Vec2& b, double width, const Color& color) {
@@ -504,7 +586,7 @@ void Canvas::Arrow(const Vec2& from, const Vec2& to, double width, double head, 
   const Vec2 base = to - u * hl;
   const Vec2 n(-u.y(), u.x());
   if (len > hl) StrokeLine(from, base + u * 0.5, width, color);
-  impl_->Tri(to, base + n * (hl * 0.45), base - n * (hl * 0.45), color);
+  impl_->FillConvex({to, base + n * (hl * 0.45), base - n * (hl * 0.45)}, color);
 }
 
 double Canvas::TextWidth(std::string_view text, double size, bool bold) const {

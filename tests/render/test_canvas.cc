@@ -63,9 +63,15 @@ TEST(Canvas, ConcavePolygonLeavesItsNotchEmpty) {
   EXPECT_TRUE(Near(At(img, 2, 2), {0, 0, 0}));
 }
 
-TEST(Canvas, EdgesAreAntiAliased) {
-  Canvas canvas({40, 40});
-  ASSERT_GT(canvas.samples(), 1) << "MSAA unavailable";
+class AntiAliasing : public ::testing::TestWithParam<int> {};
+
+TEST_P(AntiAliasing, EdgesAreAntiAliased) {
+  CanvasOptions o{40, 40};
+  o.samples = GetParam();
+  Canvas canvas(o);
+  if (GetParam() > 1) {
+    ASSERT_GT(canvas.samples(), 1) << "MSAA unavailable";
+  }
   canvas.Clear(Color::Rgb(255, 255, 255));
   // Diagonal edge through pixel centers: some pixels must be intermediate gray.
   canvas.FillPolygon({{0, 0}, {40, 0}, {0, 40}}, Color::Rgb(0, 0, 0));
@@ -76,7 +82,18 @@ TEST(Canvas, EdgesAreAntiAliased) {
     if (v > 20 && v < 235) ++partial;
   }
   EXPECT_GT(partial, 20);
+  // Away from the edge the fill and the background are exact.
+  EXPECT_TRUE(Near(At(img, 5, 5), {0, 0, 0}));
+  EXPECT_TRUE(Near(At(img, 35, 35), {255, 255, 255}));
+  // A thin line still leaves a visible (partial) trace.
+  canvas.Clear(Color::Rgb(255, 255, 255));
+  canvas.StrokeLine({0, 20.3}, {40, 20.3}, 0.6, Color::Rgb(0, 0, 0));
+  const Image thin = canvas.Read();
+  EXPECT_LT(At(thin, 20, 20).r, 235);
+  EXPECT_GT(At(thin, 20, 20).r, 60);
+  EXPECT_TRUE(Near(At(thin, 20, 25), {255, 255, 255}));
 }
+INSTANTIATE_TEST_SUITE_P(FringeAndMsaa, AntiAliasing, ::testing::Values(1, 4));
 
 TEST(Canvas, TranslucentFillBlendsWithBackground) {
   Canvas canvas({16, 16});

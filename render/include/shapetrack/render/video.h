@@ -21,7 +21,7 @@ struct VideoOptions {
   std::string ffmpeg = "ffmpeg";       ///< program name or path
   /// Progress bar on stderr: shown only when stderr is a terminal.
   bool progress = true;
-  int samples = 4;                     ///< MSAA samples
+  int samples = 1;                     ///< MSAA samples; 1 = fringe anti-aliasing (faster)
 
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };

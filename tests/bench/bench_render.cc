@@ -1,0 +1,105 @@
+// Render speed: frames per second at 1280x720 (draw + resolve + read-back; arg 0 default, 1 with
+// beams, 2 with 4x MSAA instead of fringe anti-aliasing), and the whole
+// video pipeline (render + ffmpeg x264 encode) on a synthetic 4 s run, reported as
+// seconds of wall time per second of video (< 1 means faster than real time).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <unistd.h>
+
+#include "shapetrack/render/video.h"
+#include "shapetrack/tracker/io.h"
+
+namespace shapetrack::render {
+namespace {
+
+// A busy scene: the ego, 6 cars with grid tracks (40 x 20 cells), 400 points per scan.
+std::string WriteBusyRun(double duration) {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("shapetrack-bench-render-" + std::to_string(::getpid()))).string();
+  std::filesystem::create_directories(dir);
+  std::ostringstream truth, scans, tracks, shapes, grids, objects;
+  truth << "time,object,x,y,yaw,vx,vy,yaw_rate,cog_x,cog_y\n";
+  scans << "time,sensor,layer,azimuth,range,x,y,label,true_x,true_y\n";
+  tracks << "time,tracker,track,object,x,y,yaw,v,yaw_rate,vx,vy,anchor_x,anchor_y\n";
+  shapes << "time,tracker,track,vertex,x,y\n";
+  objects << "{\"ego\": {\"polygon\": [[-1,-0.9],[3.8,-0.9],[3.8,0.9],[-1,0.9]], \"kind\": \"ego\"}";
+  for (int c = 0; c < 6; ++c)
+    objects << ", \"car" << c << "\": {\"polygon\": [[-2.3,-0.9],[2.3,-0.9],[2.3,0.9],[-2.3,0.9]], \"kind\": \"car\"}";
+  objects << "}";
+  auto F = [](double v) { return tracker::FormatFixed(v, 4); };
+  std::string hex;
+  for (int i = 0; i < 40 * 20; ++i) hex += (i % 7 == 0) ? "f0" : (i % 3 == 0 ? "10" : "80");
+  for (int k = 0; k * 0.08 <= duration + 1e-9; ++k) {
+    const double t = k * 0.08;
+    truth << F(t) << ",ego," << F(10 * t) << ",0,0,10,0,0," << F(10 * t) << ",0\n";
+    for (int c = 0; c < 6; ++c) {
+      const double x = 15 + 8 * c + 5 * t, y = (c % 2 ? 3.5 : -3.5);
+      truth << F(t) << ",car" << c << "," << F(x) << "," << F(y) << ",0,5,0,0," << F(x) << "," << F(y) << "\n";
+      tracks << F(t) << ",grid," << c << ",car" << c << "," << F(x) << "," << F(y) << ",0,5,0,5,0," << F(x - 1) << "," << F(y) << "\n";
+      tracks << F(t) << ",kf," << 10 + c << ",car" << c << "," << F(x - 2) << "," << F(y) << ",0,5,0,5,0," << F(x - 2) << "," << F(y) << "\n";
+      const double hx[4] = {-2.2, 2.2, 2.2, -2.2}, hy[4] = {-0.85, -0.85, 0.85, 0.85};
+      for (int v = 0; v < 4; ++v) shapes << F(t) << ",grid," << c << "," << v << "," << F(x + hx[v]) << "," << F(y + hy[v]) << "\n";
+      grids << "{\"time\":" << F(t) << ",\"tracker\":\"grid\",\"track\":" << c << ",\"cell_size\":0.15,\"width\":40,\"height\":20,"
+            << "\"world_T_grid\":[" << F(x - 3) << "," << F(y - 1.5) << ",0],\"p\":\"" << hex << "\"}\n";
+    }
+    for (int i = 0; i < 400; ++i) {
+      const double a = -0.9 + 1.8 * i / 400.0, r = 10 + 30 * std::abs(std::sin(i * 0.37));
+      scans << F(t - 0.08 + 0.08 * i / 400.0) << "," << i % 2 << "," << i % 4 << "," << F(a) << "," << F(r) << ","
+            << F(r * std::cos(a)) << "," << F(r * std::sin(a)) << ",,0,0\n";
+    }
+  }
+  tracker::WriteFileAtomic(dir + "/truth.csv", truth.str());
+  tracker::WriteFileAtomic(dir + "/scans.csv", scans.str());
+  tracker::WriteFileAtomic(dir + "/tracks.csv", tracks.str());
+  tracker::WriteFileAtomic(dir + "/shapes.csv", shapes.str());
+  tracker::WriteFileAtomic(dir + "/grids.jsonl", grids.str());
+  tracker::WriteFileAtomic(dir + "/objects.json", objects.str());
+  tracker::WriteFileAtomic(dir + "/run.json",
+                           R"({"scenario": "bench", "trackers": ["grid", "kf"], "scan_period": 0.08, "sensors": [
+ {"id": 0, "x": 3.6, "y": 0.8, "yaw": 0.26, "min_azimuth": -0.74, "max_azimuth": 0.74, "max_range": 200},
+ {"id": 1, "x": 3.6, "y": -0.8, "yaw": -0.26, "min_azimuth": -0.74, "max_azimuth": 0.74, "max_range": 200}]})");
+  return dir;
+}
+
+void BM_RenderFrame1280x720(benchmark::State& state) {
+  const std::string dir = WriteBusyRun(2.0);
+  const RunRecord rec = LoadRunRecord(dir);
+  FrameOptions fo;
+  fo.draw_beams = state.range(0) == 1;
+  const FrameRenderer renderer(rec, fo);
+  CanvasOptions co;
+  co.samples = state.range(0) == 2 ? 4 : 1;  // arg 2: 4x MSAA instead of fringe anti-aliasing
+  Canvas canvas(co);
+  double t = 0;
+  for (auto _ : state) {
+    Image img = renderer.Render(canvas, t);
+    benchmark::DoNotOptimize(img.rgb.data());
+    t = std::fmod(t + 0.04, 2.0);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_RenderFrame1280x720)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Video1280x720(benchmark::State& state) {
+  const double duration = 4.0;
+  const std::string dir = WriteBusyRun(duration);
+  const RunRecord rec = LoadRunRecord(dir);
+  VideoOptions vo;
+  vo.progress = false;
+  double wall = 0, video = 0;
+  for (auto _ : state) {
+    const VideoStats s = RenderRunVideo(rec, FrameOptions{}, vo, dir + "/bench.mp4");
+    wall += s.wall_seconds;
+    video += s.video_seconds;
+  }
+  state.counters["wall_per_video_second"] = wall / video;
+  state.counters["fps"] = benchmark::Counter(vo.fps * video / wall);
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_Video1280x720)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+}  // namespace shapetrack::render
