@@ -878,7 +878,17 @@ std::string D(double v) {  // shortest text that reads back as the same double
   if (s == "-0") s = "0";
   return s;
 }
-std::string Deg(double rad) { return D(rad / kDeg); }
+// Degrees text that converts back (x kDeg, as the loader does) to exactly `rad`.
+std::string Deg(double rad) {
+  char buf[64];
+  for (int prec : {15, 16, 17}) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, rad / kDeg);
+    if (std::strtod(buf, nullptr) * kDeg == rad) break;
+  }
+  std::string s = buf;
+  if (s == "-0") s = "0";
+  return s;
+}
 
 std::string Quote(const std::string& s) {
   std::string out = "\"";

@@ -104,7 +104,7 @@ struct SensorSpec {
   double incidence_onset = 60.0 * 3.14159265358979323846 / 180.0;  ///< rad from the normal
   double incidence_max = 80.0 * 3.14159265358979323846 / 180.0;    ///< rad: nothing beyond
   bool ground = true;          ///< beams reaching the flat ground (z = 0) return `ground`
-  double ground_dropout_rate = 0.1;
+  double ground_dropout_rate = 0.5;  ///< asphalt at grazing incidence returns patchily
   double clutter_rate = 0.0;   ///< expected clutter returns per sensor per scan (Poisson)
   double clutter_max_range = 50.0;  ///< m
 };

@@ -1,0 +1,507 @@
+// Box2D world + LD-MRS ray-cast sensor model + exact truth.
+#include "shapetrack/sim/simulation.h"
+
+#include <box2d/box2d.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+
+#include "shapetrack/sim/polygon.h"
+#include "shapetrack/tracker/random.h"
+
+namespace shapetrack::sim {
+using tracker::Polygon;
+using tracker::Pose2;
+using tracker::Vec2;
+
+namespace {
+constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+
+struct FixtureInfo {
+  int body = -1;  // index into bodies; -1 = ego
+  double z_min = 0.0, z_max = 0.0;
+};
+
+struct Hit {
+  double fraction;
+  int fixture;  // index into fixtures
+  Vec2 normal;
+};
+
+// Collects every fixture a ray crosses (Box2D reports them unordered), skipping the ego.
+class CollectHits : public b2RayCastCallback {
+ public:
+  CollectHits(const std::vector<FixtureInfo>& fixtures, std::vector<Hit>* hits) : fixtures_(fixtures), hits_(hits) {}
+  float ReportFixture(b2Fixture* fixture, const b2Vec2& /*point*/, const b2Vec2& normal, float fraction) override {
+    const auto idx = static_cast<int>(fixture->GetUserData().pointer) - 1;
+    if (idx < 0 || fixtures_[static_cast<std::size_t>(idx)].body < 0) return -1.0f;  // ego: ignore
+    hits_->push_back(Hit{fraction, idx, Vec2(normal.x, normal.y)});
+    return 1.0f;  // keep going: the height bands decide per layer which hit counts
+  }
+
+ private:
+  const std::vector<FixtureInfo>& fixtures_;
+  std::vector<Hit>* hits_;
+};
+
+struct Beam {
+  double azimuth;          // nominal, sensor frame
+  double time_offset;      // s after the scan start
+  std::vector<int> layers; // layers whose FOV contains the azimuth
+};
+
+}  // namespace
+
+struct Simulation::Impl {
+  ScenarioSpec spec;
+  uint64_t seed = 0;
+  double scan_period = 0.04;
+  int num_frames = 0;
+  int frame = 0;
+  ObjectInfo ego_info;
+  Trajectory ego_traj;
+  Vec2 ego_centroid = Vec2::Zero();
+  std::vector<ObjectInfo> infos;
+  std::vector<Trajectory> trajs;
+  std::vector<Vec2> centroids;
+  std::vector<std::vector<Beam>> beams;  // per sensor
+  std::vector<tracker::Rng> sensor_rng;
+  tracker::Rng ego_rng;
+
+  b2World world{b2Vec2(0.0f, 0.0f)};
+  std::vector<b2Body*> bodies;  // parallel to infos
+  b2Body* ego_body = nullptr;
+  std::vector<FixtureInfo> fixtures;
+  long long posed_index = std::numeric_limits<long long>::min();
+  std::vector<Hit> hits;
+
+  explicit Impl(const ScenarioSpec& s, uint64_t sd) : spec(s), seed(sd), ego_traj(s.ego.motion) {}
+
+  static ObjectInfo MakeInfo(const ObjectSpec& o) {
+    ObjectInfo info;
+    info.id = o.id;
+    info.kind = o.kind;
+    info.is_static = o.is_static;
+    info.parts = o.shape.parts;
+    info.appear = o.appear;
+    info.disappear = o.disappear;
+    if (o.shape.parts.empty()) throw std::invalid_argument("object '" + o.id + "' has no shape");
+    std::vector<Polygon> polys;
+    info.z_min = std::numeric_limits<double>::infinity();
+    info.z_max = -std::numeric_limits<double>::infinity();
+    for (const ShapePart& p : o.shape.parts) {
+      const auto problems = PolygonProblems(p.polygon);
+      if (!problems.empty()) throw std::invalid_argument("object '" + o.id + "': " + problems[0]);
+      polys.push_back(Normalized(p.polygon));
+      info.z_min = std::min(info.z_min, p.z_min);
+      info.z_max = std::max(info.z_max, p.z_max);
+    }
+    info.polygon = UnionOutline(polys);
+    return info;
+  }
+
+  b2Body* MakeBody(const ObjectInfo& info, int index, bool is_static) {
+    b2BodyDef def;
+    def.type = is_static ? b2_staticBody : b2_kinematicBody;
+    b2Body* body = world.CreateBody(&def);
+    for (const ShapePart& part : info.parts) {
+      // Box2D keeps its asserts and silently takes the convex hull of concave input: only
+      // validated convex pieces of <= 8 vertices reach it.
+      for (const Polygon& piece : ConvexDecomposition(Normalized(part.polygon), b2_maxPolygonVertices)) {
+        if (piece.size() < 3 || piece.size() > static_cast<std::size_t>(b2_maxPolygonVertices) ||
+            !IsStrictlyConvex(piece, 1e-4) || SignedArea(piece) < 1e-6) {
+          throw std::invalid_argument("object '" + info.id + "': polygon cannot be decomposed for Box2D");
+        }
+        b2Vec2 pts[b2_maxPolygonVertices];
+        for (std::size_t i = 0; i < piece.size(); ++i) {
+          pts[i].Set(static_cast<float>(piece[i].x()), static_cast<float>(piece[i].y()));
+        }
+        b2PolygonShape shape;
+        shape.Set(pts, static_cast<int32>(piece.size()));
+        b2FixtureDef fd;
+        fd.shape = &shape;
+        fd.isSensor = true;
+        fixtures.push_back(FixtureInfo{index, part.z_min, part.z_max});
+        fd.userData.pointer = fixtures.size();  // 1-based index into fixtures
+        body->CreateFixture(&fd);
+      }
+    }
+    return body;
+  }
+
+  void BuildBeams() {
+    for (const SensorSpec& s : spec.sensors) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const LayerSpec& l : s.layers) {
+        lo = std::min(lo, l.min_azimuth);
+        hi = std::max(hi, l.max_azimuth);
+      }
+      std::vector<Beam> list;
+      // The mirror turns at 2*pi*f from the largest azimuth to the smallest.
+      for (long k = 0;; ++k) {
+        const double az = hi - static_cast<double>(k) * s.angular_step;
+        if (az < lo - 1e-9) break;
+        Beam b;
+        b.azimuth = az;
+        b.time_offset = (hi - az) / (kTwoPi * s.frequency);
+        for (std::size_t i = 0; i < s.layers.size(); ++i) {
+          if (az >= s.layers[i].min_azimuth - 1e-9 && az <= s.layers[i].max_azimuth + 1e-9) {
+            b.layers.push_back(static_cast<int>(i));
+          }
+        }
+        if (!b.layers.empty()) list.push_back(std::move(b));
+      }
+      beams.push_back(std::move(list));
+    }
+  }
+
+  bool Present(const ObjectInfo& info, double t) const { return t >= info.appear && t < info.disappear; }
+
+  TruthState Truth(int index, double t) const {  // index -1 = ego
+    const ObjectInfo& info = index < 0 ? ego_info : infos[static_cast<std::size_t>(index)];
+    const Trajectory& traj = index < 0 ? ego_traj : trajs[static_cast<std::size_t>(index)];
+    const Vec2& c = index < 0 ? ego_centroid : centroids[static_cast<std::size_t>(index)];
+    const Trajectory::State st = traj.At(t);
+    TruthState ts;
+    ts.time = t;
+    ts.object = info.id;
+    ts.world_T_object = st.pose;
+    ts.velocity = st.speed * Vec2(std::cos(st.pose.yaw), std::sin(st.pose.yaw));
+    ts.yaw_rate = st.yaw_rate;
+    ts.cog_world = st.pose * c;
+    ts.present = index < 0 ? true : Present(info, t);
+    return ts;
+  }
+
+  // Poses every body at physics step j (beams use the nearest step's poses).
+  void PoseWorld(long long j) {
+    if (j == posed_index) return;
+    posed_index = j;
+    const double t = static_cast<double>(j) * spec.physics_dt;
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const bool present = Present(infos[i], t);
+      if (bodies[i]->IsEnabled() != present) bodies[i]->SetEnabled(present);
+      if (present && !infos[i].is_static) {
+        const Pose2 p = trajs[i].At(t).pose;
+        bodies[i]->SetTransform(b2Vec2(static_cast<float>(p.x), static_cast<float>(p.y)), static_cast<float>(p.yaw));
+      }
+    }
+    const Pose2 e = ego_traj.At(t).pose;
+    ego_body->SetTransform(b2Vec2(static_cast<float>(e.x), static_cast<float>(e.y)), static_cast<float>(e.yaw));
+    // Flushes the broad-phase move buffer (kinematic/static bodies never form contacts).
+    world.Step(static_cast<float>(spec.physics_dt), 1, 1);
+  }
+
+  long long StepIndex(double t) const { return std::llround(t / spec.physics_dt); }
+
+  Pose2 WorldTSensor(std::size_t s, double t) const {
+    return ego_traj.At(t).pose * spec.sensors[s].mount;
+  }
+
+  // Ray cast from `origin` along `angle` over `length`; fills `hits` sorted by distance.
+  void Cast(const Vec2& origin, double angle, double length) {
+    hits.clear();
+    const Vec2 end = origin + length * Vec2(std::cos(angle), std::sin(angle));
+    const b2Vec2 p1(static_cast<float>(origin.x()), static_cast<float>(origin.y()));
+    const b2Vec2 p2(static_cast<float>(end.x()), static_cast<float>(end.y()));
+    if (b2DistanceSquared(p1, p2) <= 0.0f) return;  // Box2D asserts on zero-length rays
+    CollectHits cb(fixtures, &hits);
+    world.RayCast(&cb, p1, p2);
+    std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
+      return a.fraction != b.fraction ? a.fraction < b.fraction : a.fixture < b.fixture;
+    });
+  }
+
+  double DropoutProbability(const SensorSpec& s, double incidence) const {
+    if (incidence <= s.incidence_onset) return s.dropout_rate;
+    if (incidence >= s.incidence_max) return 1.0;
+    const double u = (incidence - s.incidence_onset) / (s.incidence_max - s.incidence_onset);
+    return s.dropout_rate + (1.0 - s.dropout_rate) * u * u;
+  }
+
+  void SweepSensor(std::size_t si, double start, SimFrame* out, std::vector<int>* counts) {
+    const SensorSpec& s = spec.sensors[si];
+    tracker::Rng& rng = sensor_rng[si];
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    tracker::Scan& scan = out->scans[si];
+    std::vector<PointTruth>& truth = out->point_truth[si];
+    const double cast_length = s.max_range;
+    for (const Beam& beam : beams[si]) {
+      const double t = start + beam.time_offset;
+      PoseWorld(StepIndex(t));
+      const Pose2 w_T_s = WorldTSensor(si, t);
+      const double jitter = s.azimuth_jitter > 0.0 ? s.azimuth_jitter * gauss(rng) : 0.0;
+      const double angle = w_T_s.yaw + beam.azimuth + jitter;
+      const Vec2 origin = w_T_s.Translation();
+      const Vec2 dir(std::cos(angle), std::sin(angle));
+      Cast(origin, angle, cast_length);
+      for (int layer : beam.layers) {
+        const double e = s.pitch + s.layers[static_cast<std::size_t>(layer)].elevation;
+        const double slope = std::tan(e);
+        // The closest body whose height band contains the beam height z + d tan(e).
+        double d_hit = std::numeric_limits<double>::infinity();
+        const Hit* hit = nullptr;
+        for (const Hit& h : hits) {
+          const double d = static_cast<double>(h.fraction) * cast_length;
+          const double z = s.z + d * slope;
+          const FixtureInfo& f = fixtures[static_cast<std::size_t>(h.fixture)];
+          if (z >= f.z_min && z <= f.z_max) {
+            d_hit = d;
+            hit = &h;
+            break;
+          }
+        }
+        const double d_ground = slope < 0.0 ? s.z / -slope : std::numeric_limits<double>::infinity();
+        std::string label;
+        double d = 0.0;
+        if (d_ground < d_hit) {
+          if (!s.ground) continue;  // the flat ground still stops the beam
+          d = d_ground;
+          if (d / std::cos(e) > s.max_range || d / std::cos(e) < s.min_range) continue;
+          if (uni(rng) < s.ground_dropout_rate) continue;
+          label = "ground";
+        } else if (hit) {
+          d = d_hit;
+          if (d / std::cos(e) > s.max_range || d / std::cos(e) < s.min_range) continue;
+          const double cos_inc = std::min(1.0, std::abs(hit->normal.dot(dir)));
+          if (uni(rng) < DropoutProbability(s, std::acos(cos_inc))) continue;
+          const int body = fixtures[static_cast<std::size_t>(hit->fixture)].body;
+          label = infos[static_cast<std::size_t>(body)].id;
+          ++(*counts)[static_cast<std::size_t>(body)];
+        } else {
+          continue;  // nothing within range
+        }
+        const double r_true = d / std::cos(e);
+        double r = r_true + (s.range_sigma > 0.0 ? s.range_sigma * gauss(rng) : 0.0);
+        if (s.range_resolution > 0.0) r = std::round(r / s.range_resolution) * s.range_resolution;
+        r = std::max(0.0, r);
+        tracker::ScanPoint p;
+        p.time = t;
+        p.sensor = static_cast<int>(si);
+        p.layer = layer;
+        p.azimuth = beam.azimuth;
+        p.range = r;
+        const double dh = r * std::cos(e);
+        p.p_vehicle = s.mount * Vec2(dh * std::cos(beam.azimuth), dh * std::sin(beam.azimuth));
+        scan.points.push_back(p);
+        truth.push_back(PointTruth{label, origin + d * dir});
+      }
+    }
+    // Clutter: Poisson count, uniform over the beams, the beam's layers and range.
+    if (s.clutter_rate > 0.0 && !beams[si].empty()) {
+      std::poisson_distribution<int> count(s.clutter_rate);
+      const int n = count(rng);
+      std::uniform_int_distribution<std::size_t> pick_beam(0, beams[si].size() - 1);
+      for (int k = 0; k < n; ++k) {
+        const Beam& beam = beams[si][pick_beam(rng)];
+        std::uniform_int_distribution<std::size_t> pick_layer(0, beam.layers.size() - 1);
+        const int layer = beam.layers[pick_layer(rng)];
+        const double r = s.min_range + uni(rng) * (std::max(s.min_range, s.clutter_max_range) - s.min_range);
+        const double e = s.pitch + s.layers[static_cast<std::size_t>(layer)].elevation;
+        const double t = start + beam.time_offset;
+        tracker::ScanPoint p;
+        p.time = t;
+        p.sensor = static_cast<int>(si);
+        p.layer = layer;
+        p.azimuth = beam.azimuth;
+        p.range = r;
+        const Vec2 p_sensor = r * std::cos(e) * Vec2(std::cos(beam.azimuth), std::sin(beam.azimuth));
+        p.p_vehicle = s.mount * p_sensor;
+        scan.points.push_back(p);
+        truth.push_back(PointTruth{"clutter", WorldTSensor(si, t) * p_sensor});
+      }
+      // Keep the points in sweep order (time, then layer).
+      std::vector<std::size_t> order(scan.points.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const auto& pa = scan.points[a];
+        const auto& pb = scan.points[b];
+        return pa.time != pb.time ? pa.time < pb.time : pa.layer < pb.layer;
+      });
+      std::vector<tracker::ScanPoint> pts;
+      std::vector<PointTruth> tr;
+      for (std::size_t i : order) {
+        pts.push_back(scan.points[i]);
+        tr.push_back(truth[i]);
+      }
+      scan.points = std::move(pts);
+      truth = std::move(tr);
+    }
+  }
+
+  bool InFov(const SensorSpec& s, double az, double range) const {
+    if (range < s.min_range || range > s.max_range) return false;
+    for (const LayerSpec& l : s.layers) {
+      if (az >= l.min_azimuth && az <= l.max_azimuth) return true;
+    }
+    return false;
+  }
+
+  // FOV and line-of-sight statistics at the middle of the sweep (2-D, heights ignored).
+  ObjectScanStats Stats(std::size_t si, std::size_t oi, double t) {
+    const SensorSpec& s = spec.sensors[si];
+    ObjectScanStats st;
+    st.object = infos[oi].id;
+    st.sensor = static_cast<int>(si);
+    PoseWorld(StepIndex(t));
+    const double tj = static_cast<double>(StepIndex(t)) * spec.physics_dt;
+    const Pose2 w_T_o = trajs[oi].At(tj).pose;
+    const Pose2 w_T_s = WorldTSensor(si, t);
+    const Pose2 s_T_w = w_T_s.Inverse();
+    const Polygon& poly = infos[oi].polygon;
+    constexpr double kSpacing = 0.2;  // m between outline samples
+    double total = 0.0, visible = 0.0;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Vec2 a = w_T_o * poly[i], b = w_T_o * poly[(i + 1) % poly.size()];
+      const double len = (b - a).norm();
+      const int n = std::max(1, static_cast<int>(std::ceil(len / kSpacing)));
+      for (int k = 0; k < n; ++k) {
+        const Vec2 q = a + (b - a) * ((k + 0.5) / n);
+        total += len / n;
+        const Vec2 q_s = s_T_w * q;
+        const double range = q_s.norm();
+        if (!InFov(s, std::atan2(q_s.y(), q_s.x()), range)) continue;
+        st.in_fov = true;
+        const double angle = std::atan2(q.y() - w_T_s.y, q.x() - w_T_s.x);
+        Cast(w_T_s.Translation(), angle, range + 0.05);
+        if (!hits.empty()) {
+          const Hit& h = hits.front();
+          const double d = static_cast<double>(h.fraction) * (range + 0.05);
+          if (fixtures[static_cast<std::size_t>(h.fixture)].body == static_cast<int>(oi) && std::abs(d - range) < 0.03) {
+            visible += len / n;
+          }
+        }
+      }
+    }
+    st.visible_fraction = total > 0.0 ? visible / total : 0.0;
+    return st;
+  }
+};
+
+Simulation::Simulation(const ScenarioSpec& spec, uint64_t seed) : impl_(std::make_unique<Impl>(spec, seed)) {
+  Impl& m = *impl_;
+  if (spec.sensors.empty()) throw std::invalid_argument("a simulation needs at least one sensor");
+  if (!(spec.physics_dt > 0.0) || !(spec.duration > 0.0)) throw std::invalid_argument("duration and physics_dt must be > 0");
+  for (const SensorSpec& s : spec.sensors) {
+    if (s.frequency != spec.sensors[0].frequency) throw std::invalid_argument("all sensors must share one frequency");
+    if (!(s.angular_step > 0.0) || s.layers.empty()) throw std::invalid_argument("sensor needs layers and a step > 0");
+  }
+  m.scan_period = 1.0 / spec.sensors[0].frequency;
+  m.num_frames = static_cast<int>(std::floor(spec.duration / m.scan_period + 1e-9));
+  m.ego_info = Impl::MakeInfo(spec.ego);
+  m.ego_info.id = "ego";
+  m.ego_centroid = Centroid(m.ego_info.polygon);
+  m.ego_body = m.MakeBody(m.ego_info, -1, false);
+  for (std::size_t i = 0; i < spec.objects.size(); ++i) {
+    const ObjectSpec& o = spec.objects[i];
+    m.infos.push_back(Impl::MakeInfo(o));
+    m.trajs.emplace_back(o.motion);
+    m.centroids.push_back(Centroid(m.infos.back().polygon));
+    b2Body* body = m.MakeBody(m.infos.back(), static_cast<int>(i), o.is_static);
+    if (o.is_static) {
+      body->SetTransform(b2Vec2(static_cast<float>(o.motion.start.x), static_cast<float>(o.motion.start.y)),
+                         static_cast<float>(o.motion.start.yaw));
+    }
+    m.bodies.push_back(body);
+  }
+  m.BuildBeams();
+  for (std::size_t i = 0; i < spec.sensors.size(); ++i) m.sensor_rng.emplace_back(tracker::DeriveSeed(seed, "sensor", i));
+  m.ego_rng.seed(tracker::DeriveSeed(seed, "ego"));
+}
+
+Simulation::~Simulation() = default;
+
+const std::vector<ObjectInfo>& Simulation::Objects() const { return impl_->infos; }
+const ObjectInfo& Simulation::Ego() const { return impl_->ego_info; }
+double Simulation::Duration() const { return impl_->spec.duration; }
+double Simulation::ScanPeriod() const { return impl_->scan_period; }
+double Simulation::PhysicsDt() const { return impl_->spec.physics_dt; }
+bool Simulation::Done() const { return impl_->frame >= impl_->num_frames; }
+
+std::vector<tracker::SensorInfo> Simulation::Sensors() const {
+  std::vector<tracker::SensorInfo> out;
+  for (std::size_t i = 0; i < impl_->spec.sensors.size(); ++i) {
+    const SensorSpec& s = impl_->spec.sensors[i];
+    tracker::SensorInfo info;
+    info.id = static_cast<int>(i);
+    info.vehicle_T_sensor = s.mount;
+    info.min_azimuth = std::numeric_limits<double>::infinity();
+    info.max_azimuth = -std::numeric_limits<double>::infinity();
+    for (const LayerSpec& l : s.layers) {
+      info.min_azimuth = std::min(info.min_azimuth, l.min_azimuth);
+      info.max_azimuth = std::max(info.max_azimuth, l.max_azimuth);
+    }
+    info.max_range = s.max_range;
+    info.range_sigma = std::hypot(s.range_sigma, s.range_resolution / std::sqrt(12.0));
+    info.azimuth_sigma = s.azimuth_jitter;
+    out.push_back(info);
+  }
+  return out;
+}
+
+TruthState Simulation::TruthAt(const std::string& object, double t) const {
+  if (object == "ego") return impl_->Truth(-1, t);
+  for (std::size_t i = 0; i < impl_->infos.size(); ++i) {
+    if (impl_->infos[i].id == object) return impl_->Truth(static_cast<int>(i), t);
+  }
+  throw std::invalid_argument("unknown object '" + object + "'");
+}
+
+SimFrame Simulation::Step() {
+  Impl& m = *impl_;
+  if (Done()) throw std::logic_error("Simulation::Step after the end of the scenario");
+  SimFrame f;
+  f.start_time = m.frame * m.scan_period;
+  f.end_time = (m.frame + 1) * m.scan_period;
+  const std::size_t ns = m.spec.sensors.size();
+  f.scans.resize(ns);
+  f.point_truth.resize(ns);
+  for (std::size_t si = 0; si < ns; ++si) {
+    f.scans[si].sensor = static_cast<int>(si);
+    f.scans[si].start_time = f.start_time;
+    f.scans[si].end_time = f.end_time;
+    std::vector<int> counts(m.infos.size(), 0);
+    m.SweepSensor(si, f.start_time, &f, &counts);
+    const double t_mid = f.start_time + (m.beams[si].empty() ? 0.0 : 0.5 * m.beams[si].back().time_offset);
+    for (std::size_t oi = 0; oi < m.infos.size(); ++oi) {
+      if (!m.Present(m.infos[oi], t_mid)) continue;
+      ObjectScanStats st = m.Stats(si, oi, t_mid);
+      st.points = counts[oi];
+      f.stats.push_back(st);
+    }
+  }
+  // Truth at every physics step in (start, end] (the first frame also holds t = 0).
+  const long long j0 = m.frame == 0 ? 0 : static_cast<long long>(std::floor(f.start_time / m.spec.physics_dt + 1e-9)) + 1;
+  const long long j1 = static_cast<long long>(std::floor(f.end_time / m.spec.physics_dt + 1e-9));
+  double speed_sum = 0.0;
+  for (long long j = j0; j <= j1; ++j) {
+    const double t = static_cast<double>(j) * m.spec.physics_dt;
+    f.truth.push_back(m.Truth(-1, t));
+    for (std::size_t oi = 0; oi < m.infos.size(); ++oi) f.truth.push_back(m.Truth(static_cast<int>(oi), t));
+  }
+  // Ego motion over the scan as a localization module reports it: the mean speed (trapezoid
+  // rule over the physics steps) and the mean yaw rate, plus noise and bias.
+  const long long k0 = m.StepIndex(f.start_time), k1 = m.StepIndex(f.end_time);
+  for (long long j = k0; j <= k1; ++j) {
+    const double w = (j == k0 || j == k1) ? 0.5 : 1.0;
+    speed_sum += w * m.ego_traj.At(static_cast<double>(j) * m.spec.physics_dt).speed;
+  }
+  const double steps = static_cast<double>(std::max<long long>(1, k1 - k0));
+  const double speed = k1 > k0 ? speed_sum / steps : m.ego_traj.At(f.start_time).speed;
+  const double yaw0 = m.ego_traj.At(f.start_time).pose.yaw, yaw1 = m.ego_traj.At(f.end_time).pose.yaw;
+  const double yaw_rate = tracker::WrapAngle(yaw1 - yaw0) / m.scan_period;
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const EgoNoiseSpec& n = m.spec.ego_noise;
+  f.ego.start_time = f.start_time;
+  f.ego.end_time = f.end_time;
+  f.ego.speed = speed + n.speed_bias + n.speed_sigma * gauss(m.ego_rng);
+  f.ego.yaw_rate = yaw_rate + n.yaw_rate_bias + n.yaw_rate_sigma * gauss(m.ego_rng);
+  ++m.frame;
+  return f;
+}
+
+}  // namespace shapetrack::sim
