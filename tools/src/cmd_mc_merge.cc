@@ -1,0 +1,44 @@
+// `shapetrack mc-merge DIR... --out OUT`: merges the shard folders of one Monte-Carlo batch into
+// exactly the result of the unsharded batch (docs/montecarlo.md).
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "shapetrack/eval/montecarlo.h"
+#if __has_include("shapetrack/render/report.h")
+#include "shapetrack/render/report.h"
+#define SHAPETRACK_HAVE_REPORT 1
+#endif
+
+namespace shapetrack::tools {
+namespace {
+
+struct MergeArgs {
+  std::vector<std::string> dirs;
+  std::string out;
+  bool partial = false;
+};
+
+void AddMcMerge(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<MergeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "mc-merge", "Merge Monte-Carlo shard folders into the result of the unsharded batch");
+  cmd->add_option("dirs", args->dirs, "shard folders (written by mc --shard I/N)")->required();
+  cmd->add_option("--out", args->out, "merged output folder")->required();
+  cmd->add_flag("--partial", args->partial, "merge even if runs are missing");
+  cmd->callback([args, &exit_code]() {
+    eval::MergeMonteCarlo(args->dirs, args->out, args->partial);
+#ifdef SHAPETRACK_HAVE_REPORT
+    render::WriteMonteCarloReport(args->out);
+#endif
+    std::fprintf(stderr, "mc-merge: %zu folders -> %s\n", args->dirs.size(), args->out.c_str());
+    exit_code = 0;
+  });
+}
+
+}  // namespace
+}  // namespace shapetrack::tools
+
+SHAPETRACK_COMMAND("mc-merge", &shapetrack::tools::AddMcMerge);

@@ -1,0 +1,66 @@
+// `shapetrack run SCENARIO --out DIR [--seed N] [--trackers grid,kf] [--association oracle|pipeline]`:
+// simulates and tracks in one process and writes the simulate outputs plus run.json, tracks.csv,
+// shapes.csv, grids.jsonl and metrics.json (docs/outputs.md).
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "run_args.h"
+#include "shapetrack/eval/runner.h"
+#if __has_include("shapetrack/render/report.h")
+#include "shapetrack/render/report.h"
+#define SHAPETRACK_HAVE_REPORT 1
+#endif
+
+namespace shapetrack::tools {
+namespace {
+
+struct RunArgs {
+  std::string scenario;
+  std::string out;
+  uint64_t seed = 1;
+  bool no_grids = false;
+  TrackerArgs trackers;
+};
+
+void AddRun(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Simulate a scenario and track it in one process; score against exact truth");
+  cmd->add_option("scenario", args->scenario, "scenario YAML file")->required();
+  cmd->add_option("--out", args->out, "output folder")->required();
+  cmd->add_option("--seed", args->seed, "run seed (simulator, trackers, perturbations)");
+  cmd->add_flag("--no-grids", args->no_grids, "do not write grids.jsonl");
+  AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/true);
+  cmd->callback([args, &exit_code]() {
+    eval::RunOptions options;
+    options.scenario_path = args->scenario;
+    options.seed = args->seed;
+    options.out_dir = args->out;
+    options.write_grids = !args->no_grids;
+    ApplyTrackerArgs(args->trackers, options);
+    try {
+      options.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(std::string("run: ") + e.what());
+    }
+    const eval::RunResult result = eval::RunScenario(options);
+#ifdef SHAPETRACK_HAVE_REPORT
+    render::WriteRunReport(args->out);
+#endif
+    std::fprintf(stderr, "run: %s seed %llu, %d scans in %.1f s -> %s\n", result.scenario.c_str(),
+                 static_cast<unsigned long long>(result.seed), result.scans, result.wall_seconds,
+                 args->out.c_str());
+    PrintMetricsTable(result);
+    exit_code = 0;
+  });
+}
+
+}  // namespace
+}  // namespace shapetrack::tools
+
+SHAPETRACK_COMMAND("run", &shapetrack::tools::AddRun);
