@@ -324,9 +324,15 @@ void BoxTracker::Update(const std::vector<ScanPoint>& points) {
   const double yaw_meas = NearestAxisHeading(fit.box.yaw, x_(2), &k);
   const double lm = (k % 2 == 0) ? fit.box.length : fit.box.width;
   const double wm = (k % 2 == 0) ? fit.box.width : fit.box.length;
+  const double old_length = length_, old_width = width_;
   length_ += (lm > length_ ? options_.extent_grow : options_.extent_shrink) * (lm - length_);
   width_ += (wm > width_ ? options_.extent_grow : options_.extent_shrink) * (wm - width_);
   const Vec2 c = MeasuredCenter(fit, yaw_meas, length_, width_, points);
+  // A revised extent moves the anchored center without any motion of the object: move the
+  // state's center with it, so shape revisions never show up as velocity.
+  const Vec2 shift = c - MeasuredCenter(fit, yaw_meas, old_length, old_width, points);
+  x_(0) += shift.x();
+  x_(1) += shift.y();
 
   Eigen::Matrix<double, 3, 5> h = Eigen::Matrix<double, 3, 5>::Zero();
   h(0, 0) = h(1, 1) = h(2, 2) = 1.0;

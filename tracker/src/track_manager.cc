@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <set>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -87,6 +88,7 @@ std::string GatingOptions::Validate() const {
   c.Positive("max_distance", max_distance);
   if (max_distance < base_distance) c.e << "max_distance: must be >= base_distance; ";
   c.NonNegative("tentative_max_speed", tentative_max_speed);
+  c.NonNegative("coast_gate_rate", coast_gate_rate);
   c.Fraction("min_inlier_fraction", min_inlier_fraction);
   c.Fraction("split_min_fraction", split_min_fraction);
   c.AtLeast("split_min_points", split_min_points, 1);
@@ -104,6 +106,7 @@ std::string TrackManagementOptions::Validate() const {
   c.Positive("max_coast_time", max_coast_time);
   c.NonNegative("fov_margin", fov_margin);
   c.NonNegative("range_margin", range_margin);
+  c.NonNegative("duplicate_distance", duplicate_distance);
   return Join(c.e);
 }
 
@@ -118,6 +121,7 @@ std::string MotionClassOptions::Validate() const {
   c.Positive("max_moving_extent", max_moving_extent);
   c.NonNegative("line_max_width", line_max_width);
   c.NonNegative("line_min_length", line_min_length);
+  c.AtLeast("min_beams", min_beams, 1);
   return Join(c.e);
 }
 
@@ -135,6 +139,7 @@ struct TrackManager::Impl {
     double last_hit_time = 0.0;
     bool confirmed = false, moving = false, too_large = false;
     bool line_like = false;             ///< last points form a thin line (aperture rule)
+    int beams = 0;                      ///< distinct beams (sensor, azimuth) in the last points
     Vec2 line_normal = Vec2::UnitY();   ///< across that line
     bool has_birth_world = false;
     Vec2 birth_world = Vec2::Zero();
@@ -188,6 +193,7 @@ struct TrackManager::Impl {
     } else {
       t.gate = gating.base_distance + gating.tentative_max_speed * std::abs(dt);
     }
+    if (t.hits > 0) t.gate += gating.coast_gate_rate * std::max(0.0, t.time - t.last_hit_time);
     t.gate = std::min(t.gate, gating.max_distance);
   }
 
@@ -396,6 +402,9 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
       }
       t.line_like = hi_minor - lo_minor < m.motion.line_max_width && hi_major - lo_major > m.motion.line_min_length;
       t.line_normal = minor;
+      std::set<std::pair<int, long long>> beams;
+      for (const ScanPoint& p : pts) beams.emplace(p.sensor, std::llround(p.azimuth * 1e5));
+      t.beams = static_cast<int>(beams.size());
       t.shape = Thin(std::move(shape), g.max_shape_points);
       if ((extent.hi - extent.lo).norm() > m.motion.max_moving_extent) t.too_large = true;
     } else {
@@ -416,10 +425,13 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
       const double speed = std::abs(t.estimate.speed);
       const double moved = (world - t.birth_world).norm();
       if (!t.moving) {
+        // Too few beams say nothing about the motion (a lone return sliding along a wall):
+        // such an update neither counts for nor against moving.
+        const bool informative = t.beams >= m.motion.min_beams;
         const bool observable = !t.line_like || std::abs(t.estimate.velocity.dot(t.line_normal)) >= m.motion.moving_speed;
         const bool fast = speed >= m.motion.moving_speed && moved >= m.motion.min_displacement &&
                           !t.too_large && observable;
-        t.moving_count = fast ? t.moving_count + 1 : 0;
+        if (informative) t.moving_count = fast ? t.moving_count + 1 : 0;
         if (t.moving_count >= m.motion.min_moving_updates) {
           t.moving = true;
           t.static_count = 0;
@@ -462,6 +474,16 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
     if (t.confirmed) {
       if (sweep_time - t.last_hit_time > mg.max_coast_time) drop = true;
       if (t.misses > 0 && !m.InsideFov(t.estimate.reference)) drop = true;
+    }
+    if (!drop) {
+      // Older tracks come first (id order): a younger one sitting on an older one is a duplicate.
+      for (const Impl::Track& older : kept) {
+        const bool inside = PolygonDistance(t.estimate.reference, older.estimate.hull) == 0.0;
+        if (inside || (t.estimate.reference - older.estimate.reference).norm() < mg.duplicate_distance) {
+          drop = true;
+          break;
+        }
+      }
     }
     if (!drop) kept.push_back(std::move(t));
   }

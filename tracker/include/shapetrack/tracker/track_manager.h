@@ -44,6 +44,9 @@ struct GatingOptions {
   double sigma_factor = 3.0;         ///< gate += this * sqrt(largest position variance)
   double max_distance = 3.0;         ///< m, upper bound of every gate
   double tentative_max_speed = 40.0; ///< m/s over ground an uninitialized track may move
+  /// m/s: a track without points grows its gate by this per second since its last points
+  /// (partial occlusion before a full one biases the speed; the object reappears off-prediction).
+  double coast_gate_rate = 5.0;
   double min_inlier_fraction = 0.5;  ///< of a segment's points inside the gate, to be gated
   bool split_segments = true;        ///< split a segment shared by several initialized tracks
   double split_min_fraction = 0.2;   ///< a track "touches" a segment with this fraction ...
@@ -61,6 +64,9 @@ struct TrackManagementOptions {
   double max_coast_time = 1.0;    ///< s without points that delete a confirmed track
   double fov_margin = 0.05;       ///< rad; a missed track outside FOV + margin is deleted
   double range_margin = 5.0;      ///< m beyond max_range that still counts as inside
+  /// A younger track whose reference lies inside an older track's hull or within this distance
+  /// of its reference is a duplicate and deleted.
+  double duplicate_distance = 0.5;
 
   std::string Validate() const;
 };
@@ -78,6 +84,8 @@ struct MotionClassOptions {
   /// straight line cannot be observed, and a static wall piece seems to move with the ego.
   double line_max_width = 0.3;    ///< m
   double line_min_length = 1.5;   ///< m
+  /// Updates with points from fewer distinct beams than this carry no motion evidence.
+  int min_beams = 3;
 
   std::string Validate() const;
 };
