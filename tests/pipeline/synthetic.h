@@ -36,7 +36,11 @@ struct SyntheticWorld {
   std::vector<SensorInfo> sensors;
   double azimuth_step = 0.25 * M_PI / 180.0;
   double range_sigma = 0.03;
-  std::vector<int> layers = {1, 2};  ///< layers cast (elevation ignored: no ground here)
+  std::vector<int> layers = {1, 2};  ///< layers cast (elevation ignored for objects)
+  /// Also cast layer 0 downwards: it returns the flat ground (label kGround) where it reaches
+  /// it (SensorInfo mount_height / pitch / layer_elevation) before any object.
+  bool ground = false;
+  static constexpr int kGround = -999;
 
   Pose2 WorldTVehicle(double t) const { return world_T_vehicle_start * CtrvDelta(ego_speed, ego_yaw_rate, t); }
 
@@ -87,6 +91,21 @@ struct SyntheticWorld {
           best = *h;
           label = -1 - static_cast<int>(w);
         }
+      if (ground) {
+        const double angle = s.pitch + s.layer_elevation[0];
+        const double d = angle < 0.0 ? s.mount_height / std::tan(-angle) : 1e300;
+        if (d < best || label != -1000) {
+          ScanPoint p;
+          p.time = t;
+          p.sensor = s.id;
+          p.layer = 0;
+          p.azimuth = az;
+          p.range = std::min(d, best) + noise(rng);
+          p.p_vehicle = s.vehicle_T_sensor * (p.range * Vec2(std::cos(az), std::sin(az)));
+          scan.points.push_back(p);
+          if (labels) labels->push_back(d < best ? kGround : label);
+        }
+      }
       if (label == -1000) continue;
       for (int layer : layers) {
         ScanPoint p;

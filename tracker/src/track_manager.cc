@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <deque>
 #include <set>
 #include <cmath>
 #include <limits>
@@ -93,6 +94,7 @@ std::string GatingOptions::Validate() const {
   c.Fraction("split_min_fraction", split_min_fraction);
   c.AtLeast("split_min_points", split_min_points, 1);
   c.AtLeast("max_shape_points", max_shape_points, 1);
+  c.NonNegative("shape_memory_time", shape_memory_time);
   return Join(c.e);
 }
 
@@ -133,8 +135,14 @@ struct TrackManager::Impl {
     double time = 0.0;           ///< track time of `estimate`
     // Shape relative to the reference point, vehicle-frame axes at `time`: rotated on with the
     // predicted yaw change rather than re-read from a (noisy, at low speed) heading.
-    std::vector<Vec2> shape;
-    std::vector<Vec2> hull;
+    /// Points of the last hits in the (dead-reckoned) world frame, newest last: the shape the
+    /// association gates against, moved on with the track's velocity over ground.
+    struct Memory {
+      double time = 0.0;
+      std::vector<Vec2> world;
+    };
+    std::deque<Memory> memory;
+    std::vector<Vec2> hull_world;  ///< estimate.hull at `time`, world frame
     int sweeps = 0, hits = 0, misses = 0;
     double last_hit_time = 0.0;
     bool confirmed = false, moving = false, too_large = false;
@@ -164,26 +172,27 @@ struct TrackManager::Impl {
   Pose2 world_T_vehicle;  ///< dead-reckoned ego pose, only for displacement over ground
   std::vector<ManagedTrackView> views;
 
+  /// Dead-reckoned ego pose at time `t` (within the current sweep's ego interval).
+  Pose2 WorldTVehicleAt(double t, const EgoMotion& ego) const {
+    return world_T_vehicle * CtrvDelta(ego.speed, ego.yaw_rate, t - odometry_time);
+  }
+
   void PredictShape(Track& t, double sweep_time, const EgoMotion& ego) const {
     const double dt = sweep_time - t.time;
     const TrackEstimate& e = t.estimate;
-    const Pose2 new_T_old = CtrvDelta(ego.speed, ego.yaw_rate, dt).Inverse();
-    Pose2 object{e.reference.x(), e.reference.y(), e.yaw};
-    double rotation = new_T_old.yaw;
-    if (e.initialized) {
-      object = object * CtrvDelta(e.speed, e.yaw_rate, dt);  // Eq. (3-12) over ground
-      rotation += e.yaw_rate * dt;
-    }
-    const Vec2 ref = new_T_old * object.Translation();
+    // Velocity over ground in world axes; constant-velocity extrapolation is plenty for a gate.
+    const Vec2 v_world = e.initialized ? Rotate(e.velocity, WorldTVehicleAt(t.time, ego).yaw) : Vec2::Zero();
+    const Pose2 vehicle_T_world = world_T_vehicle.Inverse();
     t.pred_shape.clear();
     t.pred_hull.clear();
     t.pred_box = Box2{};
-    for (const Vec2& s : t.shape) {
-      t.pred_shape.push_back(ref + Rotate(s, rotation));
-      t.pred_box.Add(t.pred_shape.back());
-    }
-    for (const Vec2& h : t.hull) {
-      t.pred_hull.push_back(ref + Rotate(h, rotation));
+    std::vector<Vec2> all;
+    for (auto it = t.memory.rbegin(); it != t.memory.rend(); ++it)
+      for (const Vec2& p : it->world) all.push_back(vehicle_T_world * (p + v_world * (sweep_time - it->time)));
+    t.pred_shape = Thin(std::move(all), gating.max_shape_points);
+    for (const Vec2& p : t.pred_shape) t.pred_box.Add(p);
+    for (const Vec2& h : t.hull_world) {
+      t.pred_hull.push_back(vehicle_T_world * (h + v_world * dt));
       t.pred_box.Add(t.pred_hull.back());
     }
     if (e.initialized) {
@@ -368,9 +377,8 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
     t.tracker->Update(pts);
     t.estimate = t.tracker->Estimate();
     t.estimate.track = t.id;
-    const double rotation = CtrvDelta(ego.speed, ego.yaw_rate, t_track - t.time).Inverse().yaw +
-                            (t.estimate.initialized ? t.estimate.yaw_rate * (t_track - t.time) : 0.0);
     t.time = t_track;
+    const Pose2 world_T_now = m.WorldTVehicleAt(t_track, ego);
     ++t.sweeps;
     t.point_indices = idx;
     if (!pts.empty()) {
@@ -405,18 +413,21 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
       std::set<std::pair<int, long long>> beams;
       for (const ScanPoint& p : pts) beams.emplace(p.sensor, std::llround(p.azimuth * 1e5));
       t.beams = static_cast<int>(beams.size());
-      t.shape = Thin(std::move(shape), g.max_shape_points);
+      Impl::Track::Memory entry;
+      entry.time = t_track;
+      for (const Vec2& s : Thin(std::move(shape), g.max_shape_points))
+        entry.world.push_back(world_T_now * (s + t.estimate.reference));
+      t.memory.push_back(std::move(entry));
+      while (!t.memory.empty() && t.memory.front().time < t_track - g.shape_memory_time) t.memory.pop_front();
       if ((extent.hi - extent.lo).norm() > m.motion.max_moving_extent) t.too_large = true;
     } else {
       ++t.misses;
-      for (Vec2& s : t.shape) s = Rotate(s, rotation);
     }
-    t.hull.clear();
-    for (const Vec2& h : t.estimate.hull) t.hull.push_back(h - t.estimate.reference);
+    t.hull_world.clear();
+    for (const Vec2& h : t.estimate.hull) t.hull_world.push_back(world_T_now * h);
 
     // Static vs moving, from the motion over ground.
     if (!pts.empty() && t.estimate.initialized) {
-      const Pose2 world_T_now = m.world_T_vehicle * CtrvDelta(ego.speed, ego.yaw_rate, t_track - sweep_time);
       const Vec2 world = world_T_now * t.estimate.reference;
       if (!t.has_birth_world) {
         t.has_birth_world = true;

@@ -2,11 +2,11 @@
 // deletion, static/moving classification), for one kind of ObjectTracker.
 //
 // Per sweep (Step):
-//  1. Every track's shape is predicted to the sweep time: the points it was last updated with
-//     (plus its hull), kept in the track's object frame, are moved with the track's estimated
-//     motion over ground (CTRV, Eq. 3-12) and compensated for the ego motion. Tracks still in
-//     the two-step initialization have no velocity: only the ego motion is applied and the gate
-//     grows with `tentative_max_speed * dt`.
+//  1. Every track's shape is predicted to the sweep time: the points of its hits over the last
+//     `shape_memory_time` (plus its hull), kept in a dead-reckoned world frame, are moved with the
+//     track's estimated velocity over ground and brought into the current vehicle frame. Tracks
+//     still in the two-step initialization have no velocity: the gate grows with
+//     `tentative_max_speed * dt` instead; coasting tracks grow it with `coast_gate_rate`.
 //  2. Shape gating: a segment point supports a track if it lies within the track's gate of the
 //     predicted shape (distance to the nearest shape point, 0 inside the predicted hull). A
 //     segment that substantially touches several initialized tracks (two cars merged by DBSCAN)
@@ -51,7 +51,10 @@ struct GatingOptions {
   bool split_segments = true;        ///< split a segment shared by several initialized tracks
   double split_min_fraction = 0.2;   ///< a track "touches" a segment with this fraction ...
   int split_min_points = 2;          ///< ... and at least this many points in its gate
-  int max_shape_points = 256;        ///< stored shape points per track (deterministic thinning)
+  int max_shape_points = 256;        ///< shape points per track and hit (deterministic thinning)
+  /// s: the predicted shape is made of the points of the hits of this last stretch of time, so
+  /// parts hidden now (occluder, grazing sides) still gate their object.
+  double shape_memory_time = 1.0;
 
   std::string Validate() const;
 };
