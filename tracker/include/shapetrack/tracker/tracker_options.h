@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "shapetrack/tracker/box_tracker.h"
 #include "shapetrack/tracker/grid_tracker.h"
 #include "shapetrack/tracker/kalman.h"
 
@@ -11,6 +12,7 @@ namespace shapetrack::tracker {
 struct TrackerOptions {
   GridTrackerOptions grid;
   KalmanOptions kalman;
+  BoxTrackerOptions box;
 
   /// Every member's Validate() with its key prefixed ("grid.alpha: ..."); empty if valid.
   std::string Validate() const;
