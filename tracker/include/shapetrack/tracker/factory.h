@@ -11,7 +11,7 @@
 
 namespace shapetrack::tracker {
 
-/// Names MakeObjectTracker accepts, in a fixed order: "grid", "kf", "ekf" (+ "box").
+/// Names MakeObjectTracker accepts, in a fixed order: "grid", "kf", "ekf", "box".
 std::vector<std::string> TrackerNames();
 
 /// Throws std::invalid_argument for an unknown name (the message lists the known ones) or

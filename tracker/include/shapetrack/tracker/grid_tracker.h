@@ -35,7 +35,7 @@ struct GridTrackerOptions {
   // --- shape grid (Sec. IV-B1, Eq. 13-17) ---
   double cell_size = 0.2;           ///< m, grid cell edge length
   double max_grid_extent = 40.0;    ///< m; hits farther than this from the anchor are dropped
-  double hit_probability = 0.7;     ///< inverse sensor model P(m|z) at the cell nearest a hit
+  double hit_probability = 0.9;     ///< inverse sensor model P(m|z) at the cell nearest a hit
   double log_odds_min = -4.0;       ///< clamp of the cell log-odds (no free space: unused below 0)
   double log_odds_max = 4.0;        ///< clamp of the cell log-odds (Eq. 17)
   // --- measurement uncertainty: the ellipse of Fig. 4 ---
@@ -49,11 +49,11 @@ struct GridTrackerOptions {
   double alpha = 0.03;              ///< p(z|X,S) = exp(alpha * O(z)) (Eq. 19)
   // --- offset C (Sec. IV-B2, Eq. 24) ---
   int offset_window = 10;           ///< L, moving-average length of the offset
-  double offset_threshold = 0.6;    ///< cells with P(m) above this span the offset's bounding box
+  double offset_threshold = 0.8;    ///< cells with P(m) above this span the offset's bounding box
   // --- abstract shape (Sec. V) ---
-  double hull_threshold = 0.6;      ///< convex hull / box of cells with P(m) above this
+  double hull_threshold = 0.8;      ///< convex hull / box of cells with P(m) above this
   // --- process noise of the CTRV model (Sec. IV-A) ---
-  double accel_sigma = 2.0;         ///< m/s^2, white acceleration noise
+  double accel_sigma = 1.0;         ///< m/s^2, white acceleration noise
   double yaw_accel_sigma = 1.0;     ///< rad/s^2, white yaw acceleration noise
   // --- two-step initialization (Sec. V): Gaussian prior around the anchor, v0, Psi0 ---
   double init_position_sigma = 0.1; ///< m, spread of the anchor around the mean point

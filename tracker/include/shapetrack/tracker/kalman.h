@@ -63,6 +63,7 @@ class MeanPointKalman : public ObjectTracker {
   Eigen::Matrix<double, 5, 1> x_ = Eigen::Matrix<double, 5, 1>::Zero();
   Eigen::Matrix<double, 5, 5> P_ = Eigen::Matrix<double, 5, 5>::Zero();
   std::vector<Vec2> last_points_;  ///< current points, ego-compensated to time_
+  int num_points_ = 0;             ///< points of the last update
 };
 
 }  // namespace shapetrack::tracker

@@ -91,7 +91,7 @@ struct KernelEntry {
   int8_t dx = 0;
   int8_t dy = 0;
   int16_t increment = 0;  ///< raw log-odds of the inverse sensor model P(m_j | z) (Eq. 17)
-  float weight = 0.f;     ///< P(m_j | z, X) of Eq. (21): share of the hit in cell j, sums to 1
+  float weight = 0.f;     ///< P(m_j | z, X) of Eq. (21): the inverse sensor model of cell j
 };
 
 struct HitKernelOptions {
@@ -109,8 +109,11 @@ struct HitKernelOptions {
 ///
 /// The cells with Mahalanobis distance d^2 <= d_min^2 + kernel_sigmas^2 are covered (d_min:
 /// the nearest cell center, so a hit smaller than a cell still covers its own cell). With
-/// g = exp(-(d^2 - d_min^2) / 2): P(m_j | z) = 0.5 + (hit_probability - 0.5) * g for the map
-/// update, and weight_j = g / sum(g) for the covered occupancy O(z) of Eq. (21).
+/// g = exp(-(d^2 - d_min^2) / 2) the inverse sensor model is P(m_j | z) = 0.5 +
+/// (hit_probability - 0.5) * g: its log-odds update the map (Eq. 17) and the same P(m_j | z, X)
+/// weighs the map in the covered occupancy O(z) of Eq. (21). Prior(...) is O(z) of the unknown
+/// map (all P = 0.5): the tracker uses O(z) - Prior, which differs from Eq. (21) by a factor
+/// common to all particles except for the sub-cell discretization, which it thereby removes.
 class HitKernelBank {
  public:
   static constexpr int kSubcellBins = 4;
@@ -129,6 +132,8 @@ class HitKernelBank {
   const KernelEntry* End(int id, int bx, int by) const {
     return sets_[id].entries.data() + sets_[id].start[by * kSubcellBins + bx + 1];
   }
+  /// O(z) of the unknown map for this kernel: 0.5 * sum_j P(m_j | z).
+  float Prior(int id, int bx, int by) const { return sets_[id].prior[by * kSubcellBins + bx]; }
   /// Largest |dx| / |dy| of any entry of set `id`.
   int Reach(int id) const { return sets_[id].reach; }
   std::size_t NumSets() const { return sets_.size(); }
@@ -140,6 +145,7 @@ class HitKernelBank {
   struct Set {
     std::vector<KernelEntry> entries;
     std::array<int, kSubcellBins * kSubcellBins + 1> start{};
+    std::array<float, kSubcellBins * kSubcellBins> prior{};
     int reach = 0;
   };
   void Build(Set& set, double ray_angle, double sigma_t) const;
@@ -155,5 +161,22 @@ struct CellHit {
   int bx = 0, by = 0;
 };
 CellHit LocateHit(double u, double v);
+
+/// Covered occupancy O(z) = sum_j P(m_j | z, X) P(m_j) (Eq. 21) of a hit at cell coordinates
+/// (u, v) of `grid`, with kernel set `set` of `bank` (reference implementation; the tracker
+/// uses the same sum, minus bank.Prior(), with a probability lookup table).
+double CoveredOccupancy(const LogOddsGrid& grid, const HitKernelBank& bank, int set, double u,
+                        double v);
+
+/// Convex hull (Sec. V) of the cells whose raw log-odds are >= `threshold_raw`, as the hull of
+/// their corners, in the frame `frame_T_grid` (CCW). Only the outermost cells of each row are
+/// visited for corners. Cells are searched in [x0, x1] x [y0, y1] (inclusive).
+Polygon HullOfCells(const LogOddsGrid& grid, int16_t threshold_raw, double cell_size,
+                    const Pose2& frame_T_grid, int x0, int y0, int x1, int y1);
+
+/// Moving average of the offset measurements (Eq. 24) over a caller-owned window of L slots:
+/// stores `measurement` at *head, advances head and count (count <= L) and returns the mean of
+/// the last min(count, L) measurements.
+Vec2 PushMovingAverage(Vec2* window, int L, int* head, int* count, const Vec2& measurement);
 
 }  // namespace shapetrack::tracker

@@ -1,0 +1,256 @@
+// The grid tracker as a whole: two-step initialization, outputs, determinism, and the
+// end-to-end check without the simulator (rigid concave object on a curve, partial and changing
+// visibility): speed and yaw converge and the anchor stays fixed on the object, while the
+// mean-point Kalman filter's reference point drifts over the object.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include "shapetrack/tracker/ctrv.h"
+#include "shapetrack/tracker/grid_tracker.h"
+#include "shapetrack/tracker/kalman.h"
+#include "toy_scene.h"
+
+namespace st = shapetrack::tracker;
+namespace toy = shapetrack::toy;
+
+namespace {
+
+toy::Scene CurveScene() {
+  toy::Scene s;
+  s.outline = toy::ConcaveCar();
+  // Oncoming on the left lane, on a gentle curve, passing the slowly turning ego: first the
+  // front and the right side are seen, then only the side, then its rear part as the front
+  // leaves the field of view (the situation of Fig. 2 and Fig. 8).
+  s.world_T_object0 = st::Pose2{32.0, 4.0, M_PI - 0.05};
+  s.object_speed = 9.0;
+  s.object_yaw_rate = 0.06;
+  s.ego_speed = 3.0;
+  s.ego_yaw_rate = 0.02;
+  return s;
+}
+
+struct SceneRun {
+  std::vector<st::TrackEstimate> estimates;
+  std::vector<double> times;
+};
+
+SceneRun RunScene(const toy::Scene& scene, st::ObjectTracker& tracker, int scans, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  SceneRun run;
+  const double period = 0.08;
+  for (int k = 0; k < scans; ++k) {
+    const double t0 = k * period;
+    const auto points = scene.Sweep(t0, rng);
+    const double t = t0 + scene.sweep_time;  // track time: end of the sweep
+    tracker.Predict(t, scene.Ego(t - period, t));
+    tracker.Update(points);
+    run.estimates.push_back(tracker.Estimate());
+    run.times.push_back(t);
+  }
+  return run;
+}
+
+// A vehicle-frame point at time t in the object's frame.
+st::Vec2 InObject(const toy::Scene& s, double t, const st::Vec2& p_vehicle) {
+  return s.WorldTObject(t).Inverse() * (s.WorldTVehicle(t) * p_vehicle);
+}
+
+double Spread(const std::vector<st::Vec2>& pts) {
+  st::Vec2 m = st::Vec2::Zero();
+  for (const auto& p : pts) m += p;
+  m /= static_cast<double>(pts.size());
+  double worst = 0;
+  for (const auto& p : pts) worst = std::max(worst, (p - m).norm());
+  return worst;
+}
+
+std::vector<st::ScanPoint> Cluster(double x, double y, double t, int n) {
+  std::vector<st::ScanPoint> pts;
+  for (int i = 0; i < n; ++i) {
+    st::ScanPoint p;
+    p.time = t;
+    p.p_vehicle = st::Vec2(x + 0.1 * (i % 5), y + 0.1 * (i / 5));
+    p.range = p.p_vehicle.norm();
+    pts.push_back(p);
+  }
+  return pts;
+}
+
+}  // namespace
+
+TEST(GridTracker, TwoStepInitialization) {
+  st::GridTracker t(st::GridTrackerOptions{}, 1, 3);
+  EXPECT_EQ(t.Name(), "grid");
+  t.Predict(0.0, {});
+  t.Update({});  // missed detection before anything: still nothing
+  EXPECT_FALSE(t.IsInitialized());
+  t.Update(Cluster(10, 0, 0.0, 10));
+  EXPECT_FALSE(t.IsInitialized());
+  st::TrackEstimate e = t.Estimate();
+  EXPECT_FALSE(e.initialized);
+  EXPECT_NEAR(e.anchor.x(), 10.2, 1e-9);  // first step: anchor = mean of the points
+  EXPECT_NEAR(e.anchor.y(), 0.05, 1e-9);
+  EXPECT_EQ(e.num_points, 10);
+  // Second step 0.1 s later, moved by (1, 1) over ground: v0 = sqrt(2)/0.1, Psi0 = 45 deg.
+  t.Predict(0.1, {0.0, 0.1, 0.0, 0.0});
+  t.Update(Cluster(11, 1, 0.1, 10));
+  ASSERT_TRUE(t.IsInitialized());
+  e = t.Estimate();
+  EXPECT_TRUE(e.initialized);
+  EXPECT_EQ(e.track, 3);
+  EXPECT_NEAR(e.speed, std::sqrt(2.0) / 0.1, 3 * 1.5 / std::sqrt(100.0) + 0.2);
+  EXPECT_NEAR(e.yaw, M_PI / 4, 3 * 0.3 / std::sqrt(100.0) + 0.05);
+  EXPECT_NEAR(e.anchor.x(), 11.2, 0.1);
+  EXPECT_NEAR(e.anchor.y(), 1.05, 0.1);
+  EXPECT_TRUE(e.has_grid);
+  EXPECT_GT(e.grid.width, 0);
+  EXPECT_GE(e.hull.size(), 3u);
+  EXPECT_NEAR(e.effective_sample_size, 100.0, 1e-9);
+  // The covariance reflects the prior spread (circular statistics for the yaw).
+  EXPECT_NEAR(std::sqrt(e.covariance(2, 2)), 0.3, 0.08);
+  EXPECT_NEAR(std::sqrt(e.covariance(3, 3)), 1.5, 0.4);
+  EXPECT_TRUE(e.covariance.isApprox(e.covariance.transpose()));
+}
+
+TEST(GridTracker, EgoCompensatedPredictionOfAStaticObject) {
+  // A parked object (v0 = 0) stays put in the world while the ego drives and turns.
+  st::GridTrackerOptions o;
+  o.init_speed_sigma = 0.0;
+  o.init_yaw_rate_sigma = 0.0;
+  o.init_position_sigma = 0.0;
+  o.accel_sigma = 0.0;
+  o.yaw_accel_sigma = 0.0;
+  st::GridTracker t(o, 4, 0);
+  t.Predict(0.0, {});
+  t.Update(Cluster(15, 3, 0.0, 10));
+  t.Predict(0.1, {0.0, 0.1, 0.0, 0.0});
+  t.Update(Cluster(15, 3, 0.1, 10));
+  const st::Vec2 world0 = t.Estimate().anchor;
+  st::Pose2 world_T_vehicle;
+  for (int k = 0; k < 30; ++k) {
+    const st::EgoMotion ego{0, 0.1, 8.0, 0.4};
+    t.Predict(0.2 + 0.1 * k, ego);
+    world_T_vehicle = world_T_vehicle * st::EgoDelta(ego, 0.1);
+    const st::TrackEstimate e = t.Estimate();
+    EXPECT_LT((world_T_vehicle * e.anchor - world0).norm(), 1e-6);
+  }
+}
+
+TEST(GridTracker, SameSeedSameResultAnyThreadCount) {
+  const toy::Scene scene = CurveScene();
+  st::GridTrackerOptions o;
+  o.num_particles = 64;
+  st::GridTracker a(o, 42, 0), b(o, 42, 0);
+  o.num_threads = 3;
+  st::GridTracker c(o, 42, 0);
+  o.num_threads = 1;
+  st::GridTracker d(o, 43, 0);
+  const SceneRun ra = RunScene(scene, a, 12, 5), rb = RunScene(scene, b, 12, 5),
+            rc = RunScene(scene, c, 12, 5), rd = RunScene(scene, d, 12, 5);
+  const auto& ea = ra.estimates.back();
+  for (const SceneRun* r : {&rb, &rc}) {
+    const auto& e = r->estimates.back();
+    EXPECT_EQ(e.reference, ea.reference);
+    EXPECT_EQ(e.yaw, ea.yaw);
+    EXPECT_EQ(e.speed, ea.speed);
+    EXPECT_EQ(e.covariance, ea.covariance);
+    EXPECT_EQ(e.grid.probability, ea.grid.probability);
+  }
+  EXPECT_NE(rd.estimates.back().reference, ea.reference);  // another seed differs
+}
+
+TEST(GridTracker, DeepCopyModeGivesTheSameEstimates) {
+  const toy::Scene scene = CurveScene();
+  st::GridTrackerOptions o;
+  o.num_particles = 50;
+  st::GridTracker shared(o, 8, 0);
+  o.share_maps = false;
+  st::GridTracker deep(o, 8, 0);
+  const SceneRun a = RunScene(scene, shared, 15, 2), b = RunScene(scene, deep, 15, 2);
+  EXPECT_EQ(a.estimates.back().reference, b.estimates.back().reference);
+  EXPECT_EQ(a.estimates.back().grid.probability, b.estimates.back().grid.probability);
+  EXPECT_GT(shared.ResampleCount(), 0);
+  // Sharing holds fewer distinct tiles than deep copies.
+  EXPECT_LT(shared.DistinctTiles(), deep.DistinctTiles());
+  EXPECT_LT(shared.MemoryBytes(), deep.MemoryBytes());
+}
+
+namespace {
+
+// Runs the scene with the grid tracker and the mean-point EKF and checks the paper's claims.
+void CheckEndToEnd(uint64_t seed) {
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  const toy::Scene scene = CurveScene();
+  const int scans = 38;  // the object leaves the field of view from about scan 34 on
+  st::GridTrackerOptions go;  // the paper's 100 particles and 0.2 m cells
+  // alpha scales O(z), whose magnitude grows with the cells a hit covers; at 0.2 m cells 0.1
+  // (rather than the paper's 0.01-0.05 at 5 cm cells) gives the shape enough weight.
+  go.alpha = 0.1;
+  st::GridTracker grid(go, seed, 1);
+  st::MeanPointKalman kf(st::MeanPointKalman::Model::kCtrv, st::KalmanOptions{}, 2);
+  const SceneRun g = RunScene(scene, grid, scans, seed + 77);
+  const SceneRun k = RunScene(scene, kf, scans, seed + 77);
+
+  // Speed and yaw converge (checked while the object is well in view).
+  for (int i = 15; i <= 30; ++i) {
+    const double t = g.times[i];
+    const st::TrackEstimate& e = g.estimates[i];
+    ASSERT_TRUE(e.initialized);
+    const double yaw_world = scene.WorldTVehicle(t).yaw + e.yaw;
+    const double yaw_true = scene.WorldTObject(t).yaw;
+    EXPECT_NEAR(st::WrapAngle(yaw_world - yaw_true), 0.0, 0.1) << "scan " << i;
+    EXPECT_NEAR(e.speed, scene.object_speed, 0.6) << "scan " << i;
+    EXPECT_NEAR(e.yaw_rate, scene.object_yaw_rate, 0.25) << "scan " << i;
+    EXPECT_GT(e.effective_sample_size, 0.0);
+    EXPECT_LE(e.effective_sample_size, go.num_particles + 1e-9);
+  }
+  // The anchor stays fixed on the object (no apparent motion) ...
+  std::vector<st::Vec2> grid_anchor, kf_ref;
+  for (int i = 10; i < scans; ++i) {
+    if (g.estimates[i].num_points == 0) continue;  // out of view: prediction only
+    grid_anchor.push_back(InObject(scene, g.times[i], g.estimates[i].anchor));
+    kf_ref.push_back(InObject(scene, k.times[i], k.estimates[i].reference));
+  }
+  const double grid_spread = Spread(grid_anchor), kf_spread = Spread(kf_ref);
+  if (std::getenv("TOY_TRACE")) {
+    for (std::size_t i = 0; i < grid_anchor.size(); ++i)
+      std::printf("%2zu grid %7.3f %7.3f  kf %7.3f %7.3f  v %.2f w %.3f n %d ess %.1f\n", i + 10,
+                  grid_anchor[i].x(), grid_anchor[i].y(), kf_ref[i].x(), kf_ref[i].y(),
+                  g.estimates[i + 10].speed, g.estimates[i + 10].yaw_rate,
+                  g.estimates[i + 10].num_points, g.estimates[i + 10].effective_sample_size);
+  }
+  EXPECT_LT(grid_spread, 0.6);
+  // ... while the mean point drifts over the object as the visible part changes.
+  EXPECT_GT(kf_spread, 1.5);
+  EXPECT_GT(kf_spread, 3.0 * grid_spread);
+
+  // The shape: a CCW hull of about the object's size; the reference point (center of gravity)
+  // lies inside the object's bounding box.
+  const st::TrackEstimate& e = g.estimates[30];
+  ASSERT_GE(e.hull.size(), 3u);
+  double area2 = 0;
+  for (std::size_t i = 0; i < e.hull.size(); ++i) {
+    const auto& a = e.hull[i];
+    const auto& b = e.hull[(i + 1) % e.hull.size()];
+    area2 += a.x() * b.y() - b.x() * a.y();
+  }
+  EXPECT_GT(area2, 0.0);
+  // 5 m x 2 m; the hull threshold is a safety margin and the kernels spread each hit.
+  EXPECT_LT(e.box.length, 6.5);
+  EXPECT_GT(e.box.length, 4.0);
+  EXPECT_LT(e.box.width, 3.5);
+  const st::Vec2 ref_obj = InObject(scene, g.times[30], e.reference);
+  EXPECT_LT(std::abs(ref_obj.x()), 2.5);
+  EXPECT_LT(std::abs(ref_obj.y()), 1.0);
+  std::printf("seed %llu: grid anchor spread %.3f m, kf reference spread %.3f m\n",
+              static_cast<unsigned long long>(seed), grid_spread, kf_spread);
+}
+
+}  // namespace
+
+TEST(GridTracker, EndToEndConcaveObjectOnACurve) {
+  for (uint64_t seed : {1, 2, 3}) CheckEndToEnd(seed);
+}

@@ -1,0 +1,646 @@
+#include "shapetrack/tracker/grid_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_set>
+
+#include "shapetrack/tracker/ctrv.h"
+#include "shapetrack/tracker/hull.h"
+#include "shapetrack/tracker/occupancy_grid.h"
+#include "shapetrack/tracker/particle_filter.h"
+#include "thread_pool.h"
+
+namespace shapetrack::tracker {
+
+namespace {
+void Check(std::ostringstream& errors, bool ok, const std::string& field, const char* message) {
+  if (ok) return;
+  if (errors.tellp() > 0) errors << "; ";
+  errors << field << ": " << message;
+}
+bool Finite(double v) { return std::isfinite(v); }
+bool InOpen(double v, double lo, double hi) { return Finite(v) && v > lo && v < hi; }
+
+constexpr uint64_t kPredictSalt = 0x70726564696374ULL;   // "predict"
+constexpr uint64_t kInitSalt = 0x696e6974ULL;            // "init"
+constexpr uint64_t kResampleSalt = 0x726573616d706c65ULL;  // "resample"
+}  // namespace
+
+std::string GridTrackerOptions::Validate() const {
+  std::ostringstream e;
+  Check(e, num_particles >= 1 && num_particles <= 1000000, "num_particles",
+        "must be in [1, 1000000]");
+  Check(e, Finite(resample_threshold) && resample_threshold > 0.0 && resample_threshold <= 1.0,
+        "resample_threshold", "must be in (0, 1]");
+  Check(e, Finite(cell_size) && cell_size >= 0.005 && cell_size <= 5.0, "cell_size",
+        "must be in [0.005, 5] m");
+  Check(e, Finite(max_grid_extent) && max_grid_extent > 0.0 && max_grid_extent <= 1000.0,
+        "max_grid_extent", "must be in (0, 1000] m");
+  if (Finite(cell_size) && cell_size > 0 && Finite(max_grid_extent))
+    Check(e, max_grid_extent / cell_size <= 30000.0, "max_grid_extent",
+          "must be at most 30000 cells (max_grid_extent / cell_size)");
+  Check(e, InOpen(hit_probability, 0.5, 1.0), "hit_probability", "must be in (0.5, 1)");
+  Check(e, Finite(log_odds_min) && log_odds_min >= -30.0 && log_odds_min < 0.0, "log_odds_min",
+        "must be in [-30, 0)");
+  Check(e, Finite(log_odds_max) && log_odds_max > 0.0 && log_odds_max <= 30.0, "log_odds_max",
+        "must be in (0, 30]");
+  Check(e, Finite(range_sigma) && range_sigma > 0.0 && range_sigma <= 10.0, "range_sigma",
+        "must be in (0, 10] m");
+  Check(e, Finite(bearing_sigma) && bearing_sigma >= 0.0 && bearing_sigma <= 0.5, "bearing_sigma",
+        "must be in [0, 0.5] rad");
+  Check(e, Finite(kernel_sigmas) && kernel_sigmas > 0.0 && kernel_sigmas <= 5.0, "kernel_sigmas",
+        "must be in (0, 5]");
+  for (std::size_t i = 0; i < vehicle_T_sensor.size(); ++i) {
+    const Pose2& p = vehicle_T_sensor[i];
+    Check(e, Finite(p.x) && Finite(p.y) && Finite(p.yaw),
+          "vehicle_T_sensor[" + std::to_string(i) + "]", "must be finite");
+  }
+  Check(e, Finite(alpha) && alpha > 0.0, "alpha", "must be a finite number > 0");
+  Check(e, offset_window >= 1 && offset_window <= 1000, "offset_window", "must be in [1, 1000]");
+  Check(e, InOpen(offset_threshold, 0.5, 1.0), "offset_threshold", "must be in (0.5, 1)");
+  Check(e, InOpen(hull_threshold, 0.5, 1.0), "hull_threshold", "must be in (0.5, 1)");
+  Check(e, Finite(accel_sigma) && accel_sigma >= 0.0, "accel_sigma", "must be finite and >= 0");
+  Check(e, Finite(yaw_accel_sigma) && yaw_accel_sigma >= 0.0, "yaw_accel_sigma",
+        "must be finite and >= 0");
+  Check(e, Finite(init_position_sigma) && init_position_sigma >= 0.0, "init_position_sigma",
+        "must be finite and >= 0");
+  Check(e, Finite(init_yaw_sigma) && init_yaw_sigma >= 0.0, "init_yaw_sigma",
+        "must be finite and >= 0");
+  Check(e, Finite(init_speed_sigma) && init_speed_sigma >= 0.0, "init_speed_sigma",
+        "must be finite and >= 0");
+  Check(e, Finite(init_yaw_rate_sigma) && init_yaw_rate_sigma >= 0.0, "init_yaw_rate_sigma",
+        "must be finite and >= 0");
+  Check(e, Finite(min_init_dt) && min_init_dt >= 0.0, "min_init_dt", "must be finite and >= 0");
+  Check(e, num_threads >= 0 && num_threads <= 256, "num_threads", "must be in [0, 256]");
+  if (Finite(hit_probability) && hit_probability > 0.5 && hit_probability < 1.0 &&
+      Finite(log_odds_max) && log_odds_max > 0.0) {
+    Check(e, std::min(offset_threshold, hull_threshold) < ProbabilityFromLogOdds(log_odds_max),
+          "log_odds_max", "clamps below offset_threshold/hull_threshold: no cell could qualify");
+  }
+  return e.str();
+}
+
+namespace {
+
+struct Particle {
+  CtrvState s;              ///< anchor state X (Eq. 1), current vehicle frame
+  Vec2 offset = Vec2::Zero();  ///< C (Eq. 14), object coordinates
+  double log_weight = 0.0;  ///< log w (Eq. 23), normalized after each update
+  double last_log_likelihood = 0.0;
+  LogOddsGrid map;          ///< M (Eq. 13)
+  // Cells with P > offset_threshold never fall back below it (hits only add log-odds), so their
+  // bounding box grows monotonically and is kept incrementally.
+  bool bb_valid = false;
+  int bb_x0 = 0, bb_y0 = 0, bb_x1 = 0, bb_y1 = 0;  ///< inclusive cell range
+  int offset_count = 0;     ///< measurements in the moving-average window so far (<= L)
+  int offset_head = 0;      ///< next slot in the window
+};
+
+struct PreparedPoint {
+  Vec2 p = Vec2::Zero();  ///< vehicle frame of the track time
+  int kernel = 0;         ///< HitKernelBank set
+};
+
+}  // namespace
+
+class GridTrackerImpl {
+ public:
+  GridTrackerImpl(const GridTrackerOptions& o, uint64_t seed, int track_id)
+      : opt(o), seed(seed), track_id(track_id),
+        kernels(HitKernelOptions{o.cell_size, o.range_sigma, o.kernel_sigmas, o.hit_probability}),
+        pool(o.num_threads == 1 ? 1 : o.num_threads) {
+    lo = static_cast<int16_t>(std::lround(o.log_odds_min * kLogOddsScale));
+    hi = static_cast<int16_t>(std::lround(o.log_odds_max * kLogOddsScale));
+    offset_raw = static_cast<int16_t>(std::ceil(LogOdds(o.offset_threshold) * kLogOddsScale));
+    hull_raw = static_cast<int16_t>(std::ceil(LogOdds(o.hull_threshold) * kLogOddsScale));
+    prob_lut.resize(static_cast<std::size_t>(hi - lo + 1));
+    for (int v = lo; v <= hi; ++v)
+      prob_lut[v - lo] = static_cast<float>(ProbabilityFromLogOdds(v / kLogOddsScale));
+    max_cells = static_cast<int>(std::ceil(o.max_grid_extent / o.cell_size));
+  }
+
+  void Predict(double t, const EgoMotion& ego);
+  void Update(const std::vector<ScanPoint>& points);
+  TrackEstimate Estimate() const;
+  std::size_t MemoryBytes() const;
+  std::size_t DistinctTiles() const;
+
+  GridTrackerOptions opt;
+  uint64_t seed;
+  int track_id;
+  int stage = 0;
+  bool has_time = false;
+  double time = 0.0, first_time = 0.0;
+  EgoMotion last_ego;
+  Vec2 first_mean = Vec2::Zero();
+  std::vector<Vec2> last_points;
+  int num_points = 0;
+  uint64_t step = 0;
+  double last_ess = 0.0;
+  int resample_count = 0;
+
+  std::vector<Particle> particles;
+  std::vector<Vec2> offset_hist;  ///< L measurements per particle, row i = particle i
+  HitKernelBank kernels;
+  ThreadPool pool;
+  std::vector<float> prob_lut;  ///< P(m) of each raw log-odds value in [lo, hi]
+  int16_t lo = 0, hi = 0, offset_raw = 0, hull_raw = 0;
+  int max_cells = 0;
+
+  std::vector<PreparedPoint> prepared;
+
+ private:
+  std::vector<Vec2> CompensatePoints(const std::vector<ScanPoint>& points);
+  void PreparePoints(const std::vector<ScanPoint>& points, const std::vector<Vec2>& pts,
+                     double yaw_ref, const Vec2& velocity);
+  double LogLikelihood(const Particle& q) const;
+  void Insert(Particle& q, Vec2* hist) const;
+  void Initialize(const Vec2& mean, const std::vector<ScanPoint>& points,
+                  const std::vector<Vec2>& pts);
+  double MeanYaw(Vec2* velocity) const;
+  int Best() const;
+  void ForParticles(int n, const std::function<void(int)>& fn) {
+    pool.ParallelFor(n, std::max(1, n / (4 * pool.threads())), [&](int b, int e) {
+      for (int i = b; i < e; ++i) fn(i);
+    });
+  }
+
+  // Grid-frame cell coordinates of a vehicle-frame point for particle q.
+  static void ToCells(const Particle& q, const Vec2& p, double inv_cs, double c, double s,
+                      double* u, double* v) {
+    const double dx = p.x() - q.s.x, dy = p.y() - q.s.y;
+    *u = (c * dx + s * dy) * inv_cs;
+    *v = (-s * dx + c * dy) * inv_cs;
+  }
+};
+
+void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
+  if (!std::isfinite(t)) return;
+  if (!has_time) {
+    has_time = true;
+    time = t;
+    last_ego = ego;
+    return;
+  }
+  const double dt = t - time;
+  const Pose2 old_T_new = EgoDelta(ego, dt);
+  const Pose2 new_T_old = old_T_new.Inverse();
+  ++step;
+  if (stage >= 2) {
+    const double adt = std::abs(dt);
+    const double h = 0.5 * adt * adt;
+    const uint64_t s0 = seed ^ kPredictSalt;
+    ForParticles(static_cast<int>(particles.size()), [&](int i) {
+      Particle& q = particles[i];
+      StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(i)));
+      const double a = opt.accel_sigma * rng.Gaussian();
+      const double b = opt.yaw_accel_sigma * rng.Gaussian();
+      // CTRV on the center of gravity (Eq. 2-12), process noise on acceleration and yaw
+      // acceleration, then the anchor by inverting Eq. (2).
+      CtrvState c = q.s;
+      const Vec2 cog = CenterOfGravity(q.s.Position(), q.s.yaw, q.offset);
+      c.x = cog.x();
+      c.y = cog.y();
+      CtrvState n = PredictCtrv(c, dt);
+      n.x += h * a * std::cos(c.yaw);
+      n.y += h * a * std::sin(c.yaw);
+      n.yaw += h * b;
+      n.speed += adt * a;
+      n.yaw_rate += adt * b;
+      const Vec2 anchor = AnchorFromCenter(n.Position(), n.yaw, q.offset);
+      n.x = anchor.x();
+      n.y = anchor.y();
+      q.s = CompensateEgo(n, old_T_new);  // into the vehicle frame of time t (Sec. IV-A)
+    });
+  } else if (stage == 1) {
+    first_mean = new_T_old * first_mean;
+    for (Vec2& p : last_points) p = new_T_old * p;
+  }
+  time = t;
+  last_ego = ego;
+}
+
+std::vector<Vec2> GridTrackerImpl::CompensatePoints(const std::vector<ScanPoint>& points) {
+  std::vector<Vec2> pts;
+  pts.reserve(points.size());
+  for (const ScanPoint& sp : points) {
+    if (!sp.p_vehicle.allFinite() || !std::isfinite(sp.time)) {
+      pts.emplace_back(NAN, NAN);
+      continue;
+    }
+    // Each point has its own timestamp: move it into the vehicle frame of the track time.
+    pts.push_back(CompensatePoint(sp.p_vehicle, sp.time, time, last_ego));
+  }
+  return pts;
+}
+
+void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
+                                    const std::vector<Vec2>& pts, double yaw_ref,
+                                    const Vec2& velocity) {
+  prepared.clear();
+  if (kernels.NumSets() > 4096) kernels.Clear();
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Vec2& p = pts[k];
+    if (!p.allFinite()) continue;
+    const ScanPoint& sp = points[k];
+    Vec2 sensor = Vec2::Zero();
+    if (sp.sensor >= 0 && static_cast<std::size_t>(sp.sensor) < opt.vehicle_T_sensor.size())
+      sensor = opt.vehicle_T_sensor[sp.sensor].Translation();
+    const Vec2 ray = p - sensor;
+    const double range = sp.range > 0.0 && std::isfinite(sp.range) ? sp.range : ray.norm();
+    const double ray_angle = std::atan2(ray.y(), ray.x());
+    // The ellipse of Fig. 4 in the grid frame; all particles use the mean yaw for its direction
+    // (their yaw spread is a few degrees, below the kernels' 2.8 degree direction bins).
+    PreparedPoint pp;
+    // The object moved on while the mirror swept: carry the point along with the track's mean
+    // velocity over ground to the track time (the ego motion is already compensated).
+    pp.p = p + velocity * (time - sp.time);
+    pp.kernel = kernels.Lookup(ray_angle - yaw_ref, range * opt.bearing_sigma);
+    prepared.push_back(pp);
+  }
+}
+
+double GridTrackerImpl::LogLikelihood(const Particle& q) const {
+  const double inv_cs = 1.0 / opt.cell_size;
+  const double c = std::cos(q.s.yaw), s = std::sin(q.s.yaw);
+  double sum_o = 0.0;
+  for (const PreparedPoint& pp : prepared) {
+    double u, v;
+    ToCells(q, pp.p, inv_cs, c, s, &u, &v);
+    if (!(std::abs(u) < max_cells && std::abs(v) < max_cells)) continue;
+    const CellHit h = LocateHit(u, v);
+    const KernelEntry* b = kernels.Begin(pp.kernel, h.bx, h.by);
+    const KernelEntry* e = kernels.End(pp.kernel, h.bx, h.by);
+    const int reach = kernels.Reach(pp.kernel);
+    // O(z) = sum_j P(m_j | z, X) P(m_j) (Eq. 21).
+    double o = 0.0;
+    const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
+    if (((h.ix - reach) >> kTileShift) == tx && ((h.ix + reach) >> kTileShift) == tx &&
+        ((h.iy - reach) >> kTileShift) == ty && ((h.iy + reach) >> kTileShift) == ty) {
+      const GridTile* t = q.map.TileAt(tx, ty);
+      if (!t) {
+        o = kernels.Prior(pp.kernel, h.bx, h.by);  // all cells unknown
+      } else {
+        const int base = ((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1));
+        for (const KernelEntry* k = b; k != e; ++k)
+          o += k->weight * prob_lut[t->cells[base + (k->dy << kTileShift) + k->dx] - lo];
+      }
+    } else {
+      for (const KernelEntry* k = b; k != e; ++k)
+        o += k->weight * prob_lut[q.map.Get(h.ix + k->dx, h.iy + k->dy) - lo];
+    }
+    sum_o += o - kernels.Prior(pp.kernel, h.bx, h.by);
+  }
+  // log p(Z | X, S) = sum_i alpha O(z_i) (Eq. 18, 19), up to the particle-independent prior.
+  return opt.alpha * sum_o;
+}
+
+void GridTrackerImpl::Insert(Particle& q, Vec2* hist) const {
+  const double inv_cs = 1.0 / opt.cell_size;
+  const double c = std::cos(q.s.yaw), s = std::sin(q.s.yaw);
+  auto mark = [&](int ix, int iy, int16_t value) {
+    if (value < offset_raw) return;
+    if (!q.bb_valid) {
+      q.bb_valid = true;
+      q.bb_x0 = q.bb_x1 = ix;
+      q.bb_y0 = q.bb_y1 = iy;
+      return;
+    }
+    q.bb_x0 = std::min(q.bb_x0, ix);
+    q.bb_x1 = std::max(q.bb_x1, ix);
+    q.bb_y0 = std::min(q.bb_y0, iy);
+    q.bb_y1 = std::max(q.bb_y1, iy);
+  };
+  for (const PreparedPoint& pp : prepared) {
+    double u, v;
+    ToCells(q, pp.p, inv_cs, c, s, &u, &v);
+    if (!(std::abs(u) < max_cells && std::abs(v) < max_cells)) continue;
+    const CellHit h = LocateHit(u, v);
+    const KernelEntry* b = kernels.Begin(pp.kernel, h.bx, h.by);
+    const KernelEntry* e = kernels.End(pp.kernel, h.bx, h.by);
+    const int reach = kernels.Reach(pp.kernel);
+    const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
+    if (((h.ix - reach) >> kTileShift) == tx && ((h.ix + reach) >> kTileShift) == tx &&
+        ((h.iy - reach) >> kTileShift) == ty && ((h.iy + reach) >> kTileShift) == ty) {
+      GridTile* t = q.map.MutableTile(tx, ty);
+      const int base = ((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1));
+      for (const KernelEntry* k = b; k != e; ++k) {
+        int16_t& cell = t->cells[base + (k->dy << kTileShift) + k->dx];
+        cell = static_cast<int16_t>(std::min<int>(hi, cell + k->increment));  // Eq. (17)
+        mark(h.ix + k->dx, h.iy + k->dy, cell);
+      }
+    } else {
+      for (const KernelEntry* k = b; k != e; ++k) {
+        const int16_t value = q.map.Add(h.ix + k->dx, h.iy + k->dy, k->increment, lo, hi);
+        mark(h.ix + k->dx, h.iy + k->dy, value);
+      }
+    }
+  }
+  // Offset C (Sec. IV-B2): the center of the bounding box of the cells above the threshold is
+  // the measurement; C is the moving average of the last L of them (Eq. 24).
+  if (!q.bb_valid) return;
+  const Vec2 meas(0.5 * (q.bb_x0 + q.bb_x1 + 1) * opt.cell_size,
+                  0.5 * (q.bb_y0 + q.bb_y1 + 1) * opt.cell_size);
+  q.offset = PushMovingAverage(hist, opt.offset_window, &q.offset_head, &q.offset_count, meas);
+}
+
+void GridTrackerImpl::Initialize(const Vec2& mean, const std::vector<ScanPoint>& points,
+                                 const std::vector<Vec2>& pts) {
+  // Second step of the two-step initialization (Sec. V): v0 and Psi0 from the motion of the
+  // mean point over ground; the anchor is the mean point; particles from a Gaussian prior.
+  const double dt = time - first_time;
+  const Vec2 d = mean - first_mean;
+  const double v0 = d.norm() / dt;
+  const double yaw0 = std::atan2(d.y(), d.x());
+  const int n = opt.num_particles;
+  particles.assign(n, Particle());
+  for (Particle& q : particles) q.map = LogOddsGrid(opt.share_maps);
+  offset_hist.assign(static_cast<std::size_t>(n) * opt.offset_window, Vec2::Zero());
+  const uint64_t s0 = seed ^ kInitSalt;
+  for (int i = 0; i < n; ++i) {
+    StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(i)));
+    Particle& q = particles[i];
+    q.s.x = mean.x() + opt.init_position_sigma * rng.Gaussian();
+    q.s.y = mean.y() + opt.init_position_sigma * rng.Gaussian();
+    q.s.yaw = WrapAngle(yaw0 + opt.init_yaw_sigma * rng.Gaussian());
+    q.s.speed = v0 + opt.init_speed_sigma * rng.Gaussian();
+    q.s.yaw_rate = opt.init_yaw_rate_sigma * rng.Gaussian();
+    q.log_weight = -std::log(static_cast<double>(n));
+  }
+  PreparePoints(points, pts, yaw0, Vec2::Zero());
+  ForParticles(n, [&](int i) {
+    Insert(particles[i], &offset_hist[static_cast<std::size_t>(i) * opt.offset_window]);
+  });
+  last_ess = n;
+  stage = 2;
+}
+
+double GridTrackerImpl::MeanYaw(Vec2* velocity) const {
+  const std::vector<double> w = [&] {
+    std::vector<double> l(particles.size());
+    for (std::size_t i = 0; i < l.size(); ++i) l[i] = particles[i].log_weight;
+    return NormalizeLogWeights(l);
+  }();
+  double sc = 0.0, ss = 0.0;
+  *velocity = Vec2::Zero();
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const double c = std::cos(particles[i].s.yaw), s = std::sin(particles[i].s.yaw);
+    sc += w[i] * c;
+    ss += w[i] * s;
+    *velocity += w[i] * particles[i].s.speed * Vec2(c, s);
+  }
+  return std::atan2(ss, sc);
+}
+
+void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
+  if (!has_time) {
+    double tmax = -INFINITY;
+    for (const ScanPoint& p : points)
+      if (std::isfinite(p.time)) tmax = std::max(tmax, p.time);
+    if (!std::isfinite(tmax)) {
+      num_points = 0;
+      return;
+    }
+    has_time = true;
+    time = tmax;
+  }
+  const std::vector<Vec2> pts = CompensatePoints(points);
+  Vec2 mean = Vec2::Zero();
+  int count = 0;
+  std::vector<Vec2> finite;
+  finite.reserve(pts.size());
+  for (const Vec2& p : pts) {
+    if (!p.allFinite()) continue;
+    mean += p;
+    ++count;
+    finite.push_back(p);
+  }
+  num_points = count;
+  if (count == 0) return;  // missed detection: prediction only
+  mean /= count;
+
+  if (stage == 0 || (stage == 1 && time - first_time < opt.min_init_dt)) {
+    first_mean = mean;  // first step: the anchor is the mean of the points (Sec. V)
+    first_time = time;
+    last_points = std::move(finite);
+    stage = 1;
+    return;
+  }
+  last_points = std::move(finite);
+  if (stage == 1) {
+    Initialize(mean, points, pts);
+    return;
+  }
+
+  const int n = static_cast<int>(particles.size());
+  const int L = opt.offset_window;
+  Vec2 velocity;
+  const double yaw_ref = MeanYaw(&velocity);
+  PreparePoints(points, pts, yaw_ref, velocity);
+
+  // Weigh each particle against its map before inserting the scan (Sec. V), Eq. (23).
+  std::vector<double> logw(n);
+  ForParticles(n, [&](int i) {
+    Particle& q = particles[i];
+    q.last_log_likelihood = LogLikelihood(q);
+    logw[i] = q.log_weight + q.last_log_likelihood;
+  });
+  const std::vector<double> w = NormalizeLogWeights(logw);
+  last_ess = EffectiveSampleSize(w);
+
+  std::vector<int> ancestors(n);
+  const bool resample = last_ess < opt.resample_threshold * n;
+  if (resample) {
+    StreamRng rng(StreamSeed(seed ^ kResampleSalt, step, 0));
+    ancestors = SystematicResample(w, rng.Uniform());
+    ++resample_count;
+  } else {
+    for (int i = 0; i < n; ++i) ancestors[i] = i;
+  }
+
+  // Children of one ancestor are identical until the next prediction, so the scan is inserted
+  // once per distinct ancestor and the result shared (tile pointers) by its other children.
+  std::vector<int> run_start;
+  for (int k = 0; k < n; ++k)
+    if (k == 0 || ancestors[k] != ancestors[k - 1]) run_start.push_back(k);
+  run_start.push_back(n);
+  std::vector<Particle> next(n);
+  std::vector<Vec2> next_hist(offset_hist.size());
+  const int runs = static_cast<int>(run_start.size()) - 1;
+  ForParticles(runs, [&](int r) {
+    const int k0 = run_start[r], k1 = run_start[r + 1];
+    const int a = ancestors[k0];
+    next[k0] = particles[a];
+    std::copy_n(offset_hist.begin() + static_cast<std::ptrdiff_t>(a) * L, L,
+                next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L);
+    next[k0].log_weight = resample ? -std::log(static_cast<double>(n)) : std::log(w[a]);
+    Insert(next[k0], &next_hist[static_cast<std::size_t>(k0) * L]);
+    for (int k = k0 + 1; k < k1; ++k) {
+      next[k] = next[k0];
+      std::copy_n(next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L, L,
+                  next_hist.begin() + static_cast<std::ptrdiff_t>(k) * L);
+    }
+  });
+  particles = std::move(next);
+  offset_hist = std::move(next_hist);
+}
+
+int GridTrackerImpl::Best() const {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(particles.size()); ++i) {
+    const Particle& a = particles[i];
+    const Particle& b = particles[best];
+    if (a.log_weight > b.log_weight ||
+        (a.log_weight == b.log_weight && a.last_log_likelihood > b.last_log_likelihood))
+      best = i;
+  }
+  return best;
+}
+
+TrackEstimate GridTrackerImpl::Estimate() const {
+  TrackEstimate e;
+  e.track = track_id;
+  e.time = time;
+  e.num_points = num_points;
+  if (stage < 2) {
+    e.reference = e.anchor = first_mean;
+    e.covariance(0, 0) = e.covariance(1, 1) = opt.init_position_sigma * opt.init_position_sigma;
+    e.hull = ConvexHull(last_points);
+    e.box = BoundingBoxAlong(last_points, 0.0);
+    return e;
+  }
+  e.initialized = true;
+  const int n = static_cast<int>(particles.size());
+  std::vector<double> l(n);
+  for (int i = 0; i < n; ++i) l[i] = particles[i].log_weight;
+  const std::vector<double> w = NormalizeLogWeights(l);
+  // Weighted means; the yaw by circular statistics.
+  Eigen::Matrix<double, 5, 1> mean = Eigen::Matrix<double, 5, 1>::Zero();
+  Vec2 anchor = Vec2::Zero();
+  double sc = 0.0, ss = 0.0;
+  std::vector<Eigen::Matrix<double, 5, 1>> ref(n);
+  for (int i = 0; i < n; ++i) {
+    const Particle& q = particles[i];
+    const Vec2 cog = CenterOfGravity(q.s.Position(), q.s.yaw, q.offset);  // Eq. (2)
+    ref[i] << cog.x(), cog.y(), q.s.yaw, q.s.speed, q.s.yaw_rate;
+    mean += w[i] * ref[i];
+    anchor += w[i] * q.s.Position();
+    sc += w[i] * std::cos(q.s.yaw);
+    ss += w[i] * std::sin(q.s.yaw);
+  }
+  mean(2) = std::atan2(ss, sc);
+  Eigen::Matrix<double, 5, 5> cov = Eigen::Matrix<double, 5, 5>::Zero();
+  for (int i = 0; i < n; ++i) {
+    Eigen::Matrix<double, 5, 1> r = ref[i] - mean;
+    r(2) = WrapAngle(ref[i](2) - mean(2));
+    cov += w[i] * r * r.transpose();
+  }
+  e.reference = mean.head<2>();
+  e.anchor = anchor;
+  e.yaw = mean(2);
+  e.speed = mean(3);
+  e.yaw_rate = mean(4);
+  e.velocity = e.speed * Vec2(std::cos(e.yaw), std::sin(e.yaw));
+  e.covariance = cov;
+  e.effective_sample_size = last_ess;
+
+  // Shape of the best particle, placed at the mean anchor pose.
+  const Particle& best = particles[Best()];
+  const LogOddsGrid& m = best.map;
+  const double cs = opt.cell_size;
+  const Pose2 vehicle_T_anchor{anchor.x(), anchor.y(), e.yaw};
+  int x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = std::numeric_limits<int>::min(), y1 = x1;
+  for (int tj = 0; tj < m.tiles_y(); ++tj) {
+    for (int ti = 0; ti < m.tiles_x(); ++ti) {
+      const int tx = m.tile_x0() + ti, ty = m.tile_y0() + tj;
+      const GridTile* t = m.TileAt(tx, ty);
+      if (!t) continue;
+      for (int k = 0; k < kTileCells; ++k) {
+        if (t->cells[k] == 0) continue;
+        const int ix = tx * kTileSize + (k & (kTileSize - 1)), iy = ty * kTileSize + (k >> kTileShift);
+        x0 = std::min(x0, ix);
+        x1 = std::max(x1, ix);
+        y0 = std::min(y0, iy);
+        y1 = std::max(y1, iy);
+      }
+    }
+  }
+  e.has_grid = true;
+  e.grid.cell_size = cs;
+  if (x0 > x1) {
+    e.grid.vehicle_T_grid = vehicle_T_anchor;
+    e.box.center = e.reference;
+    e.box.yaw = e.yaw;
+    return e;
+  }
+  e.grid.vehicle_T_grid = vehicle_T_anchor * Pose2{x0 * cs, y0 * cs, 0.0};
+  e.grid.width = x1 - x0 + 1;
+  e.grid.height = y1 - y0 + 1;
+  e.grid.probability.resize(static_cast<std::size_t>(e.grid.width) * e.grid.height);
+  int hx0 = std::numeric_limits<int>::max(), hy0 = hx0, hx1 = std::numeric_limits<int>::min(),
+      hy1 = hx1;
+  for (int iy = y0; iy <= y1; ++iy) {
+    for (int ix = x0; ix <= x1; ++ix) {
+      const int16_t v = m.Get(ix, iy);
+      e.grid.probability[static_cast<std::size_t>(iy - y0) * e.grid.width + (ix - x0)] =
+          prob_lut[v - lo];
+      if (v < hull_raw) continue;
+      hx0 = std::min(hx0, ix);
+      hx1 = std::max(hx1, ix);
+      hy0 = std::min(hy0, iy);
+      hy1 = std::max(hy1, iy);
+    }
+  }
+  // Convex hull of the cells above the hull threshold (Sec. V).
+  e.hull = HullOfCells(m, hull_raw, cs, vehicle_T_anchor, x0, y0, x1, y1);
+  e.box.yaw = WrapAngle(e.yaw);
+  if (hx0 <= hx1) {
+    e.box.center = vehicle_T_anchor * Vec2(0.5 * (hx0 + hx1 + 1) * cs, 0.5 * (hy0 + hy1 + 1) * cs);
+    e.box.length = (hx1 - hx0 + 1) * cs;
+    e.box.width = (hy1 - hy0 + 1) * cs;
+  } else {
+    e.box.center = e.reference;
+  }
+  return e;
+}
+
+std::size_t GridTrackerImpl::DistinctTiles() const {
+  std::unordered_set<const GridTile*> tiles;
+  for (const Particle& q : particles) q.map.CollectTiles(tiles);
+  return tiles.size();
+}
+
+std::size_t GridTrackerImpl::MemoryBytes() const {
+  constexpr std::size_t kControlBlock = 32;  // make_shared control block, approximately
+  std::size_t bytes = sizeof(*this) + particles.capacity() * sizeof(Particle) +
+                      offset_hist.capacity() * sizeof(Vec2) + prob_lut.capacity() * sizeof(float) +
+                      prepared.capacity() * sizeof(PreparedPoint);
+  for (const Particle& q : particles) bytes += q.map.TableBytes();
+  bytes += DistinctTiles() * (sizeof(GridTile) + kControlBlock);
+  return bytes;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+GridTracker::GridTracker(const GridTrackerOptions& options, uint64_t seed, int track_id) {
+  const std::string err = options.Validate();
+  if (!err.empty()) throw std::invalid_argument("grid tracker options: " + err);
+  impl_ = std::make_unique<GridTrackerImpl>(options, seed, track_id);
+}
+GridTracker::~GridTracker() = default;
+GridTracker::GridTracker(GridTracker&&) noexcept = default;
+GridTracker& GridTracker::operator=(GridTracker&&) noexcept = default;
+
+void GridTracker::Predict(double t, const EgoMotion& ego) { impl_->Predict(t, ego); }
+void GridTracker::Update(const std::vector<ScanPoint>& points) { impl_->Update(points); }
+bool GridTracker::IsInitialized() const { return impl_->stage >= 2; }
+TrackEstimate GridTracker::Estimate() const { return impl_->Estimate(); }
+const GridTrackerOptions& GridTracker::options() const { return impl_->opt; }
+std::size_t GridTracker::MemoryBytes() const { return impl_->MemoryBytes(); }
+std::size_t GridTracker::DistinctTiles() const { return impl_->DistinctTiles(); }
+int GridTracker::ResampleCount() const { return impl_->resample_count; }
+
+}  // namespace shapetrack::tracker

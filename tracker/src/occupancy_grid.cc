@@ -1,0 +1,221 @@
+#include "shapetrack/tracker/occupancy_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "shapetrack/tracker/hull.h"
+
+namespace shapetrack::tracker {
+
+double LogOdds(double p) { return std::log(p / (1.0 - p)); }  // Eq. (16)
+double ProbabilityFromLogOdds(double l) { return 1.0 / (1.0 + std::exp(-l)); }
+int16_t RawLogOdds(double p) {
+  const double raw = std::round(LogOdds(p) * kLogOddsScale);
+  return static_cast<int16_t>(std::clamp(raw, -32767.0, 32767.0));
+}
+
+LogOddsGrid::LogOddsGrid(const LogOddsGrid& other)
+    : share_(other.share_), tx0_(other.tx0_), ty0_(other.ty0_), ntx_(other.ntx_),
+      nty_(other.nty_) {
+  if (share_) {
+    tiles_ = other.tiles_;
+  } else {
+    tiles_.resize(other.tiles_.size());
+    for (std::size_t i = 0; i < tiles_.size(); ++i)
+      if (other.tiles_[i]) tiles_[i] = std::make_shared<GridTile>(*other.tiles_[i]);
+  }
+}
+
+LogOddsGrid& LogOddsGrid::operator=(const LogOddsGrid& other) {
+  if (this != &other) {
+    LogOddsGrid copy(other);
+    *this = std::move(copy);
+  }
+  return *this;
+}
+
+void LogOddsGrid::Grow(int tx, int ty) {
+  if (ntx_ == 0) {
+    tx0_ = tx;
+    ty0_ = ty;
+    ntx_ = nty_ = 1;
+    tiles_.assign(1, nullptr);
+    return;
+  }
+  const int nx0 = std::min(tx0_, tx), ny0 = std::min(ty0_, ty);
+  const int nx1 = std::max(tx0_ + ntx_, tx + 1), ny1 = std::max(ty0_ + nty_, ty + 1);
+  const int nw = nx1 - nx0, nh = ny1 - ny0;
+  std::vector<std::shared_ptr<GridTile>> grown(static_cast<std::size_t>(nw) * nh);
+  for (int j = 0; j < nty_; ++j)
+    for (int i = 0; i < ntx_; ++i)
+      grown[static_cast<std::size_t>(j + ty0_ - ny0) * nw + (i + tx0_ - nx0)] =
+          std::move(tiles_[static_cast<std::size_t>(j) * ntx_ + i]);
+  tiles_ = std::move(grown);
+  tx0_ = nx0;
+  ty0_ = ny0;
+  ntx_ = nw;
+  nty_ = nh;
+}
+
+GridTile* LogOddsGrid::MutableTile(int tx, int ty) {
+  if (tx < tx0_ || ty < ty0_ || tx >= tx0_ + ntx_ || ty >= ty0_ + nty_ || ntx_ == 0) Grow(tx, ty);
+  std::shared_ptr<GridTile>& t = tiles_[static_cast<std::size_t>(ty - ty0_) * ntx_ + (tx - tx0_)];
+  if (!t) {
+    t = std::make_shared<GridTile>();
+  } else if (t.use_count() > 1) {
+    // Copy-on-write: another particle still references this tile. Other owners only ever drop
+    // references while we write, so use_count() == 1 means we are the sole owner.
+    t = std::make_shared<GridTile>(*t);
+  }
+  return t.get();
+}
+
+int16_t LogOddsGrid::Add(int ix, int iy, int delta, int16_t lo, int16_t hi) {
+  GridTile* t = MutableTile(ix >> kTileShift, iy >> kTileShift);
+  int16_t& c = t->cells[((iy & (kTileSize - 1)) << kTileShift) | (ix & (kTileSize - 1))];
+  c = static_cast<int16_t>(std::clamp(static_cast<int>(c) + delta, static_cast<int>(lo),
+                                      static_cast<int>(hi)));  // Eq. (17), clamped
+  return c;
+}
+
+std::size_t LogOddsGrid::NumTiles() const {
+  std::size_t n = 0;
+  for (const auto& t : tiles_) n += t != nullptr;
+  return n;
+}
+
+void LogOddsGrid::CollectTiles(std::unordered_set<const GridTile*>& out) const {
+  for (const auto& t : tiles_)
+    if (t) out.insert(t.get());
+}
+
+// ---------------------------------------------------------------------------------------------
+
+HitKernelBank::HitKernelBank(const HitKernelOptions& options) : options_(options) {}
+
+void HitKernelBank::Clear() {
+  index_.clear();
+  sets_.clear();
+}
+
+int HitKernelBank::Lookup(double ray_angle, double sigma_t) {
+  // The ellipse is symmetric under a half turn: quantize the direction over [0, pi).
+  double a = std::fmod(ray_angle, M_PI);
+  if (a < 0) a += M_PI;
+  int abin = static_cast<int>(std::lround(a / M_PI * kDirectionBins)) % kDirectionBins;
+  const double st_cells = std::max(0.0, sigma_t) / options_.cell_size;
+  const int sbin = static_cast<int>(std::clamp(std::lround(st_cells * 20.0), 1L, 4000L));
+  const int64_t key = static_cast<int64_t>(abin) * 10000 + sbin;
+  auto it = index_.find(key);
+  if (it != index_.end()) return it->second;
+  const int id = static_cast<int>(sets_.size());
+  sets_.emplace_back();
+  Build(sets_.back(), abin * M_PI / kDirectionBins, sbin / 20.0 * options_.cell_size);
+  index_.emplace(key, id);
+  return id;
+}
+
+void HitKernelBank::Build(Set& set, double ray_angle, double sigma_t) const {
+  constexpr int kMaxReach = 20;
+  const double cs = options_.cell_size;
+  const double sr = std::max(options_.range_sigma / cs, 0.02);
+  const double st = std::max(sigma_t / cs, 0.02);
+  const double c = std::cos(ray_angle), s = std::sin(ray_angle);
+  // Information matrix of the ellipse (cell units): e_r e_r^T / sr^2 + e_t e_t^T / st^2.
+  const double ir = 1.0 / (sr * sr), it = 1.0 / (st * st);
+  const double axx = c * c * ir + s * s * it;
+  const double ayy = s * s * ir + c * c * it;
+  const double axy = c * s * (ir - it);
+  const double sxx = c * c * sr * sr + s * s * st * st;
+  const double syy = s * s * sr * sr + c * c * st * st;
+  const double k2 = options_.kernel_sigmas * options_.kernel_sigmas;
+  const int rx = std::min(kMaxReach, static_cast<int>(std::ceil(options_.kernel_sigmas * std::sqrt(sxx))) + 1);
+  const int ry = std::min(kMaxReach, static_cast<int>(std::ceil(options_.kernel_sigmas * std::sqrt(syy))) + 1);
+  const double ph = options_.hit_probability;
+  constexpr int Q = kSubcellBins;
+  std::vector<double> d2((2 * rx + 1) * (2 * ry + 1));
+  set.entries.clear();
+  set.reach = 0;
+  for (int by = 0; by < Q; ++by) {
+    for (int bx = 0; bx < Q; ++bx) {
+      set.start[by * Q + bx] = static_cast<int>(set.entries.size());
+      const double cx = (bx + 0.5) / Q, cy = (by + 0.5) / Q;  // hit inside its cell
+      double dmin = INFINITY;
+      for (int dy = -ry, k = 0; dy <= ry; ++dy) {
+        for (int dx = -rx; dx <= rx; ++dx, ++k) {
+          const double ex = dx + 0.5 - cx, ey = dy + 0.5 - cy;
+          d2[k] = axx * ex * ex + 2.0 * axy * ex * ey + ayy * ey * ey;
+          dmin = std::min(dmin, d2[k]);
+        }
+      }
+      double sum = 0.0;
+      for (int dy = -ry, k = 0; dy <= ry; ++dy) {
+        for (int dx = -rx; dx <= rx; ++dx, ++k) {
+          const double rel = d2[k] - dmin;
+          if (rel > k2) continue;
+          const double g = std::exp(-0.5 * rel);
+          KernelEntry e;
+          e.dx = static_cast<int8_t>(dx);
+          e.dy = static_cast<int8_t>(dy);
+          const double p_isn = 0.5 + (ph - 0.5) * g;  // inverse sensor model
+          e.increment = RawLogOdds(p_isn);            // its log-odds, Eq. (17)
+          e.weight = static_cast<float>(p_isn);       // P(m_j | z, X) of Eq. (21)
+          sum += p_isn;
+          set.entries.push_back(e);
+          set.reach = std::max({set.reach, std::abs(dx), std::abs(dy)});
+        }
+      }
+      set.prior[by * Q + bx] = static_cast<float>(0.5 * sum);
+    }
+  }
+  set.start[Q * Q] = static_cast<int>(set.entries.size());
+}
+
+CellHit LocateHit(double u, double v) {
+  CellHit h;
+  const double fu = std::floor(u), fv = std::floor(v);
+  h.ix = static_cast<int>(fu);
+  h.iy = static_cast<int>(fv);
+  constexpr int Q = HitKernelBank::kSubcellBins;
+  h.bx = std::min(Q - 1, static_cast<int>((u - fu) * Q));
+  h.by = std::min(Q - 1, static_cast<int>((v - fv) * Q));
+  return h;
+}
+
+double CoveredOccupancy(const LogOddsGrid& grid, const HitKernelBank& bank, int set, double u,
+                        double v) {
+  const CellHit h = LocateHit(u, v);
+  double o = 0.0;
+  for (const KernelEntry* k = bank.Begin(set, h.bx, h.by); k != bank.End(set, h.bx, h.by); ++k)
+    o += k->weight * ProbabilityFromLogOdds(grid.Get(h.ix + k->dx, h.iy + k->dy) / kLogOddsScale);
+  return o;  // Eq. (21)
+}
+
+Polygon HullOfCells(const LogOddsGrid& grid, int16_t threshold_raw, double cell_size,
+                    const Pose2& frame_T_grid, int x0, int y0, int x1, int y1) {
+  std::vector<Vec2> corners;
+  for (int iy = y0; iy <= y1; ++iy) {
+    int lo = x1 + 1, hi = x0 - 1;
+    for (int ix = x0; ix <= x1; ++ix) {
+      if (grid.Get(ix, iy) < threshold_raw) continue;
+      lo = std::min(lo, ix);
+      hi = std::max(hi, ix);
+    }
+    if (lo > hi) continue;
+    for (int ix : {lo, hi + 1})
+      for (int jy : {iy, iy + 1})
+        corners.push_back(frame_T_grid * Vec2(ix * cell_size, jy * cell_size));
+  }
+  return ConvexHull(std::move(corners));
+}
+
+Vec2 PushMovingAverage(Vec2* window, int L, int* head, int* count, const Vec2& measurement) {
+  window[*head] = measurement;
+  *head = (*head + 1) % L;
+  *count = std::min(L, *count + 1);
+  Vec2 sum = Vec2::Zero();
+  for (int k = 0; k < *count; ++k) sum += window[k];  // Eq. (24)
+  return sum / static_cast<double>(*count);
+}
+
+}  // namespace shapetrack::tracker
