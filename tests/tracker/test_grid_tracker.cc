@@ -254,3 +254,69 @@ void CheckEndToEnd(uint64_t seed) {
 TEST(GridTracker, EndToEndConcaveObjectOnACurve) {
   for (uint64_t seed : {1, 2, 3}) CheckEndToEnd(seed);
 }
+
+TEST(GridTracker, YawStatisticsAreCircularAcrossPi) {
+  // Moving in -x: Psi0 = pi, the particles' yaws straddle +-pi.
+  st::GridTracker t(st::GridTrackerOptions{}, 9, 0);
+  t.Predict(0.0, {});
+  t.Update(Cluster(10, 0, 0.0, 10));
+  t.Predict(0.1, {0.0, 0.1, 0.0, 0.0});
+  t.Update(Cluster(9, 0, 0.1, 10));
+  const st::TrackEstimate e = t.Estimate();
+  EXPECT_NEAR(std::abs(e.yaw), M_PI, 0.15);
+  EXPECT_NEAR(std::sqrt(e.covariance(2, 2)), 0.3, 0.08);  // not ~pi from a naive mean
+  EXPECT_LT(e.velocity.x(), -5.0);
+}
+
+TEST(GridTracker, GridGrowsForABusAndMissedDetectionsPredict) {
+  // A 12 m wall of points moving at 10 m/s along x: the grid grows to hold it.
+  auto wall = [](double x0, double t) {
+    std::vector<st::ScanPoint> pts;
+    for (int i = 0; i <= 120; ++i) {
+      st::ScanPoint p;
+      p.time = t;
+      p.p_vehicle = st::Vec2(x0 + 0.1 * i, 8.0);
+      p.range = p.p_vehicle.norm();
+      pts.push_back(p);
+    }
+    return pts;
+  };
+  st::GridTrackerOptions o;
+  o.init_yaw_sigma = 0.02;
+  o.init_speed_sigma = 0.2;
+  st::GridTracker t(o, 5, 0);
+  for (int k = 0; k < 8; ++k) {
+    t.Predict(0.1 * k, {});
+    t.Update(wall(1.0 * k, 0.1 * k));
+  }
+  st::TrackEstimate e = t.Estimate();
+  ASSERT_TRUE(e.initialized);
+  EXPECT_NEAR(e.box.length, 12.0, 1.0);
+  EXPECT_GT(e.grid.width * e.grid.cell_size, 11.5);
+  EXPECT_NEAR(e.speed, 10.0, 1.0);
+  // Missed detections: prediction only, the estimate moves on, the shape is kept.
+  const st::Vec2 before = e.reference;
+  t.Predict(0.8, {});
+  t.Update({});
+  e = t.Estimate();
+  EXPECT_EQ(e.num_points, 0);
+  EXPECT_NEAR((e.reference - before).x(), 1.0, 0.2);
+  EXPECT_NEAR(e.box.length, 12.0, 1.0);
+}
+
+TEST(GridTracker, BadPointsAreIgnored) {
+  st::GridTracker t(st::GridTrackerOptions{}, 5, 0);
+  std::vector<st::ScanPoint> pts = Cluster(10, 0, 0.0, 10);
+  pts[3].p_vehicle = st::Vec2(NAN, 1.0);
+  pts[4].time = INFINITY;
+  t.Update(pts);  // no Predict before: the track time comes from the points
+  EXPECT_EQ(t.Estimate().num_points, 8);
+  t.Predict(0.1, {});
+  std::vector<st::ScanPoint> far = Cluster(10.5, 0, 0.1, 10);
+  far[0].p_vehicle = st::Vec2(1e6, 1e6);  // far outside max_grid_extent: dropped from the map
+  t.Update(far);
+  ASSERT_TRUE(t.IsInitialized());
+  const st::TrackEstimate e = t.Estimate();
+  EXPECT_LT(e.grid.width * e.grid.cell_size, 5.0);
+  EXPECT_TRUE(e.reference.allFinite());
+}
