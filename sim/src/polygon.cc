@@ -85,6 +85,21 @@ std::vector<std::string> PolygonProblems(const Polygon& polygon) {
       return problems;
     }
   }
+  // Proper crossings of non-adjacent edges (a bow-tie has zero signed area but is no "zero
+  // area" polygon: say what is wrong with it).
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;
+      const Vec2 &a = polygon[i], &b = polygon[(i + 1) % n], &c = polygon[j], &d = polygon[(j + 1) % n];
+      const double o1 = Cross(b - a, c - a), o2 = Cross(b - a, d - a);
+      const double o3 = Cross(d - c, a - c), o4 = Cross(d - c, b - c);
+      if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) {
+        problems.push_back("polygon is self-intersecting (edges " + std::to_string(i) + " and " +
+                           std::to_string(j) + " cross)");
+        return problems;
+      }
+    }
+  }
   if (std::abs(SignedArea(polygon)) < 1e-6) {
     problems.push_back("polygon has zero area");
     return problems;
