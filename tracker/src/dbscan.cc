@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <sstream>
-#include <unordered_map>
 
 namespace shapetrack::tracker {
 namespace {
@@ -93,26 +92,30 @@ std::vector<int> PolarDbscan(const std::vector<ScanPoint>& points,
     min_radius = std::min(min_radius, r);
   }
   const double cell = std::max(min_radius, 0.05);
-  auto key = [](int64_t cx, int64_t cy) {
-    return (static_cast<uint64_t>(cx) << 32) ^ (static_cast<uint64_t>(cy) & 0xffffffffULL);
-  };
   auto cell_of = [&](double v) { return static_cast<int64_t>(std::floor(v / cell)); };
-  std::unordered_map<uint64_t, std::vector<int>> grid;
-  grid.reserve(static_cast<std::size_t>(n));
+  // Points sorted by (cell x, cell y): one binary search per column of the search window.
+  struct Entry {
+    int64_t cx, cy;
+    int index;
+  };
+  std::vector<Entry> grid(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
-    grid[key(cell_of(points[i].p_vehicle.x()), cell_of(points[i].p_vehicle.y()))].push_back(i);
+    grid[static_cast<std::size_t>(i)] = {cell_of(points[i].p_vehicle.x()), cell_of(points[i].p_vehicle.y()), i};
+  auto less = [](const Entry& a, const Entry& b) {
+    return a.cx != b.cx ? a.cx < b.cx : (a.cy != b.cy ? a.cy < b.cy : a.index < b.index);
+  };
+  std::sort(grid.begin(), grid.end(), less);
 
   auto neighbours = [&](int i, std::vector<int>& out) {
     out.clear();
     const Vec2& p = points[i].p_vehicle;
     const int64_t reach = static_cast<int64_t>(std::ceil(radius[i] / cell));
     const int64_t cx = cell_of(p.x()), cy = cell_of(p.y());
-    for (int64_t dx = -reach; dx <= reach; ++dx) {
-      for (int64_t dy = -reach; dy <= reach; ++dy) {
-        auto it = grid.find(key(cx + dx, cy + dy));
-        if (it == grid.end()) continue;
-        for (int j : it->second)
-          if (j == i || PolarNeighbours(points[i], points[j], sensors, options)) out.push_back(j);
+    for (int64_t x = cx - reach; x <= cx + reach; ++x) {
+      auto it = std::lower_bound(grid.begin(), grid.end(), Entry{x, cy - reach, -1}, less);
+      for (; it != grid.end() && it->cx == x && it->cy <= cy + reach; ++it) {
+        const int j = it->index;
+        if (j == i || PolarNeighbours(points[i], points[j], sensors, options)) out.push_back(j);
       }
     }
     std::sort(out.begin(), out.end());  // deterministic expansion order
