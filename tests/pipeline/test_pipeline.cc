@@ -250,7 +250,7 @@ TEST_P(PipelineScenes, StaticWallAndGroundGiveNoMovingTrack) {
   EXPECT_GE(dropped_ground, ground_points);
 }
 
-INSTANTIATE_TEST_SUITE_P(Trackers, PipelineScenes, ::testing::Values("box", "ekf", "kf"),
+INSTANTIATE_TEST_SUITE_P(Trackers, PipelineScenes, ::testing::Values("box", "ekf", "kf", "grid"),
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 TEST(Pipeline, SameSeedSameOutput) {
