@@ -115,3 +115,26 @@ void WriteSyntheticRun(const std::string& dir, const SyntheticRunOptions& o) {
 }
 
 }  // namespace shapetrack::render::testing
+
+namespace shapetrack::render::testing {
+void WriteSyntheticMonteCarlo(const std::string& dir) {
+  fs::create_directories(dir);
+  std::ostringstream runs;
+  runs << "run,seed,tracker,object,status,error,position_rmse,speed_rmse,hull_iou\n";
+  for (int r = 0; r < 8; ++r) {
+    runs << r << "," << 100 + r << ",grid,car1,ok,," << F(0.1 + 0.02 * r) << "," << F(0.2 + 0.01 * r) << ","
+         << F(0.8 - 0.01 * r) << "\n";
+    if (r == 5) {
+      runs << r << "," << 100 + r << ",kf,car1,failed,\"diverged, reset\",,,\n";
+      continue;
+    }
+    runs << r << "," << 100 + r << ",kf,car1,ok,," << F(1.0 + 0.1 * r) << "," << F(0.5 + 0.03 * r) << ",\n";
+  }
+  tracker::WriteFileAtomic(dir + "/runs.csv", runs.str());
+  tracker::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "synthetic", "runs": 8, "seed": 100,
+ "trackers": {"grid": {"position_rmse": {"mean": 0.17, "std": 0.05, "median": 0.17, "p5": 0.1, "p95": 0.24, "ci95_low": 0.13, "ci95_high": 0.21, "n": 8}},
+              "kf": {"position_rmse": {"mean": 1.33, "std": 0.23, "median": 1.3, "p5": 1.0, "p95": 1.7, "ci95_low": 1.1, "ci95_high": 1.5, "n": 7}}},
+ "paired": {"grid-kf": {"position_rmse": {"mean": -1.16, "std": 0.2, "median": -1.15, "p5": -1.5, "p95": -0.9, "ci95_low": -1.3, "ci95_high": -1.0, "n": 7}}}}
+)");
+}
+}  // namespace shapetrack::render::testing

@@ -27,3 +27,9 @@ constexpr double kCar1Y = 3.5;
 std::string TestDir(const std::string& name);
 
 }  // namespace shapetrack::render::testing
+
+namespace shapetrack::render::testing {
+/// A Monte-Carlo folder: runs.csv (8 runs x trackers grid, kf; one failed kf run) and
+/// summary.json with per-tracker and paired stats.
+void WriteSyntheticMonteCarlo(const std::string& dir);
+}  // namespace shapetrack::render::testing

@@ -1,0 +1,487 @@
+#include "shapetrack/render/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "shapetrack/render/plot.h"
+#include "shapetrack/render/scene.h"
+#include "shapetrack/tracker/io.h"
+
+namespace shapetrack::render {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+const char* kStyle = R"(
+body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;margin:24px auto;max-width:1280px;color:#222;background:#fafaf7;padding:0 16px}
+h1{font-size:26px;margin:0 0 4px} h2{font-size:20px;margin:32px 0 8px;border-bottom:2px solid #ddd;padding-bottom:4px}
+h3{font-size:16px;margin:18px 0 6px} p.sub{color:#666;margin:0 0 16px}
+table{border-collapse:collapse;margin:8px 0;font-size:13px;background:#fff}
+th,td{border:1px solid #ddd;padding:4px 8px;text-align:right} th{background:#f0f0ea;position:sticky;top:0}
+td.l,th.l{text-align:left} tr:nth-child(even) td{background:#fafafa}
+.grid{display:flex;flex-wrap:wrap;gap:12px} figure{margin:0;background:#fff;border:1px solid #e4e4e0;padding:6px}
+figcaption{font-size:12px;color:#555;padding-top:4px} img{display:block;max-width:100%;height:auto}
+.kv td{text-align:left} .bad{color:#b00020} .note{color:#666;font-size:13px}
+)";
+
+// Marks the body after load: data-images="decoded/total", data-errors="count" (resource and
+// script errors), for the headless browser test.
+const char* kScript = R"(<script>
+window.__errors=0;
+window.addEventListener('error',function(){window.__errors++;},true);
+window.addEventListener('load',function(){var im=document.images,ok=0;
+for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}
+document.body.setAttribute('data-images',ok+'/'+im.length);
+document.body.setAttribute('data-errors',String(window.__errors));});
+</script>)";
+
+std::string Img(const Image& image, const std::string& alt) {
+  return "<img alt=\"" + HtmlEscape(alt) + "\" width=\"" + std::to_string(image.width) + "\" height=\"" +
+         std::to_string(image.height) + "\" src=\"data:image/png;base64," + Base64(EncodePng(image)) + "\">";
+}
+
+std::string Figure(const Image& image, const std::string& caption) {
+  return "<figure>" + Img(image, caption) + "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
+}
+
+std::string Num(double v, int decimals = 3) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "–" : (v > 0 ? "∞" : "−∞");
+  return tracker::FormatFixed(v, decimals);
+}
+
+// A metric value for a table: adaptive decimals.
+std::string Metric(double v) {
+  if (!std::isfinite(v)) return Num(v);
+  const double a = std::abs(v);
+  return Num(v, a >= 100 ? 1 : a >= 10 ? 2 : a >= 0.01 || a == 0 ? 3 : 5);
+}
+
+std::string Page(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + HtmlEscape(title) +
+         "</title><style>" + kStyle + "</style>" + kScript + "</head>\n<body>\n" + body + "</body></html>\n";
+}
+
+double ReadDouble(const json& j) {
+  if (j.is_number()) return j.get<double>();
+  if (j.is_string()) {
+    try {
+      return std::stod(j.get<std::string>());
+    } catch (...) {
+    }
+  }
+  return std::nan("");
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw tracker::InputError(path, 0, "cannot read file");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+int TrackerIndex(const std::vector<std::string>& trackers, const std::string& name) {
+  return static_cast<int>(std::find(trackers.begin(), trackers.end(), name) - trackers.begin());
+}
+
+// Section: speed / position error / heading error over time for one object.
+std::string ObjectPlots(Canvas& canvas, const RunRecord& rec, const std::string& object, const ReportOptions& o) {
+  const auto truth_it = rec.truth.find(object);
+  if (truth_it == rec.truth.end()) return "";
+  LinePlot speed, pos, head;
+  speed.title = object + ": speed over time";
+  speed.x_label = pos.x_label = head.x_label = "time [s]";
+  speed.y_label = "speed [m/s]";
+  pos.title = object + ": position error of the reference point";
+  pos.y_label = "error [m]";
+  pos.y_min = 0.0;
+  head.title = object + ": heading error";
+  head.y_label = "error [deg]";
+  Series truth{"truth", {}, {}, Color::Rgb(20, 20, 20), 2.0, true, false};
+  for (const TruthRecord& t : truth_it->second) {
+    truth.x.push_back(t.time);
+    truth.y.push_back(t.velocity.norm());
+  }
+  speed.series.push_back(truth);
+  // One series per (tracker, track) matched to the object.
+  std::map<std::pair<std::string, int>, std::vector<const TrackRecord*>> by_track;
+  for (const TrackRecord& tr : rec.tracks)
+    if (tr.object == object) by_track[{tr.tracker, tr.track}].push_back(&tr);
+  if (by_track.empty()) return "";
+  std::map<std::string, int> tracks_per_tracker;
+  for (const auto& [key, rows] : by_track) tracks_per_tracker[key.first]++;
+  for (const auto& [key, rows] : by_track) {
+    const auto& [tracker, track] = key;
+    const Color c = TrackerColor(tracker, TrackerIndex(rec.trackers, tracker));
+    const std::string name = tracks_per_tracker[tracker] > 1 ? tracker + " #" + std::to_string(track) : tracker;
+    Series sv{name, {}, {}, c, 2.0, false, false}, sp = sv, sh = sv;
+    double last_t = -1e300;
+    for (const TrackRecord* tr : rows) {
+      // A gap longer than 3 scans breaks the line (track lost and found again).
+      if (tr->time - last_t > 3 * rec.scan_period && last_t > -1e299)
+        for (Series* s : {&sv, &sp, &sh}) s->x.push_back(tr->time), s->y.push_back(std::nan(""));
+      last_t = tr->time;
+      sv.x.push_back(tr->time);
+      sv.y.push_back(tr->speed);
+      const auto t = rec.TruthAt(object, tr->time);
+      sp.x.push_back(tr->time);
+      sh.x.push_back(tr->time);
+      sp.y.push_back(t ? (tr->reference - t->cog).norm() : std::nan(""));
+      sh.y.push_back(t ? tracker::WrapAngle(tr->yaw - t->world_T_object.yaw) * 180.0 / kPi : std::nan(""));
+    }
+    speed.series.push_back(sv);
+    pos.series.push_back(sp);
+    head.series.push_back(sh);
+  }
+  std::string html = "<h3>" + HtmlEscape(object) + "</h3>\n<div class=\"grid\">\n";
+  html += Figure(RenderLinePlot(canvas, speed, o.plot_width, o.plot_height),
+                 "Speed of " + object + " over time: truth (dashed) and each tracker's estimate (cf. Fig. 8).");
+  html += Figure(RenderLinePlot(canvas, pos, o.plot_width, o.plot_height),
+                 "Distance between the estimated reference point and the true center of gravity.");
+  html += Figure(RenderLinePlot(canvas, head, o.plot_width, o.plot_height),
+                 "Estimated minus true heading, wrapped to (−180°, 180°].");
+  return html + "</div>\n";
+}
+
+std::string MetricsTable(const json& metrics) {
+  if (!metrics.is_object() || !metrics.contains("trackers") || !metrics["trackers"].is_object())
+    return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
+  std::vector<std::string> columns;
+  std::set<std::string> seen;
+  for (const auto& [tracker, t] : metrics["trackers"].items()) {
+    if (!t.is_object() || !t.contains("objects") || !t["objects"].is_object()) continue;
+    for (const auto& [object, m] : t["objects"].items())
+      if (m.is_object())
+        for (const auto& [name, v] : m.items())
+          if (seen.insert(name).second) columns.push_back(name);
+  }
+  std::string html = "<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>";
+  for (const std::string& c : columns) html += "<th>" + HtmlEscape(c) + "</th>";
+  html += "</tr>\n";
+  for (const auto& [tracker, t] : metrics["trackers"].items()) {
+    if (!t.is_object() || !t.contains("objects") || !t["objects"].is_object()) continue;
+    for (const auto& [object, m] : t["objects"].items()) {
+      html += "<tr><td class=\"l\">" + HtmlEscape(tracker) + "</td><td class=\"l\">" + HtmlEscape(object) + "</td>";
+      for (const std::string& c : columns)
+        html += "<td>" + (m.is_object() && m.contains(c) ? Metric(ReadDouble(m[c])) : std::string("")) + "</td>";
+      html += "</tr>\n";
+    }
+  }
+  return html + "</table>\n";
+}
+
+}  // namespace
+
+void ReportOptions::Validate() const {
+  if (snapshots < 0 || snapshots > 32) throw std::invalid_argument("report.snapshots must be in [0, 32]");
+  if (snapshot_width < 64 || snapshot_height < 64) throw std::invalid_argument("report snapshot size too small");
+  if (plot_width < 200 || plot_height < 120) throw std::invalid_argument("report plot size too small");
+  if (grid_size < 64) throw std::invalid_argument("report.grid_size must be >= 64");
+  if (max_grid_tracks < 0) throw std::invalid_argument("report.max_grid_tracks must be >= 0");
+}
+
+std::string HtmlEscape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
+  o.Validate();
+  CanvasOptions co;
+  co.width = o.snapshot_width;
+  co.height = o.snapshot_height;
+  Canvas canvas(co);
+  const double t0 = rec.StartTime(), t1 = rec.EndTime();
+  std::string body;
+  body += "<h1>" + HtmlEscape(rec.scenario) + "</h1>\n<p class=\"sub\">shapetrack run report · " +
+          HtmlEscape(rec.dir) + "</p>\n";
+
+  // Summary.
+  body += "<h2>Scenario</h2>\n<table class=\"kv\">\n";
+  auto row = [&](const std::string& k, const std::string& v) {
+    body += "<tr><th class=\"l\">" + HtmlEscape(k) + "</th><td>" + HtmlEscape(v) + "</td></tr>\n";
+  };
+  if (rec.run_json.is_object() && rec.run_json.contains("scenario_file") && rec.run_json["scenario_file"].is_string())
+    row("scenario file", rec.run_json["scenario_file"].get<std::string>());
+  row("seed", std::to_string(rec.seed));
+  row("duration", Num(t1 - t0, 2) + " s");
+  row("scan period", Num(rec.scan_period, 3) + " s");
+  std::string trackers;
+  for (const std::string& t : rec.trackers) trackers += (trackers.empty() ? "" : ", ") + t;
+  row("trackers", trackers.empty() ? "(none)" : trackers);
+  if (!rec.association.empty()) row("association", rec.association);
+  row("sensors", std::to_string(rec.sensors.size()));
+  row("scan points", std::to_string(rec.points.size()));
+  body += "</table>\n<h3>Objects</h3>\n<table><tr><th class=\"l\">id</th><th class=\"l\">kind</th><th>length [m]</th>"
+          "<th>width [m]</th><th>mean speed [m/s]</th><th>visible [s]</th><th>tracks</th></tr>\n";
+  for (const auto& [id, obj] : rec.objects) {
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const Vec2& p : obj.polygon) {
+      x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
+      y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
+    }
+    double speed = 0, first = 0, last = 0;
+    const auto it = rec.truth.find(id);
+    if (it != rec.truth.end() && !it->second.empty()) {
+      for (const TruthRecord& t : it->second) speed += t.velocity.norm() / it->second.size();
+      first = it->second.front().time;
+      last = it->second.back().time;
+    }
+    std::set<std::string> tracks;
+    for (const TrackRecord& tr : rec.tracks)
+      if (tr.object == id) tracks.insert(tr.tracker + " #" + std::to_string(tr.track));
+    std::string tl;
+    for (const std::string& t : tracks) tl += (tl.empty() ? "" : ", ") + t;
+    body += "<tr><td class=\"l\">" + HtmlEscape(id) + "</td><td class=\"l\">" + HtmlEscape(obj.kind) + "</td><td>" +
+            Num(x1 - x0, 2) + "</td><td>" + Num(y1 - y0, 2) + "</td><td>" + Num(speed, 2) + "</td><td>" +
+            Num(first, 2) + "–" + Num(last, 2) + "</td><td class=\"l\">" + HtmlEscape(tl) + "</td></tr>\n";
+  }
+  body += "</table>\n";
+
+  // Snapshots.
+  if (o.snapshots > 0) {
+    body += "<h2>Snapshots</h2>\n<div class=\"grid\">\n";
+    FrameOptions fo;
+    const FrameRenderer follow(rec, fo);
+    fo.camera.mode = CameraMode::kFixed;
+    fo.draw_fov = false;
+    const FrameRenderer overview(rec, fo);
+    for (int k = 0; k < o.snapshots; ++k) {
+      const double t = t0 + (t1 - t0) * (k + 1) / o.snapshots;
+      canvas.Resize(o.snapshot_width, o.snapshot_height);
+      const bool whole = k == o.snapshots - 1 && o.snapshots > 1;
+      const Image img = whole ? overview.Render(canvas, t) : follow.Render(canvas, t);
+      body += Figure(img, (whole ? "Whole scene at t = " : "Following the ego at t = ") + Num(t, 2) + " s");
+    }
+    body += "</div>\n";
+  }
+
+  // Final grid maps (Fig. 6/7), longest-lived tracks first.
+  const auto finals = rec.FinalGrids();
+  if (!finals.empty()) {
+    std::map<std::pair<std::string, int>, double> first_seen;
+    for (const GridRecord& g : rec.grids)
+      if (!first_seen.count({g.tracker, g.track})) first_seen[{g.tracker, g.track}] = g.time;
+    std::vector<const GridRecord*> order(finals.begin(), finals.end());
+    std::stable_sort(order.begin(), order.end(), [&](const GridRecord* a, const GridRecord* b) {
+      return a->time - first_seen[{a->tracker, a->track}] > b->time - first_seen[{b->tracker, b->track}];
+    });
+    if (static_cast<int>(order.size()) > o.max_grid_tracks) order.resize(static_cast<std::size_t>(o.max_grid_tracks));
+    body += "<h2>Final grid maps</h2>\n<p class=\"note\">Each grid track's shape map at its last update "
+            "(cf. the paper's Fig. 6/7): white free, light gray unknown, dark occupied; green the extracted "
+            "convex hull, red the anchor, cyan the reference point, dashed blue the true outline.</p>\n"
+            "<div class=\"grid\">\n";
+    for (const GridRecord* g : order)
+      body += Figure(RenderGridSnapshot(canvas, rec, *g, o.grid_size),
+                     g->tracker + " track " + std::to_string(g->track) + ", " + std::to_string(g->width) + "×" +
+                         std::to_string(g->height) + " cells of " + Num(g->cell_size, 2) + " m");
+    body += "</div>\n";
+  }
+
+  // Over time, per tracked object.
+  std::vector<std::string> objects;
+  for (const auto& [id, obj] : rec.objects) {
+    if (id == "ego") continue;
+    const bool tracked = std::any_of(rec.tracks.begin(), rec.tracks.end(), [&](const TrackRecord& t) { return t.object == id; });
+    if (tracked) objects.push_back(id);
+  }
+  if (!objects.empty()) {
+    body += "<h2>Estimates over time</h2>\n";
+    for (const std::string& id : objects) body += ObjectPlots(canvas, rec, id, o);
+  }
+  body += "<h2>Metrics</h2>\n" + MetricsTable(rec.metrics_json);
+  return Page(rec.scenario + " — shapetrack report", body);
+}
+
+void WriteRunReport(const std::string& run_dir, const ReportOptions& options) {
+  const RunRecord rec = LoadRunRecord(run_dir);
+  tracker::WriteFileAtomic((fs::path(run_dir) / "report.html").string(), RunReportHtml(rec, options));
+}
+
+bool IsMonteCarloDir(const std::string& dir) {
+  return fs::exists(fs::path(dir) / "runs.csv") || fs::exists(fs::path(dir) / "summary.json");
+}
+
+std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions& o) {
+  o.Validate();
+  const std::string runs_path = (fs::path(mc_dir) / "runs.csv").string();
+  const std::string summary_path = (fs::path(mc_dir) / "summary.json").string();
+  if (!fs::exists(runs_path)) throw tracker::InputError(runs_path, 0, "missing: not a Monte-Carlo folder");
+  const tracker::CsvTable runs =
+      tracker::CsvTable::Read(runs_path, {"run", "seed", "tracker", "object", "status", "error"});
+  json summary;
+  if (fs::exists(summary_path)) {
+    try {
+      summary = json::parse(ReadText(summary_path));
+    } catch (const json::parse_error& e) {
+      throw tracker::InputError(summary_path, 0, std::string("invalid JSON: ") + e.what());
+    }
+  }
+  static const std::set<std::string> kFixed = {"run", "seed", "tracker", "object", "status", "error"};
+  std::vector<std::string> metrics;
+  for (const std::string& h : runs.header())
+    if (!kFixed.count(h)) metrics.push_back(h);
+  std::vector<std::string> trackers;
+  // values[metric][tracker] and per (run, object) for pairing.
+  std::map<std::string, std::map<std::string, std::vector<double>>> values;
+  std::map<std::string, std::map<std::pair<std::string, std::string>, std::map<std::string, double>>> keyed;
+  std::map<std::string, std::map<std::string, int>> status_count;
+  std::vector<std::string> errors;
+  for (std::size_t r = 0; r < runs.rows(); ++r) {
+    const std::string& tracker = runs.Field(r, "tracker");
+    if (std::find(trackers.begin(), trackers.end(), tracker) == trackers.end()) trackers.push_back(tracker);
+    const std::string& status = runs.Field(r, "status");
+    status_count[tracker][status]++;
+    if (status != "ok") {
+      if (errors.size() < 20)
+        errors.push_back("run " + runs.Field(r, "run") + " (seed " + runs.Field(r, "seed") + ") " + tracker + " " +
+                         runs.Field(r, "object") + ": " + status + " " + runs.Field(r, "error"));
+      continue;
+    }
+    for (const std::string& m : metrics) {
+      const std::string& f = runs.Field(r, m);
+      if (f.empty()) continue;
+      const double v = runs.Number(r, m);
+      if (!std::isfinite(v)) continue;
+      values[m][tracker].push_back(v);
+      keyed[m][{runs.Field(r, "run"), runs.Field(r, "object")}][tracker] = v;
+    }
+  }
+  const std::string scenario =
+      summary.is_object() && summary.contains("scenario") && summary["scenario"].is_string()
+          ? summary["scenario"].get<std::string>()
+          : fs::path(mc_dir).lexically_normal().filename().string();
+  std::string body = "<h1>" + HtmlEscape(scenario) + " — Monte Carlo</h1>\n<p class=\"sub\">shapetrack Monte-Carlo report · " +
+                     HtmlEscape(mc_dir) + "</p>\n<table class=\"kv\">\n";
+  auto kv = [&](const std::string& k, const std::string& v) {
+    body += "<tr><th class=\"l\">" + HtmlEscape(k) + "</th><td>" + HtmlEscape(v) + "</td></tr>\n";
+  };
+  if (summary.is_object() && summary.contains("runs")) kv("runs", summary["runs"].dump());
+  if (summary.is_object() && summary.contains("seed")) kv("seed", summary["seed"].dump());
+  for (const std::string& t : trackers) {
+    std::string s;
+    for (const auto& [status, n] : status_count[t]) s += (s.empty() ? "" : ", ") + status + ": " + std::to_string(n);
+    kv("rows of " + t, s);
+  }
+  body += "</table>\n";
+  if (!errors.empty()) {
+    body += "<h3 class=\"bad\">Failed runs</h3>\n<ul>\n";
+    for (const std::string& e : errors) body += "<li class=\"bad\">" + HtmlEscape(e) + "</li>\n";
+    body += "</ul>\n";
+  }
+
+  // Summary table from summary.json.
+  const json& st = summary.is_object() && summary.contains("trackers") ? summary["trackers"] : json();
+  if (st.is_object()) {
+    body += "<h2>Summary</h2>\n<p class=\"note\">mean ± std, median, [p5, p95] and the 95% confidence interval "
+            "of the mean over runs.</p>\n<table><tr><th class=\"l\">metric</th>";
+    for (const std::string& t : trackers) body += "<th>" + HtmlEscape(t) + "</th>";
+    body += "</tr>\n";
+    for (const std::string& m : metrics) {
+      body += "<tr><td class=\"l\">" + HtmlEscape(m) + "</td>";
+      for (const std::string& t : trackers) {
+        std::string cell;
+        if (st.contains(t) && st[t].is_object() && st[t].contains(m) && st[t][m].is_object()) {
+          const json& s = st[t][m];
+          auto g = [&](const char* k) { return s.contains(k) ? ReadDouble(s[k]) : std::nan(""); };
+          cell = Metric(g("mean")) + " ± " + Metric(g("std")) + "<br>median " + Metric(g("median")) + " [" +
+                 Metric(g("p5")) + ", " + Metric(g("p95")) + "]<br>CI [" + Metric(g("ci95_low")) + ", " +
+                 Metric(g("ci95_high")) + "], n=" + (s.contains("n") ? s["n"].dump() : "?");
+        }
+        body += "<td>" + cell + "</td>";
+      }
+      body += "</tr>\n";
+    }
+    body += "</table>\n";
+  }
+
+  CanvasOptions co;
+  co.width = o.plot_width;
+  co.height = o.plot_height;
+  Canvas canvas(co);
+  const int box_w = std::max(300, o.plot_width / 2 - 10);
+  body += "<h2>Distributions per tracker</h2>\n<div class=\"grid\">\n";
+  for (const std::string& m : metrics) {
+    if (!values.count(m)) continue;
+    BoxPlot bp;
+    bp.title = m;
+    bp.y_label = m;
+    for (std::size_t i = 0; i < trackers.size(); ++i)
+      bp.groups.push_back({trackers[i], values[m][trackers[i]], TrackerColor(trackers[i], static_cast<int>(i))});
+    body += Figure(RenderBoxPlot(canvas, bp, box_w, o.plot_height),
+                   m + " over runs and objects (box: quartiles, bar: median, whiskers: 1.5 IQR, circles: outliers)");
+  }
+  body += "</div>\n";
+
+  // Paired comparison: every pair of trackers on the same (run, object).
+  if (trackers.size() >= 2) {
+    body += "<h2>Paired comparison</h2>\n<p class=\"note\">Differences a − b on the same run and object (same "
+            "seed, same sensor noise): negative means a has the smaller value.</p>\n";
+    const json& paired = summary.is_object() && summary.contains("paired") ? summary["paired"] : json();
+    if (paired.is_object() && !paired.empty()) {
+      body += "<table><tr><th class=\"l\">pair</th><th class=\"l\">metric</th><th>mean</th><th>std</th><th>median</th>"
+              "<th>p5</th><th>p95</th><th>CI low</th><th>CI high</th><th>n</th></tr>\n";
+      for (const auto& [pair, ms] : paired.items()) {
+        if (!ms.is_object()) continue;
+        for (const auto& [m, s] : ms.items()) {
+          if (!s.is_object()) continue;
+          auto g = [&](const char* k) { return s.contains(k) ? Metric(ReadDouble(s[k])) : std::string(); };
+          const double lo = s.contains("ci95_low") ? ReadDouble(s["ci95_low"]) : std::nan("");
+          const double hi = s.contains("ci95_high") ? ReadDouble(s["ci95_high"]) : std::nan("");
+          const bool significant = std::isfinite(lo) && std::isfinite(hi) && (lo > 0 || hi < 0);
+          body += std::string("<tr") + (significant ? " style=\"font-weight:bold\"" : "") + "><td class=\"l\">" +
+                  HtmlEscape(pair) + "</td><td class=\"l\">" + HtmlEscape(m) + "</td><td>" + g("mean") + "</td><td>" +
+                  g("std") + "</td><td>" + g("median") + "</td><td>" + g("p5") + "</td><td>" + g("p95") + "</td><td>" +
+                  g("ci95_low") + "</td><td>" + g("ci95_high") + "</td><td>" + (s.contains("n") ? s["n"].dump() : "") +
+                  "</td></tr>\n";
+        }
+      }
+      body += "</table>\n<p class=\"note\">Bold: the 95% confidence interval excludes 0.</p>\n";
+    }
+    body += "<div class=\"grid\">\n";
+    for (const std::string& m : metrics) {
+      if (!keyed.count(m)) continue;
+      BoxPlot bp;
+      bp.title = m + " (paired differences)";
+      bp.y_label = "difference";
+      bp.zero_line = true;
+      for (std::size_t a = 0; a < trackers.size(); ++a)
+        for (std::size_t b = a + 1; b < trackers.size(); ++b) {
+          BoxGroup g{trackers[a] + " − " + trackers[b], {}, TrackerColor(trackers[a], static_cast<int>(a))};
+          for (const auto& [key, per] : keyed[m]) {
+            const auto ia = per.find(trackers[a]), ib = per.find(trackers[b]);
+            if (ia != per.end() && ib != per.end()) g.values.push_back(ia->second - ib->second);
+          }
+          if (!g.values.empty()) bp.groups.push_back(g);
+        }
+      if (bp.groups.empty()) continue;
+      body += Figure(RenderBoxPlot(canvas, bp, box_w, o.plot_height), m + ": paired differences over runs and objects");
+    }
+    body += "</div>\n";
+  }
+  return Page(scenario + " — shapetrack Monte-Carlo report", body);
+}
+
+void WriteMonteCarloReport(const std::string& mc_dir, const ReportOptions& options) {
+  tracker::WriteFileAtomic((fs::path(mc_dir) / "report.html").string(), MonteCarloReportHtml(mc_dir, options));
+}
+
+}  // namespace shapetrack::render

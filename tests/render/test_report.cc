@@ -1,0 +1,124 @@
+// The reports: self-contained HTML, opened in headless Chromium with every image decoded and no
+// console or resource error; a screenshot is kept under build/test-artifacts/render/.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <sstream>
+
+#include "shapetrack/render/report.h"
+#include "shapetrack/tracker/io.h"
+#include "synthetic_run.h"
+
+namespace shapetrack::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int CountOf(const std::string& s, const std::string& what) {
+  int n = 0;
+  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+
+struct BrowserResult {
+  int status = -1;
+  std::string dom, log;
+};
+
+// Headless Chromium without network, sync or GPU; a fresh profile; stderr logging to a file.
+BrowserResult Chromium(const std::string& html, const std::string& extra, const std::string& tag) {
+  const fs::path work = fs::path(html).parent_path();
+  const std::string profile = (work / ("chromium-profile-" + tag)).string();
+  fs::remove_all(profile);
+  const std::string log = (work / ("chromium-" + tag + ".log")).string();
+  const std::string dom = (work / ("chromium-" + tag + ".dom")).string();
+  const std::string cmd =
+      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
+      "--disable-component-update --disable-sync --no-first-run --disable-extensions --disable-default-apps "
+      "--enable-logging=stderr --v=0 --virtual-time-budget=10000 --user-data-dir='" + profile + "' " + extra +
+      " 'file://" + fs::absolute(html).string() + "' >'" + dom + "' 2>'" + log + "'";
+  BrowserResult r;
+  r.status = std::system(cmd.c_str());
+  r.dom = Slurp(dom);
+  r.log = Slurp(log);
+  fs::remove_all(profile);
+  return r;
+}
+
+void ExpectOpensCleanly(const std::string& html_path, const std::string& tag) {
+  ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "chromium is a project dependency (apt-get install chromium)";
+  const std::string html = Slurp(html_path);
+  const int images = CountOf(html, "<img ");
+  ASSERT_GT(images, 0);
+  const BrowserResult r = Chromium(html_path, "--dump-dom", tag);
+  ASSERT_EQ(r.status, 0) << r.log;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) << "load marker missing";
+  EXPECT_EQ(std::stoi(m[1]), images) << "not every image decoded";
+  EXPECT_EQ(std::stoi(m[2]), images);
+  EXPECT_NE(r.dom.find("data-errors=\"0\""), std::string::npos) << "page reported errors";
+  // Any console message (errors included) is logged as CONSOLE; the page logs nothing itself.
+  EXPECT_EQ(r.log.find(":CONSOLE"), std::string::npos) << r.log;  // e.g. "INFO:CONSOLE:56] \"boom\""
+  const std::string shot = (fs::path(html_path).parent_path() / (tag + "-screenshot.png")).string();
+  fs::remove(shot);
+  const BrowserResult s = Chromium(html_path, "--hide-scrollbars --window-size=1300,2400 --screenshot='" + shot + "'", tag + "-shot");
+  EXPECT_EQ(s.status, 0) << s.log;
+  ASSERT_TRUE(fs::exists(shot)) << s.log;
+  EXPECT_GT(fs::file_size(shot), 20000u);  // a real page, not a blank one
+}
+
+TEST(Report, RunReportIsSelfContainedAndHasEverySection) {
+  const std::string dir = testing::TestDir("RunReport");
+  testing::WriteSyntheticRun(dir);
+  WriteRunReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  for (const char* section : {"Scenario", "Snapshots", "Final grid maps", "Estimates over time", "Metrics"})
+    EXPECT_NE(html.find(std::string(">") + section + "</h2>"), std::string::npos) << section;
+  // 4 snapshots + 1 grid map + 3 plots for car1.
+  EXPECT_EQ(CountOf(html, "<img "), 8);
+  EXPECT_EQ(CountOf(html, "src=\"data:image/png;base64,"), 8);
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_NE(html.find("position_rmse"), std::string::npos);
+  EXPECT_NE(html.find("0.120"), std::string::npos);  // grid's position_rmse from metrics.json
+  ExpectOpensCleanly(dir + "/report.html", "run");
+}
+
+TEST(Report, MonteCarloReportShowsDistributionsFailuresAndPairs) {
+  const std::string dir = testing::TestDir("McReport");
+  testing::WriteSyntheticMonteCarlo(dir);
+  ASSERT_TRUE(IsMonteCarloDir(dir));
+  WriteMonteCarloReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  for (const char* section : {"Summary", "Distributions per tracker", "Paired comparison"})
+    EXPECT_NE(html.find(std::string(">") + section + "</h2>"), std::string::npos) << section;
+  EXPECT_NE(html.find("diverged, reset"), std::string::npos);  // the failed run is listed
+  EXPECT_NE(html.find("grid-kf"), std::string::npos);
+  // 3 metric box plots + 2 paired-difference plots (hull_iou has no kf values: no pair plot).
+  EXPECT_EQ(CountOf(html, "<img "), 5);
+  ExpectOpensCleanly(dir + "/report.html", "mc");
+}
+
+TEST(Report, BadFoldersAreInputErrors) {
+  const std::string dir = testing::TestDir("ReportBad");
+  EXPECT_THROW(WriteRunReport(dir), tracker::InputError);
+  EXPECT_THROW(WriteMonteCarloReport(dir), tracker::InputError);
+  EXPECT_FALSE(fs::exists(dir + "/report.html"));
+  EXPECT_EQ(HtmlEscape("<a href=\"x\">&'"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
+}
+
+}  // namespace
+}  // namespace shapetrack::render
