@@ -1,0 +1,2 @@
+ego:
+  - shape: car

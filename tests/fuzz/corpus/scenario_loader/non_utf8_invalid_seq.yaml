@@ -1,0 +1,2 @@
+name: Ã( ¡
+duration: 5

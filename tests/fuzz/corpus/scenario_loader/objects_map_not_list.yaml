@@ -1,0 +1,4 @@
+duration: 5
+objects:
+  id: a
+  shape: car

@@ -1,0 +1,2 @@
+duration: five
+physics_dt: "0.001"

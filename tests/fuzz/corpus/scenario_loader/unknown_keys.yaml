@@ -1,0 +1,4 @@
+duraton: 5
+ego: {shap: car}
+sensors:
+  - {x: 1, colour: red}

@@ -1,0 +1,2 @@
+name: "abc
+duration: 5
