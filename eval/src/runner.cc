@@ -442,20 +442,7 @@ class Runner {
     j["duration"] = result.duration;
     j["scan_period"] = sim_.ScanPeriod();
     j["scans"] = result.scans;
-    j["sensors"] = nlohmann::ordered_json::array();
-    for (const tracker::SensorInfo& s : sim_.Sensors()) {
-      nlohmann::ordered_json js;
-      js["id"] = s.id;
-      js["x"] = s.vehicle_T_sensor.x;
-      js["y"] = s.vehicle_T_sensor.y;
-      js["z"] = s.mount_height;
-      js["yaw"] = s.vehicle_T_sensor.yaw;
-      js["pitch"] = s.pitch;
-      js["min_azimuth"] = s.min_azimuth;
-      js["max_azimuth"] = s.max_azimuth;
-      js["max_range"] = s.max_range;
-      j["sensors"].push_back(js);
-    }
+    j["sensors"] = SensorsToJson(sim_.Sensors());
     if (!spec_.lanes.empty()) {
       j["lanes"] = nlohmann::ordered_json::array();
       for (const sim::LaneSpec& l : spec_.lanes)

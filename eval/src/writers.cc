@@ -68,6 +68,76 @@ std::string EncodeGridHex(const tracker::GridShape& grid) {
   return out;
 }
 
+nlohmann::ordered_json SensorsToJson(const std::vector<tracker::SensorInfo>& sensors) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const tracker::SensorInfo& s : sensors) {
+    nlohmann::ordered_json js;
+    js["id"] = s.id;
+    js["x"] = s.vehicle_T_sensor.x;
+    js["y"] = s.vehicle_T_sensor.y;
+    js["z"] = s.mount_height;
+    js["yaw"] = s.vehicle_T_sensor.yaw;
+    js["pitch"] = s.pitch;
+    js["min_azimuth"] = s.min_azimuth;
+    js["max_azimuth"] = s.max_azimuth;
+    js["max_range"] = s.max_range;
+    js["range_sigma"] = s.range_sigma;
+    js["azimuth_sigma"] = s.azimuth_sigma;
+    js["layer_elevation"] = s.layer_elevation;
+    out.push_back(js);
+  }
+  return out;
+}
+
+std::vector<tracker::SensorInfo> SensorsFromJson(const nlohmann::json& sensors, const std::string& file) {
+  if (!sensors.is_array()) throw tracker::InputError(file, 0, "sensors: expected an array");
+  std::vector<tracker::SensorInfo> out;
+  for (std::size_t i = 0; i < sensors.size(); ++i) {
+    const nlohmann::json& j = sensors[i];
+    const std::string where = "sensors[" + std::to_string(i) + "]";
+    if (!j.is_object()) throw tracker::InputError(file, 0, where + ": expected an object");
+    tracker::SensorInfo s;
+    auto num = [&](const char* key, double& v) {
+      if (!j.contains(key)) return;
+      if (!j.at(key).is_number())
+        throw tracker::InputError(file, 0, where + "." + key + ": expected a number");
+      v = j.at(key).get<double>();
+      if (!std::isfinite(v)) throw tracker::InputError(file, 0, where + "." + key + ": not finite");
+    };
+    if (!j.contains("id") || !j.at("id").is_number_integer())
+      throw tracker::InputError(file, 0, where + ".id: expected an integer");
+    s.id = j.at("id").get<int>();
+    num("x", s.vehicle_T_sensor.x);
+    num("y", s.vehicle_T_sensor.y);
+    num("yaw", s.vehicle_T_sensor.yaw);
+    num("z", s.mount_height);
+    num("pitch", s.pitch);
+    num("min_azimuth", s.min_azimuth);
+    num("max_azimuth", s.max_azimuth);
+    num("max_range", s.max_range);
+    num("range_sigma", s.range_sigma);
+    num("azimuth_sigma", s.azimuth_sigma);
+    if (j.contains("layer_elevation")) {
+      const nlohmann::json& l = j.at("layer_elevation");
+      if (!l.is_array()) throw tracker::InputError(file, 0, where + ".layer_elevation: expected an array");
+      s.layer_elevation.clear();
+      for (const auto& e : l) {
+        if (!e.is_number())
+          throw tracker::InputError(file, 0, where + ".layer_elevation: expected numbers");
+        s.layer_elevation.push_back(e.get<double>());
+      }
+    }
+    if (!(s.max_azimuth > s.min_azimuth))
+      throw tracker::InputError(file, 0, where + ": max_azimuth must exceed min_azimuth");
+    if (!(s.max_range > 0)) throw tracker::InputError(file, 0, where + ".max_range: must be > 0");
+    for (const auto& o : out)
+      if (o.id == s.id)
+        throw tracker::InputError(file, 0, where + ".id: " + std::to_string(s.id) + " given twice");
+    out.push_back(s);
+  }
+  return out;
+}
+
 nlohmann::ordered_json MetricsToJson(const MetricMap& metrics) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
   for (const auto& [name, value] : metrics) {

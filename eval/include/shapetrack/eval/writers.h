@@ -7,6 +7,7 @@
 
 #include "shapetrack/eval/metrics.h"
 #include "shapetrack/tracker/estimate.h"
+#include "shapetrack/tracker/scan.h"
 
 namespace shapetrack::eval {
 
@@ -38,6 +39,13 @@ class TrackWriter {
 
 /// "p" of grids.jsonl: two lowercase hex digits per cell, round(P * 255), row-major.
 std::string EncodeGridHex(const tracker::GridShape& grid);
+
+/// run.json "sensors": id, x, y, z (mount height), yaw, pitch, min_azimuth, max_azimuth,
+/// max_range, range_sigma, azimuth_sigma, layer_elevation (vehicle frame, m, rad).
+nlohmann::ordered_json SensorsToJson(const std::vector<tracker::SensorInfo>& sensors);
+/// Inverse of SensorsToJson; missing optional keys keep SensorInfo's defaults (only id is
+/// required). Throws tracker::InputError(file, 0, "sensors[i].key: message").
+std::vector<tracker::SensorInfo> SensorsFromJson(const nlohmann::json& sensors, const std::string& file);
 
 /// Metric map as an ordered JSON object; non-finite values become null.
 nlohmann::ordered_json MetricsToJson(const MetricMap& metrics);

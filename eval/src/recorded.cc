@@ -1,0 +1,208 @@
+#include "shapetrack/eval/recorded.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "shapetrack/eval/writers.h"
+#include "shapetrack/sim/scenario.h"
+#include "shapetrack/sim/simulation.h"
+#include "shapetrack/tracker/factory.h"
+#include "shapetrack/tracker/io.h"
+#include "shapetrack/tracker/random.h"
+
+namespace shapetrack::eval {
+namespace fs = std::filesystem;
+
+RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego_csv) {
+  const tracker::CsvTable ego = tracker::CsvTable::Read(ego_csv, {"time", "speed", "yaw_rate"});
+  if (ego.rows() == 0) throw tracker::InputError(ego_csv, 0, "no ego motion rows");
+  RecordedLog log;
+  std::vector<double> ends;
+  for (std::size_t r = 0; r < ego.rows(); ++r) {
+    const double t = ego.Number(r, "time");
+    const double v = ego.Number(r, "speed");
+    const double w = ego.Number(r, "yaw_rate");
+    if (!std::isfinite(t) || !std::isfinite(v) || !std::isfinite(w))
+      throw tracker::InputError(ego_csv, ego.Line(r), "time, speed and yaw_rate must be finite");
+    if (!ends.empty() && !(t > ends.back()))
+      throw tracker::InputError(ego_csv, ego.Line(r), "time must increase (previous row " +
+                                                          tracker::FormatFixed(ends.back(), 6) + ")");
+    ends.push_back(t);
+    RecordedSweep s;
+    s.end_time = t;
+    s.ego.end_time = t;
+    s.ego.speed = v;
+    s.ego.yaw_rate = w;
+    log.sweeps.push_back(s);
+  }
+  const double first_period = ends.size() > 1 ? ends[1] - ends[0] : 0.0;
+  for (std::size_t i = 0; i < log.sweeps.size(); ++i) {
+    const double start = i == 0 ? ends[0] - first_period : ends[i - 1];
+    log.sweeps[i].start_time = log.sweeps[i].ego.start_time = start;
+  }
+
+  const tracker::CsvTable scans = tracker::CsvTable::Read(
+      scans_csv, {"time", "sensor", "layer", "azimuth", "range", "x", "y"});
+  std::set<int> ids;
+  std::vector<std::map<int, std::vector<tracker::ScanPoint>>> by_sweep(log.sweeps.size());
+  for (std::size_t r = 0; r < scans.rows(); ++r) {
+    tracker::ScanPoint p;
+    p.time = scans.Number(r, "time");
+    p.sensor = static_cast<int>(scans.Integer(r, "sensor"));
+    p.layer = static_cast<int>(scans.Integer(r, "layer"));
+    p.azimuth = scans.Number(r, "azimuth");
+    p.range = scans.Number(r, "range");
+    p.p_vehicle = tracker::Vec2(scans.Number(r, "x"), scans.Number(r, "y"));
+    if (!std::isfinite(p.time))
+      throw tracker::InputError(scans_csv, scans.Line(r), "column 'time': not finite");
+    ids.insert(p.sensor);
+    ++log.points;
+    // Sweep i holds [start_i, end_i): the first end strictly greater than the time.
+    const auto it = std::upper_bound(ends.begin(), ends.end(), p.time);
+    if (it == ends.end() || p.time < log.sweeps[it - ends.begin()].start_time) {
+      ++log.dropped_points;
+      continue;
+    }
+    by_sweep[it - ends.begin()][p.sensor].push_back(p);
+  }
+  log.sensor_ids.assign(ids.begin(), ids.end());
+  for (std::size_t i = 0; i < log.sweeps.size(); ++i)
+    for (int id : log.sensor_ids) {
+      tracker::Scan scan;
+      scan.sensor = id;
+      scan.start_time = log.sweeps[i].start_time;
+      scan.end_time = log.sweeps[i].end_time;
+      auto found = by_sweep[i].find(id);
+      if (found != by_sweep[i].end()) {
+        scan.points = std::move(found->second);
+        std::stable_sort(scan.points.begin(), scan.points.end(),
+                         [](const tracker::ScanPoint& a, const tracker::ScanPoint& b) {
+                           return a.time < b.time;
+                         });
+      }
+      log.sweeps[i].scans.push_back(std::move(scan));
+    }
+  return log;
+}
+
+std::vector<tracker::SensorInfo> ReadSensorsFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw tracker::InputError(path, 0, "cannot read file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw tracker::InputError(path, 0, std::string("invalid JSON: ") + e.what());
+  }
+  if (j.is_object()) {
+    if (!j.contains("sensors")) throw tracker::InputError(path, 0, "no \"sensors\" key");
+    return SensorsFromJson(j.at("sensors"), path);
+  }
+  return SensorsFromJson(j, path);
+}
+
+void TrackRecordedOptions::Validate() const {
+  if (scans_path.empty() || ego_path.empty())
+    throw std::invalid_argument("scans and ego files are required");
+  if (out_dir.empty()) throw std::invalid_argument("out: an output folder is needed");
+  if (trackers.empty()) throw std::invalid_argument("trackers: at least one tracker is needed");
+  const std::vector<std::string> known = tracker::TrackerNames();
+  for (const std::string& t : trackers)
+    if (std::find(known.begin(), known.end(), t) == known.end())
+      throw std::invalid_argument("trackers: unknown tracker '" + t + "'");
+  if (const std::string e = tracker_options.Validate(); !e.empty())
+    throw std::invalid_argument("tracker options: " + e);
+  if (const std::string e = pipeline_options.Validate(); !e.empty())
+    throw std::invalid_argument("pipeline options: " + e);
+}
+
+TrackRecordedResult TrackRecorded(const TrackRecordedOptions& options) {
+  options.Validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  TrackRecordedResult result;
+  std::vector<tracker::SensorInfo> sensors;
+  const fs::path folder = fs::path(options.scans_path).parent_path();
+  if (!options.sensors_path.empty()) {
+    sensors = ReadSensorsFile(options.sensors_path);
+    result.sensors_from = options.sensors_path;
+  } else if (fs::exists(folder / "run.json")) {
+    result.sensors_from = (folder / "run.json").string();
+    sensors = ReadSensorsFile(result.sensors_from);
+  } else if (fs::exists(folder / "scenario.yaml")) {
+    result.sensors_from = (folder / "scenario.yaml").string();
+    const sim::LoadResult loaded = sim::LoadScenarioFile(result.sensors_from);
+    if (!loaded.scenario) {
+      std::string msg = "cannot take the sensors from it:";
+      for (const auto& d : loaded.errors) msg += "\n  " + d.ToString();
+      throw tracker::InputError(result.sensors_from, 0, msg);
+    }
+    sensors = sim::Simulation(*loaded.scenario, 0).Sensors();
+  } else {
+    throw tracker::InputError(options.scans_path, 0,
+                              "no sensors: pass --sensors FILE (or keep run.json or scenario.yaml "
+                              "next to the scans)");
+  }
+  const RecordedLog log = ReadRecordedLog(options.scans_path, options.ego_path);
+  for (int id : log.sensor_ids)
+    if (std::none_of(sensors.begin(), sensors.end(), [&](const auto& s) { return s.id == id; }))
+      throw tracker::InputError(options.scans_path, 0,
+                                "sensor " + std::to_string(id) + " has no entry in " + result.sensors_from);
+  result.sweeps = static_cast<int>(log.sweeps.size());
+  result.points = log.points;
+  result.dropped_points = log.dropped_points;
+
+  TrackWriter writer;
+  for (std::size_t k = 0; k < options.trackers.size(); ++k) {
+    tracker::Pipeline pipeline(options.trackers[k], options.tracker_options, options.pipeline_options,
+                               sensors, tracker::DeriveSeed(options.seed, "tracker", k));
+    // Vehicle frame -> a local "world": the ego's dead-reckoned pose (first sweep end = origin).
+    tracker::Pose2 odom_T_vehicle;
+    double odom_time = log.sweeps.empty() ? 0.0 : log.sweeps.front().end_time;
+    std::set<int> confirmed;
+    for (const RecordedSweep& sweep : log.sweeps) {
+      const tracker::PipelineOutput out = pipeline.Process(sweep.scans, sweep.ego);
+      for (const tracker::PipelineTrack& tr : out.tracks) {
+        if (!tr.confirmed || !tr.estimate.initialized) continue;
+        confirmed.insert(tr.id);
+        // Dead reckoning with the reported ego motion to the estimate's time.
+        const tracker::Pose2 pose =
+            odom_T_vehicle * tracker::CtrvDelta(sweep.ego.speed, sweep.ego.yaw_rate,
+                                                tr.estimate.time - odom_time);
+        writer.AddEstimate(options.trackers[k], "", tr.estimate, pose, options.write_grids);
+      }
+      odom_T_vehicle = odom_T_vehicle * tracker::CtrvDelta(sweep.ego.speed, sweep.ego.yaw_rate,
+                                                           sweep.end_time - odom_time);
+      odom_time = sweep.end_time;
+    }
+    result.tracks_per_tracker.push_back(static_cast<int>(confirmed.size()));
+  }
+  fs::create_directories(options.out_dir);
+  writer.Write(options.out_dir);
+  nlohmann::ordered_json j;
+  j["scenario"] = "";
+  j["recorded"] = true;
+  j["scans_file"] = options.scans_path;
+  j["ego_file"] = options.ego_path;
+  j["sensors_file"] = result.sensors_from;
+  j["frame"] = "odometry: the ego pose dead-reckoned from ego.csv, identity at the first sweep's end";
+  j["seed"] = options.seed;
+  j["trackers"] = options.trackers;
+  j["association"] = "pipeline";
+  j["duration"] = log.sweeps.empty() ? 0.0 : log.sweeps.back().end_time - log.sweeps.front().start_time;
+  j["scan_period"] = log.sweeps.size() > 1 ? log.sweeps[1].end_time - log.sweeps[0].end_time : 0.0;
+  j["scans"] = result.sweeps;
+  j["sensors"] = SensorsToJson(sensors);
+  tracker::WriteFileAtomic(options.out_dir + "/run.json", j.dump(2) + "\n");
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace shapetrack::eval

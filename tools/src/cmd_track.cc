@@ -1,0 +1,70 @@
+// `shapetrack track --scans scans.csv --ego ego.csv --out DIR [--sensors FILE] [--trackers grid]`:
+// runs the perception pipeline and trackers on recorded scans with no truth (a converted LD-MRS
+// log or a `simulate` folder; labels are ignored). docs/outputs.md describes both input files.
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "command.h"
+#include "run_args.h"
+#include "shapetrack/eval/recorded.h"
+
+namespace shapetrack::tools {
+namespace {
+
+struct TrackArgs {
+  std::string scans, ego, sensors, out;
+  std::string trackers = "grid";
+  uint64_t seed = 1;
+  int particles = -1;
+  double cell_size = -1.0;
+  bool no_grids = false;
+};
+
+void AddTrack(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<TrackArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "track", "Track recorded scans (no truth) with the segmentation + association pipeline");
+  cmd->add_option("--scans", args->scans, "scans.csv (time,sensor,layer,azimuth,range,x,y,...)")->required();
+  cmd->add_option("--ego", args->ego, "ego.csv (time,speed,yaw_rate), one row per sweep")->required();
+  cmd->add_option("--sensors", args->sensors,
+                  "sensor mounts as JSON (run.json or {\"sensors\": [...]}); default: run.json or "
+                  "scenario.yaml next to the scans");
+  cmd->add_option("--out", args->out, "output folder")->required();
+  cmd->add_option("--trackers", args->trackers, "comma-separated trackers")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "tracker seed")->capture_default_str();
+  cmd->add_option("--particles", args->particles, "grid tracker: particles per track");
+  cmd->add_option("--cell-size", args->cell_size, "grid tracker: cell edge length in m");
+  cmd->add_flag("--no-grids", args->no_grids, "do not write grids.jsonl");
+  cmd->callback([args, &exit_code]() {
+    eval::TrackRecordedOptions o;
+    o.scans_path = args->scans;
+    o.ego_path = args->ego;
+    o.sensors_path = args->sensors;
+    o.out_dir = args->out;
+    o.trackers = SplitList(args->trackers);
+    o.seed = args->seed;
+    o.write_grids = !args->no_grids;
+    if (args->particles >= 0) o.tracker_options.grid.num_particles = args->particles;
+    if (args->cell_size >= 0) o.tracker_options.grid.cell_size = args->cell_size;
+    try {
+      o.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(std::string("track: ") + e.what());
+    }
+    const eval::TrackRecordedResult r = eval::TrackRecorded(o);
+    std::fprintf(stderr, "track: %d sweeps, %d points (%d outside every sweep), sensors from %s, %.1f s -> %s\n",
+                 r.sweeps, r.points, r.dropped_points, r.sensors_from.c_str(), r.wall_seconds,
+                 args->out.c_str());
+    for (std::size_t k = 0; k < o.trackers.size(); ++k)
+      std::printf("%s: %d confirmed tracks\n", o.trackers[k].c_str(), r.tracks_per_tracker[k]);
+    exit_code = 0;
+  });
+}
+
+}  // namespace
+}  // namespace shapetrack::tools
+
+SHAPETRACK_COMMAND("track", &shapetrack::tools::AddTrack);
