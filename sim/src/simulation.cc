@@ -77,6 +77,7 @@ struct Simulation::Impl {
   std::vector<FixtureInfo> fixtures;
   long long posed_index = std::numeric_limits<long long>::min();
   std::vector<Hit> hits;
+  std::size_t reserve_hint = 1024;
 
   explicit Impl(const ScenarioSpec& s, uint64_t sd) : spec(s), seed(sd), ego_traj(s.ego.motion) {}
 
@@ -230,6 +231,14 @@ struct Simulation::Impl {
     tracker::Scan& scan = out->scans[si];
     std::vector<PointTruth>& truth = out->point_truth[si];
     const double cast_length = s.max_range;
+    // Per layer: slope and cosine of the beam's total elevation (pitch + layer elevation).
+    std::vector<double> slope_of(s.layers.size()), cos_of(s.layers.size());
+    for (std::size_t l = 0; l < s.layers.size(); ++l) {
+      slope_of[l] = std::tan(s.pitch + s.layers[l].elevation);
+      cos_of[l] = std::cos(s.pitch + s.layers[l].elevation);
+    }
+    scan.points.reserve(reserve_hint);
+    truth.reserve(reserve_hint);
     for (const Beam& beam : beams[si]) {
       const double t = start + beam.time_offset;
       PoseWorld(StepIndex(t));
@@ -240,8 +249,8 @@ struct Simulation::Impl {
       const Vec2 dir(std::cos(angle), std::sin(angle));
       Cast(origin, angle, cast_length);
       for (int layer : beam.layers) {
-        const double e = s.pitch + s.layers[static_cast<std::size_t>(layer)].elevation;
-        const double slope = std::tan(e);
+        const double slope = slope_of[static_cast<std::size_t>(layer)];
+        const double cos_e = cos_of[static_cast<std::size_t>(layer)];
         // The closest body whose height band contains the beam height z + d tan(e).
         double d_hit = std::numeric_limits<double>::infinity();
         const Hit* hit = nullptr;
@@ -261,12 +270,12 @@ struct Simulation::Impl {
         if (d_ground < d_hit) {
           if (!s.ground) continue;  // the flat ground still stops the beam
           d = d_ground;
-          if (d / std::cos(e) > s.max_range || d / std::cos(e) < s.min_range) continue;
+          if (d / cos_e > s.max_range || d / cos_e < s.min_range) continue;
           if (uni(rng) < s.ground_dropout_rate) continue;
           label = "ground";
         } else if (hit) {
           d = d_hit;
-          if (d / std::cos(e) > s.max_range || d / std::cos(e) < s.min_range) continue;
+          if (d / cos_e > s.max_range || d / cos_e < s.min_range) continue;
           const double cos_inc = std::min(1.0, std::abs(hit->normal.dot(dir)));
           if (uni(rng) < DropoutProbability(s, std::acos(cos_inc))) continue;
           const int body = fixtures[static_cast<std::size_t>(hit->fixture)].body;
@@ -275,7 +284,7 @@ struct Simulation::Impl {
         } else {
           continue;  // nothing within range
         }
-        const double r_true = d / std::cos(e);
+        const double r_true = d / cos_e;
         double r = r_true + (s.range_sigma > 0.0 ? s.range_sigma * gauss(rng) : 0.0);
         if (s.range_resolution > 0.0) r = std::round(r / s.range_resolution) * s.range_resolution;
         r = std::max(0.0, r);
@@ -285,7 +294,7 @@ struct Simulation::Impl {
         p.layer = layer;
         p.azimuth = beam.azimuth;
         p.range = r;
-        const double dh = r * std::cos(e);
+        const double dh = r * cos_e;
         p.p_vehicle = s.mount * Vec2(dh * std::cos(beam.azimuth), dh * std::sin(beam.azimuth));
         scan.points.push_back(p);
         truth.push_back(PointTruth{label, origin + d * dir});
@@ -420,6 +429,14 @@ const ObjectInfo& Simulation::Ego() const { return impl_->ego_info; }
 double Simulation::Duration() const { return impl_->spec.duration; }
 double Simulation::ScanPeriod() const { return impl_->scan_period; }
 double Simulation::PhysicsDt() const { return impl_->spec.physics_dt; }
+long Simulation::BeamsPerScan() const {
+  long n = 0;
+  for (const auto& list : impl_->beams) {
+    for (const auto& b : list) n += static_cast<long>(b.layers.size());
+  }
+  return n;
+}
+
 bool Simulation::Done() const { return impl_->frame >= impl_->num_frames; }
 
 std::vector<tracker::SensorInfo> Simulation::Sensors() const {
@@ -459,6 +476,7 @@ SimFrame Simulation::Step() {
   f.end_time = (m.frame + 1) * m.scan_period;
   const std::size_t ns = m.spec.sensors.size();
   f.scans.resize(ns);
+  f.truth.reserve(static_cast<std::size_t>(m.scan_period / m.spec.physics_dt + 2) * (m.infos.size() + 1));
   f.point_truth.resize(ns);
   for (std::size_t si = 0; si < ns; ++si) {
     f.scans[si].sensor = static_cast<int>(si);

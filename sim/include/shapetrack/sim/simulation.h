@@ -94,6 +94,8 @@ class Simulation {
   double Duration() const;
   double ScanPeriod() const;
   double PhysicsDt() const;
+  /// Beams (azimuth x layer) all sensors cast per scan.
+  long BeamsPerScan() const;
   bool Done() const;
   /// Advances one scan period. Throws std::logic_error when Done().
   SimFrame Step();
