@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "shapetrack/sim/scenario.h"
@@ -166,5 +167,26 @@ TEST(Scenario, PerturbationsAreDrawnFromTheSeedWithinTheirRanges) {
   EXPECT_EQ(ResolvedYaml(ApplyPerturbations(*m.scenario, 5)), ResolvedYaml(*m.scenario));
 }
 
+}  // namespace
+}  // namespace shapetrack::sim
+
+namespace shapetrack::sim {
+namespace {
+TEST(Scenario, DocumentedExampleValidates) {
+  std::ifstream in(SHAPETRACK_SOURCE_DIR "/docs/scenarios.md");
+  ASSERT_TRUE(in);
+  std::string line, yaml;
+  bool inside = false, done = false;
+  while (!done && std::getline(in, line)) {
+    if (!inside && line == "```yaml") { inside = true; continue; }
+    if (inside && line == "```") { done = true; continue; }
+    if (inside) yaml += line + "\n";
+  }
+  ASSERT_TRUE(done);
+  const LoadResult r = LoadScenarioString(yaml, "docs/scenarios.md");
+  ASSERT_TRUE(r.scenario) << AllErrors(r);
+  EXPECT_EQ(r.scenario->objects.size(), 5u);
+  EXPECT_FALSE(r.scenario->perturbations.Empty());
+}
 }  // namespace
 }  // namespace shapetrack::sim
