@@ -1,0 +1,291 @@
+// The harness end to end on a short synthetic scenario: oracle association, world-frame
+// outputs, determinism, the run-folder files, the pipeline association, and Monte-Carlo
+// batches (thread-count independence, shards, resume, failures, re-running one run alone).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "shapetrack/eval/montecarlo.h"
+#include "shapetrack/eval/runner.h"
+#include "shapetrack/tracker/io.h"
+
+namespace ev = shapetrack::eval;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A car crossing 15 m in front of a standing ego, a static post, 2.4 s.
+const char* kYaml = R"(name: unit-crossing
+description: car crossing in front of the standing ego
+duration: 2.4
+ego:
+  motion:
+    start: {x: 0, y: 0, yaw_deg: 0, speed: 0}
+objects:
+  - id: car
+    shape: car
+    motion:
+      start: {x: 18, y: -8, yaw_deg: 90, speed: 6}
+statics:
+  - id: post
+    kind: static
+    shape: {box: {length: 0.5, width: 0.5}, height: [0.0, 1.5]}
+    pose: {x: 12, y: 6, yaw_deg: 0}
+perturbations:
+  speed_scale: [0.9, 1.1]
+  lateral_offset: [-0.5, 0.5]
+)";
+
+fs::path TempDir(const std::string& name) {
+  const fs::path p = fs::path(SHAPETRACK_BINARY_DIR) / "test-tmp" / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+std::string ScenarioFile() {
+  static const std::string path = [] {
+    const fs::path dir = TempDir("runner-scenario");
+    const std::string p = (dir / "unit.yaml").string();
+    std::ofstream(p) << kYaml;
+    return p;
+  }();
+  return path;
+}
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+ev::RunOptions Options() {
+  ev::RunOptions o;
+  o.scenario_path = ScenarioFile();
+  o.seed = 3;
+  o.trackers = {"grid", "kf"};
+  o.tracker_options.grid.num_particles = 30;
+  o.timing = false;
+  return o;
+}
+
+}  // namespace
+
+TEST(Runner, OracleTracksOnlyMovingTargetsAndScoresThem) {
+  const ev::RunResult r = ev::RunScenario(Options());
+  ASSERT_EQ(r.objects.size(), 2u);  // (grid, car), (kf, car): the post and the ego are not targets
+  for (const auto& o : r.objects) {
+    EXPECT_EQ(o.object, "car");
+    EXPECT_GT(o.metrics.at("samples"), 20) << o.tracker;
+    // The car passes at 18 m: both trackers follow it within a car length, speed within 1.5 m/s.
+    EXPECT_LT(o.metrics.at("position_rmse"), 2.5) << o.tracker;
+    EXPECT_LT(o.metrics.at("speed_rmse"), 1.5) << o.tracker;
+    EXPECT_EQ(o.metrics.at("track_losses"), 0) << o.tracker;
+    EXPECT_EQ(o.metrics.count("update_ms_mean"), 0u);
+    ASSERT_FALSE(o.samples.empty());
+    for (const auto& s : o.samples) EXPECT_TRUE(s.step.initialized);
+  }
+  // Only the grid tracker has a grid to score.
+  EXPECT_TRUE(std::isfinite(r.Get("grid", "car").metrics.at("cell_recall")));
+  EXPECT_TRUE(std::isnan(r.Get("kf", "car").metrics.at("cell_recall")));
+  EXPECT_GT(r.Get("grid", "car").metrics.at("hull_iou"), 0.05);
+  EXPECT_THROW(r.Get("grid", "post"), std::out_of_range);
+}
+
+TEST(Runner, SameSeedSameBytesOtherSeedOtherNumbers) {
+  ev::RunOptions a = Options();
+  a.out_dir = TempDir("runner-det-a").string();
+  ev::RunOptions b = a;
+  b.out_dir = TempDir("runner-det-b").string();
+  ev::RunScenario(a);
+  ev::RunScenario(b);
+  for (const char* f : {"tracks.csv", "shapes.csv", "grids.jsonl", "metrics.json", "scans.csv"})
+    EXPECT_EQ(Slurp(fs::path(a.out_dir) / f), Slurp(fs::path(b.out_dir) / f)) << f;
+  ev::RunOptions c = Options();
+  c.seed = 4;
+  EXPECT_NE(ev::MetricsJson(ev::RunScenario(c)), ev::MetricsJson(ev::RunScenario(Options())));
+}
+
+TEST(Runner, RunFolderFilesFollowTheContract) {
+  ev::RunOptions o = Options();
+  o.out_dir = TempDir("runner-files").string();
+  o.timing = true;
+  const ev::RunResult r = ev::RunScenario(o);
+  const fs::path d = o.out_dir;
+  for (const char* f : {"scans.csv", "truth.csv", "objects.json", "ego.csv", "scenario.yaml",
+                        "run.json", "tracks.csv", "shapes.csv", "grids.jsonl", "metrics.json"})
+    EXPECT_TRUE(fs::exists(d / f)) << f;
+
+  const auto run = nlohmann::json::parse(Slurp(d / "run.json"));
+  EXPECT_EQ(run["scenario"], "unit-crossing");
+  EXPECT_EQ(run["seed"], 3);
+  EXPECT_EQ(run["association"], "oracle");
+  ASSERT_EQ(run["sensors"].size(), 2u);
+  for (const char* k : {"id", "x", "y", "z", "yaw", "pitch", "min_azimuth", "max_azimuth", "max_range"})
+    EXPECT_TRUE(run["sensors"][0].contains(k)) << k;
+  EXPECT_EQ(run["statics"][0], "post");
+
+  // tracks.csv rows are world frame: close to the truth cog at the same time (kf, mean point).
+  const auto tracks = shapetrack::tracker::CsvTable::Read(
+      (d / "tracks.csv").string(),
+      {"time", "tracker", "track", "object", "x", "y", "yaw", "v", "yaw_rate", "vx", "vy", "anchor_x", "anchor_y"});
+  EXPECT_EQ(tracks.header().size(), 13u);
+  ASSERT_GT(tracks.rows(), 40u);
+  std::set<std::string> objects;
+  for (std::size_t i = 0; i < tracks.rows(); ++i) objects.insert(tracks.Field(i, "object"));
+  EXPECT_EQ(objects, std::set<std::string>{"car"});
+  const auto& kf = r.Get("kf", "car").samples.back().step;
+  bool found = false;
+  for (std::size_t i = 0; i < tracks.rows(); ++i)
+    if (tracks.Field(i, "tracker") == "kf" && std::abs(tracks.Number(i, "time") - kf.time) < 1e-6) {
+      EXPECT_NEAR(tracks.Number(i, "x"), kf.reference.x(), 1e-3);
+      EXPECT_NEAR(tracks.Number(i, "y"), kf.reference.y(), 1e-3);
+      EXPECT_LT(std::hypot(tracks.Number(i, "x") - kf.true_cog.x(), tracks.Number(i, "y") - kf.true_cog.y()), 2.0);
+      found = true;
+    }
+  EXPECT_TRUE(found);
+
+  // grids.jsonl: two hex digits per cell.
+  std::ifstream grids(d / "grids.jsonl");
+  std::string line;
+  int lines = 0;
+  while (std::getline(grids, line)) {
+    const auto g = nlohmann::json::parse(line);
+    EXPECT_EQ(g["tracker"], "grid");
+    EXPECT_EQ(g["p"].get<std::string>().size(), 2u * g["width"].get<int>() * g["height"].get<int>());
+    EXPECT_EQ(g["world_T_grid"].size(), 3u);
+    ++lines;
+  }
+  EXPECT_GT(lines, 20);
+
+  const auto m = nlohmann::json::parse(Slurp(d / "metrics.json"));
+  EXPECT_EQ(m["scenario"], "unit-crossing");
+  for (const char* k : {"position_rmse", "velocity_rmse", "speed_rmse", "heading_rmse", "yaw_rate_rmse",
+                        "lateral_velocity_mean", "lateral_velocity_max", "anchor_drift_std",
+                        "anchor_drift_max", "hull_iou", "hull_coverage", "hull_excess_area",
+                        "cell_precision", "cell_recall", "track_losses", "update_ms_mean", "update_ms_p99"})
+    EXPECT_TRUE(m["trackers"]["grid"]["objects"]["car"].contains(k)) << k;
+}
+
+TEST(Runner, BadInputIsReported) {
+  ev::RunOptions o = Options();
+  o.trackers = {"grid", "nosuch"};
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  o = Options();
+  o.association = "magic";
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  const fs::path dir = TempDir("runner-bad");
+  std::ofstream(dir / "bad.yaml") << "name: x\nduration: -1\nnope: 3\n";
+  o = Options();
+  o.scenario_path = (dir / "bad.yaml").string();
+  try {
+    ev::RunScenario(o);
+    FAIL();
+  } catch (const shapetrack::tracker::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Runner, PipelineAssociationScoresMatchedTracks) {
+  ev::RunOptions o = Options();
+  o.association = "pipeline";
+  o.trackers = {"kf"};
+  const ev::RunResult r = ev::RunScenario(o);
+  ASSERT_TRUE(r.scene.count("kf"));
+  const auto& scene = r.scene.at("kf");
+  for (const char* k : {"gospa_mean", "false_tracks_mean", "missed_objects_mean", "id_switches"})
+    EXPECT_TRUE(scene.count(k)) << k;
+  EXPECT_TRUE(std::isfinite(scene.at("gospa_mean")));
+  const auto& car = r.Get("kf", "car");
+  EXPECT_GT(car.metrics.at("samples"), 10);
+  EXPECT_LT(car.metrics.at("position_rmse"), 2.5);
+}
+
+namespace {
+ev::MonteCarloOptions Mc(const std::string& dir, int jobs) {
+  ev::MonteCarloOptions m;
+  m.run = Options();
+  m.run.trackers = {"grid", "kf"};
+  m.seed = 11;
+  m.runs = 4;
+  m.jobs = jobs;
+  m.out_dir = dir;
+  m.progress = false;
+  return m;
+}
+}  // namespace
+
+TEST(MonteCarlo, BytesDoNotDependOnJobsOrShards) {
+  const fs::path one = TempDir("mc-j1"), three = TempDir("mc-j3");
+  ev::RunMonteCarlo(Mc(one.string(), 1));
+  ev::RunMonteCarlo(Mc(three.string(), 3));
+  EXPECT_EQ(Slurp(one / "runs.csv"), Slurp(three / "runs.csv"));
+  EXPECT_EQ(Slurp(one / "summary.json"), Slurp(three / "summary.json"));
+  // 4 runs x 2 trackers x 1 object + header.
+  const std::string csv = Slurp(one / "runs.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
+
+  const fs::path s0 = TempDir("mc-s0"), s1 = TempDir("mc-s1"), merged = TempDir("mc-merged-real");
+  ev::MonteCarloOptions a = Mc(s0.string(), 2), b = Mc(s1.string(), 2);
+  a.shard_count = b.shard_count = 2;
+  b.shard_index = 1;
+  EXPECT_EQ(ev::RunMonteCarlo(a).planned, 2);
+  ev::RunMonteCarlo(b);
+  ev::MergeMonteCarlo({s0.string(), s1.string()}, merged.string());
+  EXPECT_EQ(Slurp(merged / "runs.csv"), Slurp(one / "runs.csv"));
+  EXPECT_EQ(Slurp(merged / "summary.json"), Slurp(one / "summary.json"));
+}
+
+TEST(MonteCarlo, OneRunReRunAloneGivesTheSameNumbers) {
+  const fs::path dir = TempDir("mc-rerun");
+  ev::RunMonteCarlo(Mc(dir.string(), 2));
+  const auto records = ev::ReadRunRecords(dir.string());
+  ASSERT_EQ(records.size(), 4u);
+  ev::RunOptions o = Options();
+  o.seed = records[2].seed;
+  o.perturb = true;
+  const ev::RunRecord alone = ev::MakeRunRecord(2, o.seed, ev::RunScenario(o));
+  EXPECT_EQ(ev::RunRecordJson(alone), ev::RunRecordJson(records[2]));
+  // Perturbations differ between runs: so do the numbers.
+  EXPECT_NE(records[1].metrics.at("kf").at("car").at("speed_rmse"),
+            records[2].metrics.at("kf").at("car").at("speed_rmse"));
+}
+
+TEST(MonteCarlo, ResumeSkipsFinishedRunsAndFailuresAreRecorded) {
+  const fs::path dir = TempDir("mc-resume");
+  std::atomic<int> calls{0};
+  auto flaky = [&](const shapetrack::sim::ScenarioSpec& s, const ev::RunOptions& o, int run) {
+    ++calls;
+    if (run == 2) throw std::runtime_error("injected failure in run 2");
+    return ev::RunScenarioSpec(s, o);
+  };
+  ev::MonteCarloSummary first = ev::RunMonteCarlo(Mc(dir.string(), 2), flaky);
+  EXPECT_EQ(calls.load(), 4);
+  EXPECT_EQ(first.failed, 1);
+  const std::string csv = Slurp(dir / "runs.csv");
+  EXPECT_NE(csv.find("error,injected failure in run 2"), std::string::npos);
+  const std::string summary_before = Slurp(dir / "summary.json");
+  EXPECT_EQ(nlohmann::json::parse(summary_before)["failed"], 1);
+
+  // "Kill" the batch after 3 runs: remove one finished run and resume.
+  fs::remove(dir / "runs" / "run-000001.json");
+  calls = 0;
+  const ev::MonteCarloSummary second = ev::RunMonteCarlo(Mc(dir.string(), 2), flaky);
+  EXPECT_EQ(calls.load(), 1);
+  EXPECT_EQ(second.skipped, 3);
+  EXPECT_EQ(second.ran, 1);
+  EXPECT_EQ(Slurp(dir / "runs.csv"), csv);
+  EXPECT_EQ(Slurp(dir / "summary.json"), summary_before);
+
+  // A different batch in the same folder is refused.
+  ev::MonteCarloOptions other = Mc(dir.string(), 1);
+  other.seed = 12;
+  EXPECT_THROW(ev::RunMonteCarlo(other), shapetrack::tracker::InputError);
+}
