@@ -1,0 +1,92 @@
+// `shapetrack preview SCENARIO [--at T] --out FILE.png`: one still frame of the scenario at time
+// T (simulated up to T), every object labelled with its id, to check a scenario by eye while it
+// is written.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "command.h"
+#include "render_args.h"
+#include "shapetrack/render/scene.h"
+#include "shapetrack/render/video.h"
+#include "shapetrack/sim/recorder.h"
+
+namespace shapetrack::tools {
+namespace {
+
+struct PreviewArgs {
+  std::string scenario;
+  std::string out;
+  double at = 0.0;
+  std::string size = "1280x720";
+  std::string follow = "fixed";
+  uint64_t seed = 1;
+  bool beams = false;
+};
+
+void AddPreview(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<PreviewArgs>();
+  CLI::App* cmd = app.add_subcommand("preview", "Render one still frame of a scenario at time T (PNG)");
+  cmd->add_option("scenario", args->scenario, "scenario YAML file")->required();
+  cmd->add_option("--out", args->out, "output PNG file")->required();
+  cmd->add_option("--at", args->at, "time in s")->capture_default_str();
+  cmd->add_option("--size", args->size, "image size WxH")->capture_default_str();
+  cmd->add_option("--follow", args->follow, "camera: fixed (whole scene), ego, or an object id")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "simulation seed")->capture_default_str();
+  cmd->add_flag("--beams", args->beams, "draw the laser beams of the last sweep");
+  cmd->callback([args, &exit_code]() {
+    render::CanvasOptions canvas_options;
+    try {
+      render::ParseSize(args->size, canvas_options.width, canvas_options.height);
+      canvas_options.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(std::string("preview: --size: ") + e.what());
+    }
+    const sim::LoadResult loaded = sim::LoadScenarioFile(args->scenario);
+    for (const auto& w : loaded.warnings) std::fprintf(stderr, "warning: %s\n", w.ToString().c_str());
+    if (!loaded.scenario) {
+      std::string msg;
+      for (const auto& e : loaded.errors) msg += (msg.empty() ? "" : "\n") + e.ToString();
+      throw BadInput(msg);
+    }
+    const sim::ScenarioSpec& spec = *loaded.scenario;
+    if (!(args->at >= 0.0) || args->at > spec.duration + 1e-9)
+      throw BadInput("preview: --at " + std::to_string(args->at) + " is outside the scenario [0, " +
+                     std::to_string(spec.duration) + "] s");
+    sim::Simulation sim(spec, args->seed);
+    sim::SimulationRecorder recorder(sim, spec);
+    // Simulate up to T (the sweep that contains T, so its points are shown).
+    while (!sim.Done()) {
+      const sim::SimFrame frame = sim.Step();
+      recorder.Add(frame);
+      if (frame.end_time >= args->at - 1e-9) break;
+    }
+    TempDir tmp("shapetrack-preview");
+    recorder.Write(tmp.path());
+    render::RunRecord record = render::LoadRunRecord(tmp.path());
+    AddScenarioLayout(spec, sim, record);
+    render::FrameOptions fo;
+    fo.label_objects = true;
+    fo.draw_beams = args->beams;
+    fo.camera = render::CameraFromString(args->follow);
+    try {
+      fo.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(std::string("preview: ") + e.what());
+    }
+    if (fo.camera.mode == render::CameraMode::kFollowObject && !record.truth.count(fo.camera.object))
+      throw BadInput("preview: --follow: no object '" + fo.camera.object + "' in " + args->scenario);
+    const render::FrameRenderer renderer(record, fo);
+    render::Canvas canvas(canvas_options);
+    const double t = std::min(args->at, record.EndTime());
+    render::WritePng(renderer.Render(canvas, t), args->out);
+    std::fprintf(stderr, "preview: %s at t = %.2f s -> %s\n", args->scenario.c_str(), t, args->out.c_str());
+    exit_code = 0;
+  });
+}
+
+}  // namespace
+}  // namespace shapetrack::tools
+
+SHAPETRACK_COMMAND("preview", &shapetrack::tools::AddPreview);

@@ -1,0 +1,98 @@
+// `shapetrack video SCENARIO --out FILE.mp4 [--fps F] [--size WxH] [--follow ego|fixed|OBJECT]
+// [--seed N] [--trackers ...]` runs the scenario through the trackers (as `run` does) and renders
+// the run; `shapetrack video --run DIR --out FILE.mp4` re-renders a recorded run folder.
+// H.264 in yuv420p through the ffmpeg program; real-time speed by default; progress bar on a TTY.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "command.h"
+#include "render_args.h"
+#include "run_args.h"
+#include "shapetrack/eval/runner.h"
+#include "shapetrack/render/video.h"
+
+namespace shapetrack::tools {
+namespace {
+
+struct VideoArgs {
+  std::string scenario;
+  std::string run_dir;
+  std::string out;
+  std::string keep;
+  double fps = 25.0;
+  std::string size = "1280x720";
+  std::string follow = "ego";
+  uint64_t seed = 1;
+  bool beams = false;
+  double view = 0.0;
+  TrackerArgs trackers;
+};
+
+void AddVideo(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<VideoArgs>();
+  CLI::App* cmd = app.add_subcommand("video", "Render a headless H.264 video of a scenario run or a recorded run");
+  cmd->add_option("scenario", args->scenario, "scenario YAML file (runs it through the trackers first)");
+  cmd->add_option("--run", args->run_dir, "re-render this recorded run folder instead")->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", args->out, "output .mp4 file")->required();
+  cmd->add_option("--fps", args->fps, "frames per second (the video plays in real time)")->capture_default_str();
+  cmd->add_option("--size", args->size, "frame size WxH (even numbers)")->capture_default_str();
+  cmd->add_option("--follow", args->follow, "camera: ego, fixed (whole scene) or an object id")->capture_default_str();
+  cmd->add_option("--view", args->view, "width of the view in m for the follow cameras (default 70 ego, 40 object)");
+  cmd->add_option("--seed", args->seed, "run seed (with SCENARIO)")->capture_default_str();
+  cmd->add_option("--keep-run", args->keep, "with SCENARIO: keep the run folder here instead of a temporary one");
+  cmd->add_flag("--beams", args->beams, "draw the laser beams of each sweep");
+  AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/true);
+  cmd->callback([args, &exit_code]() {
+    if (args->scenario.empty() == args->run_dir.empty())
+      throw BadInput("video: give either SCENARIO or --run DIR (exactly one)");
+    render::VideoOptions vo;
+    render::FrameOptions fo;
+    try {
+      render::ParseSize(args->size, vo.width, vo.height);
+      vo.fps = args->fps;
+      vo.Validate();
+      fo.camera = render::CameraFromString(args->follow);
+      if (args->view > 0) fo.camera.view_width = args->view;
+      fo.draw_beams = args->beams;
+      fo.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(std::string("video: ") + e.what());
+    }
+    std::unique_ptr<TempDir> tmp;
+    std::string dir = args->run_dir;
+    if (!args->scenario.empty()) {
+      eval::RunOptions options;
+      options.scenario_path = args->scenario;
+      options.seed = args->seed;
+      ApplyTrackerArgs(args->trackers, options);
+      if (args->keep.empty()) {
+        tmp = std::make_unique<TempDir>("shapetrack-video");
+        dir = tmp->path();
+      } else {
+        dir = args->keep;
+      }
+      options.out_dir = dir;
+      try {
+        options.Validate();
+      } catch (const std::invalid_argument& e) {
+        throw BadInput(std::string("video: ") + e.what());
+      }
+      const eval::RunResult result = eval::RunScenario(options);
+      std::fprintf(stderr, "video: ran %s (seed %llu, %d scans) in %.1f s\n", result.scenario.c_str(),
+                   static_cast<unsigned long long>(result.seed), result.scans, result.wall_seconds);
+    }
+    const render::RunRecord record = render::LoadRunRecord(dir);
+    if (fo.camera.mode == render::CameraMode::kFollowObject && !record.truth.count(fo.camera.object))
+      throw BadInput("video: --follow: no object '" + fo.camera.object + "' in the run");
+    const render::VideoStats stats = render::RenderRunVideo(record, fo, vo, args->out);
+    std::fprintf(stderr, "video: %d frames (%.2f s of video) in %.1f s (render %.1f s) -> %s\n", stats.frames,
+                 stats.video_seconds, stats.wall_seconds, stats.render_seconds, args->out.c_str());
+    exit_code = 0;
+  });
+}
+
+}  // namespace
+}  // namespace shapetrack::tools
+
+SHAPETRACK_COMMAND("video", &shapetrack::tools::AddVideo);

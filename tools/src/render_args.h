@@ -1,0 +1,54 @@
+// Helpers shared by the render commands (video, preview): a temporary run folder that removes
+// itself, and the scenario's sensors/lanes copied into a RunRecord for folders without run.json.
+#pragma once
+
+#include <stdlib.h>
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "shapetrack/render/run_record.h"
+#include "shapetrack/sim/scenario.h"
+#include "shapetrack/sim/simulation.h"
+
+namespace shapetrack::tools {
+
+class TempDir {
+ public:
+  explicit TempDir(const std::string& prefix) {
+    std::string pattern = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();
+    if (!::mkdtemp(pattern.data())) throw std::runtime_error("cannot create a temporary folder in " + pattern);
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// Sensors and lanes of the scenario, for drawing FOVs and roads of a simulate-only folder.
+inline void AddScenarioLayout(const sim::ScenarioSpec& spec, const sim::Simulation& sim, render::RunRecord& rec) {
+  if (rec.sensors.empty())
+    for (const tracker::SensorInfo& s : sim.Sensors()) {
+      render::SensorRecord r;
+      r.id = s.id;
+      r.vehicle_T_sensor = s.vehicle_T_sensor;
+      r.min_azimuth = s.min_azimuth;
+      r.max_azimuth = s.max_azimuth;
+      r.max_range = s.max_range;
+      rec.sensors.push_back(r);
+    }
+  if (rec.lanes.empty())
+    for (const sim::LaneSpec& l : spec.lanes) rec.lanes.push_back({l.from, l.to, l.width});
+  rec.scan_period = sim.ScanPeriod();
+  if (!spec.name.empty()) rec.scenario = spec.name;
+}
+
+}  // namespace shapetrack::tools
