@@ -170,7 +170,6 @@ struct Bounds {
   bool hi_open = false;
 };
 Bounds AtLeast(double lo) { return Bounds{lo, std::numeric_limits<double>::infinity(), false, false}; }
-Bounds Above(double lo) { return Bounds{lo, std::numeric_limits<double>::infinity(), true, false}; }
 Bounds Between(double lo, double hi) { return Bounds{lo, hi, false, false}; }
 Bounds Any() { return Bounds{}; }
 
@@ -286,7 +285,15 @@ bool ReadPolygon(Loader& L, const YAML::Node& n, const std::string& path, Polygo
   bool ok = true;
   for (std::size_t i = 0; i < n.size(); ++i) {
     Vec2 v;
-    if (ReadVec2(L, n[i], path + "[" + std::to_string(i) + "]", &v)) p.push_back(v); else ok = false;
+    const std::string vp = path + "[" + std::to_string(i) + "]";
+    if (!ReadVec2(L, n[i], vp, &v)) {
+      ok = false;
+    } else if (std::abs(v.x()) > 100.0 || std::abs(v.y()) > 100.0) {
+      L.Error(n[i], vp, "vertex farther than 100 m from the object origin");
+      ok = false;
+    } else {
+      p.push_back(v);
+    }
   }
   if (!ok) return false;
   const auto problems = PolygonProblems(p);
@@ -354,9 +361,15 @@ bool ReadShape(Loader& L, const YAML::Node& n, const std::string& path, ShapeSpe
     double length = 0, width = 0;
     Vec2 center = Vec2::Zero();
     ok = b.ok();
-    ok = Number(L, b, "length", &length, Above(0.01), 1.0, true) && ok;
-    ok = Number(L, b, "width", &width, Above(0.01), 1.0, true) && ok;
-    if (b.Has("center")) ok = ReadVec2(L, b.Get("center"), b.Sub("center"), &center) && ok;
+    ok = Number(L, b, "length", &length, Between(0.01, 100), 1.0, true) && ok;
+    ok = Number(L, b, "width", &width, Between(0.01, 100), 1.0, true) && ok;
+    if (b.Has("center")) {
+      ok = ReadVec2(L, b.Get("center"), b.Sub("center"), &center) && ok;
+      if (center.norm() > 50.0) {
+        L.Error(b.Get("center"), b.Sub("center"), "box center farther than 50 m from the object origin");
+        ok = false;
+      }
+    }
     b.Allow("center");
     b.Finish();
     if (ok) {
@@ -458,8 +471,8 @@ bool ReadMotion(Loader& L, const YAML::Node& n, const std::string& path, MotionS
     if (m.Has("start")) {
       MapReader s(L, m.Get("start"), m.Sub("start"));
       ok = s.ok() && ok;
-      ok = Number(L, s, "x", &mo.start.x) && ok;
-      ok = Number(L, s, "y", &mo.start.y) && ok;
+      ok = Number(L, s, "x", &mo.start.x, Between(-1e4, 1e4)) && ok;
+      ok = Number(L, s, "y", &mo.start.y, Between(-1e4, 1e4)) && ok;
       double yaw = 0;
       ok = Number(L, s, "yaw_deg", &yaw, Between(-360, 360), kDeg) && ok;
       mo.start.yaw = tracker::WrapAngle(yaw);
@@ -503,8 +516,8 @@ bool ReadMotion(Loader& L, const YAML::Node& n, const std::string& path, MotionS
       if (!w.ok()) { ok = false; return; }
       Waypoint wp;
       double x = 0, y = 0;
-      bool wok = Number(L, w, "x", &x, Any(), 1.0, true);
-      wok = Number(L, w, "y", &y, Any(), 1.0, true) && wok;
+      bool wok = Number(L, w, "x", &x, Between(-1e4, 1e4), 1.0, true);
+      wok = Number(L, w, "y", &y, Between(-1e4, 1e4), 1.0, true) && wok;
       wok = Number(L, w, "speed", &wp.speed, Between(0, 200), 1.0, true) && wok;
       w.Finish();
       wp.position = Vec2(x, y);
@@ -599,8 +612,8 @@ bool ReadObject(Loader& L, const YAML::Node& n, const std::string& path, bool is
       L.Error(n, path, "missing required key 'pose'");
       ok = false;
     } else if (p.ok()) {
-      ok = Number(L, p, "x", &o.motion.start.x, Any(), 1.0, true) && ok;
-      ok = Number(L, p, "y", &o.motion.start.y, Any(), 1.0, true) && ok;
+      ok = Number(L, p, "x", &o.motion.start.x, Between(-1e4, 1e4), 1.0, true) && ok;
+      ok = Number(L, p, "y", &o.motion.start.y, Between(-1e4, 1e4), 1.0, true) && ok;
       double yaw = 0;
       ok = Number(L, p, "yaw_deg", &yaw, Between(-360, 360), kDeg) && ok;
       o.motion.start.yaw = tracker::WrapAngle(yaw);
