@@ -1,3 +1,31 @@
 shapetrack_test(sim_tests
   SOURCES test_polygon.cc test_trajectory.cc test_scenario.cc test_sensor.cc
   LIBS shapetrack::sim)
+
+# The command line: `validate` exits 0 on the shipped scenarios, 2 with located messages on bad
+# input (no crash), and `simulate` writes the five contract files.
+if(TARGET shapetrack)
+  file(GLOB shipped_scenarios ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+  add_test(NAME sim_cli_validate_shipped COMMAND shapetrack validate ${shipped_scenarios})
+  add_test(NAME sim_cli_bad_input COMMAND sh -c [=[
+    d=$(mktemp -d) && trap 'rm -rf "$d"' EXIT
+    printf 'duration: -1\nbogus: 2\nduration: 3\n' > "$d/bad.yaml"
+    "$1" validate "$d/bad.yaml" > "$d/out.txt"; rc=$?
+    cat "$d/out.txt"
+    [ "$rc" -eq 2 ] || { echo "exit $rc, expected 2"; exit 1; }
+    grep -q "bad.yaml:1:11: duration: value -1 out of range" "$d/out.txt" || exit 1
+    grep -q "bad.yaml:2:1: bogus: unknown key 'bogus'" "$d/out.txt" || exit 1
+    grep -q "bad.yaml:3:1: duration: duplicate key 'duration' (first defined at line 1)" "$d/out.txt" || exit 1
+    "$1" simulate "$d/bad.yaml" --out "$d/run" 2> "$d/err.txt"; rc=$?
+    [ "$rc" -eq 2 ] || { echo "simulate exit $rc, expected 2"; exit 1; }
+    printf 'duration: 0.2\n' > "$d/ok.yaml"
+    "$1" simulate "$d/ok.yaml" --out "$d/run" --seed 4 || exit 1
+    for f in scans.csv truth.csv objects.json ego.csv scenario.yaml; do [ -s "$d/run/$f" ] || { echo "missing $f"; exit 1; }; done
+    head -1 "$d/run/scans.csv" | grep -qx 'time,sensor,layer,azimuth,range,x,y,label,true_x,true_y' || exit 1
+    head -1 "$d/run/truth.csv" | grep -qx 'time,object,x,y,yaw,vx,vy,yaw_rate,cog_x,cog_y' || exit 1
+    head -1 "$d/run/ego.csv" | grep -qx 'time,speed,yaw_rate' || exit 1
+    "$1" simulate "$d/run/scenario.yaml" --out "$d/again" --seed 4 || exit 1
+    cmp "$d/run/scans.csv" "$d/again/scans.csv" && cmp "$d/run/scenario.yaml" "$d/again/scenario.yaml"
+  ]=] sh $<TARGET_FILE:shapetrack>)
+  set_tests_properties(sim_cli_validate_shipped sim_cli_bad_input PROPERTIES LABELS unit)
+endif()
