@@ -125,6 +125,7 @@ struct Canvas::Impl {
   GLuint program = 0, vao = 0, vbo = 0, atlas = 0;
   GLint u_size = -1;
   std::vector<Vertex> batch;
+  std::vector<std::uint8_t> readback;
   std::array<Face, 2> faces;
   std::unordered_map<int, int> glyph_index;
 
@@ -650,20 +651,22 @@ Image Canvas::Read() {
   image.width = m.width;
   image.height = m.height;
   image.rgb.resize(static_cast<std::size_t>(m.width) * m.height * 3);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, m.width, m.height, GL_RGB, GL_UNSIGNED_BYTE, image.rgb.data());
+  // RGBA is the driver's native read-back format (RGB would take a slow conversion path); the
+  // alpha drop and the bottom-up to top-down flip happen in one pass here.
+  m.readback.resize(static_cast<std::size_t>(m.width) * m.height * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, m.width, m.height, GL_RGBA, GL_UNSIGNED_BYTE, m.readback.data());
   glBindFramebuffer(GL_FRAMEBUFFER, m.msaa_fbo);
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + std::to_string(err) + " while rendering");
-  // GL rows are bottom-up; images are top-down.
-  const std::size_t row = static_cast<std::size_t>(m.width) * 3;
-  std::vector<std::uint8_t> tmp(row);
-  for (int y = 0; y < m.height / 2; ++y) {
-    std::uint8_t* a = &image.rgb[y * row];
-    std::uint8_t* b = &image.rgb[(m.height - 1 - y) * row];
-    std::copy(a, a + row, tmp.data());
-    std::copy(b, b + row, a);
-    std::copy(tmp.data(), tmp.data() + row, b);
+  for (int y = 0; y < m.height; ++y) {
+    const std::uint8_t* src = &m.readback[static_cast<std::size_t>(m.height - 1 - y) * m.width * 4];
+    std::uint8_t* dst = &image.rgb[static_cast<std::size_t>(y) * m.width * 3];
+    for (int x = 0; x < m.width; ++x) {
+      dst[3 * x] = src[4 * x];
+      dst[3 * x + 1] = src[4 * x + 1];
+      dst[3 * x + 2] = src[4 * x + 2];
+    }
   }
   return image;
 }

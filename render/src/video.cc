@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -155,6 +156,12 @@ std::vector<double> VideoFrameTimes(const RunRecord& record, double fps) {
 }
 
 namespace {
+double CpuSeconds(int who) {
+  rusage u{};
+  ::getrusage(who, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 void Progress(int done, int total, double seconds) {
   const int width = 40;
   const int filled = total > 0 ? done * width / total : width;
@@ -171,6 +178,7 @@ VideoStats RenderRunVideo(const RunRecord& record, const FrameOptions& frame_opt
   options.Validate();
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  const double cpu0 = CpuSeconds(RUSAGE_SELF), child0 = CpuSeconds(RUSAGE_CHILDREN);
   const FrameRenderer renderer(record, frame_options);
   CanvasOptions canvas_options;
   canvas_options.width = options.width;
@@ -197,6 +205,8 @@ VideoStats RenderRunVideo(const RunRecord& record, const FrameOptions& frame_opt
   stats.video_seconds = stats.frames / options.fps;
   stats.render_seconds = render_seconds;
   stats.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  stats.cpu_seconds = CpuSeconds(RUSAGE_SELF) - cpu0;
+  stats.encoder_cpu_seconds = CpuSeconds(RUSAGE_CHILDREN) - child0;
   return stats;
 }
 

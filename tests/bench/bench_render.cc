@@ -81,7 +81,7 @@ void BM_RenderFrame1280x720(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_RenderFrame1280x720)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderFrame1280x720)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_Video1280x720(benchmark::State& state) {
   const double duration = 4.0;
@@ -89,13 +89,17 @@ void BM_Video1280x720(benchmark::State& state) {
   const RunRecord rec = LoadRunRecord(dir);
   VideoOptions vo;
   vo.progress = false;
-  double wall = 0, video = 0;
+  double wall = 0, video = 0, cpu = 0;
   for (auto _ : state) {
     const VideoStats s = RenderRunVideo(rec, FrameOptions{}, vo, dir + "/bench.mp4");
     wall += s.wall_seconds;
     video += s.video_seconds;
+    cpu += s.cpu_seconds + s.encoder_cpu_seconds;
   }
   state.counters["wall_per_video_second"] = wall / video;
+  // Load-independent: CPU seconds (render threads + ffmpeg) per second of video; below 2 means
+  // real time is reachable on 2 idle cores.
+  state.counters["cpu_per_video_second"] = cpu / video;
   state.counters["fps"] = benchmark::Counter(vo.fps * video / wall);
   std::filesystem::remove_all(dir);
 }

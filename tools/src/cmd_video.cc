@@ -86,8 +86,9 @@ void AddVideo(CLI::App& app, int& exit_code) {
     if (fo.camera.mode == render::CameraMode::kFollowObject && !record.truth.count(fo.camera.object))
       throw BadInput("video: --follow: no object '" + fo.camera.object + "' in the run");
     const render::VideoStats stats = render::RenderRunVideo(record, fo, vo, args->out);
-    std::fprintf(stderr, "video: %d frames (%.2f s of video) in %.1f s (render %.1f s) -> %s\n", stats.frames,
-                 stats.video_seconds, stats.wall_seconds, stats.render_seconds, args->out.c_str());
+    std::fprintf(stderr, "video: %d frames (%.2f s of video) in %.1f s (render %.1f s; CPU %.1f s + ffmpeg %.1f s) -> %s\n",
+                 stats.frames, stats.video_seconds, stats.wall_seconds, stats.render_seconds, stats.cpu_seconds,
+                 stats.encoder_cpu_seconds, args->out.c_str());
     exit_code = 0;
   });
 }

@@ -60,6 +60,8 @@ struct VideoStats {
   double video_seconds = 0.0;   ///< frames / fps
   double wall_seconds = 0.0;    ///< render + encode
   double render_seconds = 0.0;  ///< drawing + read-back only
+  double cpu_seconds = 0.0;     ///< CPU of this process (all threads, llvmpipe's included)
+  double encoder_cpu_seconds = 0.0;  ///< CPU of the ffmpeg child
 };
 
 /// Frame times of a video of the run: t0 + k / fps for every k with t <= end.
