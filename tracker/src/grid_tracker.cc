@@ -100,8 +100,21 @@ struct Particle {
 };
 
 struct PreparedPoint {
-  Vec2 p = Vec2::Zero();  ///< vehicle frame of the track time
-  int kernel = 0;         ///< HitKernelBank set
+  double x = 0.0, y = 0.0;            ///< vehicle frame of the track time
+  const KernelEntry* entries = nullptr;  ///< kernel set of this hit (HitKernelBank)
+  const int* start = nullptr;         ///< entry range of sub-cell bin b: [start[b], start[b+1])
+  const float* prior = nullptr;       ///< O(z) of the unknown map per bin
+  int reach = 0;                      ///< max |dx|, |dy| of the set
+};
+
+// Tiles around a hit: the kernel of a hit at cell (ix, iy) with reach r touches the tiles
+// (ix +- r) >> 4, (iy +- r) >> 4; r <= 20 spans at most 4 x 4 tiles.
+struct TileSpan {
+  int tx0, ty0, tx1, ty1;
+  TileSpan(const CellHit& h, int r)
+      : tx0((h.ix - r) >> kTileShift), ty0((h.iy - r) >> kTileShift),
+        tx1((h.ix + r) >> kTileShift), ty1((h.iy + r) >> kTileShift) {}
+  bool Single() const { return tx0 == tx1 && ty0 == ty1; }
 };
 
 }  // namespace
@@ -151,6 +164,9 @@ class GridTrackerImpl {
   int max_cells = 0;
 
   std::vector<PreparedPoint> prepared;
+  std::vector<int> kernel_ids;
+  std::vector<Particle> next;  ///< resampling buffer, kept to reuse its tile tables
+  std::vector<Vec2> next_hist;
 
  private:
   std::vector<Vec2> CompensatePoints(const std::vector<ScanPoint>& points);
@@ -241,6 +257,7 @@ void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
                                     const std::vector<Vec2>& pts, double yaw_ref,
                                     const Vec2& velocity) {
   prepared.clear();
+  kernel_ids.clear();
   if (kernels.NumSets() > 4096) kernels.Clear();
   for (std::size_t k = 0; k < points.size(); ++k) {
     const Vec2& p = pts[k];
@@ -257,42 +274,61 @@ void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
     PreparedPoint pp;
     // The object moved on while the mirror swept: carry the point along with the track's mean
     // velocity over ground to the track time (the ego motion is already compensated).
-    pp.p = p + velocity * (time - sp.time);
-    pp.kernel = kernels.Lookup(ray_angle - yaw_ref, range * opt.bearing_sigma);
+    const Vec2 q = p + velocity * (time - sp.time);
+    pp.x = q.x();
+    pp.y = q.y();
+    kernel_ids.push_back(kernels.Lookup(ray_angle - yaw_ref, range * opt.bearing_sigma));
     prepared.push_back(pp);
+  }
+  // Pointers only after every Lookup: building a set may move the others' storage handles.
+  for (std::size_t k = 0; k < prepared.size(); ++k) {
+    const int id = kernel_ids[k];
+    prepared[k].entries = kernels.Entries(id);
+    prepared[k].start = kernels.Starts(id);
+    prepared[k].prior = kernels.Priors(id);
+    prepared[k].reach = kernels.Reach(id);
   }
 }
 
 double GridTrackerImpl::LogLikelihood(const Particle& q) const {
   const double inv_cs = 1.0 / opt.cell_size;
   const double c = std::cos(q.s.yaw), s = std::sin(q.s.yaw);
+  const double ax = q.s.x, ay = q.s.y, lim = max_cells;
+  const LogOddsGrid& m = q.map;
+  const float* lut = prob_lut.data() - lo;  // P(m) by raw log-odds
   double sum_o = 0.0;
   for (const PreparedPoint& pp : prepared) {
-    double u, v;
-    ToCells(q, pp.p, inv_cs, c, s, &u, &v);
-    if (!(std::abs(u) < max_cells && std::abs(v) < max_cells)) continue;
+    const double dx = pp.x - ax, dy = pp.y - ay;
+    const double u = (c * dx + s * dy) * inv_cs, v = (-s * dx + c * dy) * inv_cs;
+    if (!(std::abs(u) < lim && std::abs(v) < lim)) continue;
     const CellHit h = LocateHit(u, v);
-    const KernelEntry* b = kernels.Begin(pp.kernel, h.bx, h.by);
-    const KernelEntry* e = kernels.End(pp.kernel, h.bx, h.by);
-    const int reach = kernels.Reach(pp.kernel);
+    const int bin = h.by * HitKernelBank::kSubcellBins + h.bx;
+    const KernelEntry* b = pp.entries + pp.start[bin];
+    const KernelEntry* e = pp.entries + pp.start[bin + 1];
+    const TileSpan span(h, pp.reach);
     // O(z) = sum_j P(m_j | z, X) P(m_j) (Eq. 21).
-    double o = 0.0;
-    const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
-    if (((h.ix - reach) >> kTileShift) == tx && ((h.ix + reach) >> kTileShift) == tx &&
-        ((h.iy - reach) >> kTileShift) == ty && ((h.iy + reach) >> kTileShift) == ty) {
-      const GridTile* t = q.map.TileAt(tx, ty);
+    float o = 0.f;
+    if (span.Single()) {
+      const GridTile* t = m.TileAt(span.tx0, span.ty0);
       if (!t) {
-        o = kernels.Prior(pp.kernel, h.bx, h.by);  // all cells unknown
+        o = pp.prior[bin];  // all covered cells unknown
       } else {
-        const int base = ((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1));
-        for (const KernelEntry* k = b; k != e; ++k)
-          o += k->weight * prob_lut[t->cells[base + (k->dy << kTileShift) + k->dx] - lo];
+        const int16_t* cells =
+            t->cells.data() + (((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1)));
+        for (const KernelEntry* k = b; k != e; ++k) o += k->weight * lut[cells[k->offset]];
       }
     } else {
-      for (const KernelEntry* k = b; k != e; ++k)
-        o += k->weight * prob_lut[q.map.Get(h.ix + k->dx, h.iy + k->dy) - lo];
+      const GridTile* nb[4][4];
+      for (int j = 0; j <= span.ty1 - span.ty0; ++j)
+        for (int i = 0; i <= span.tx1 - span.tx0; ++i) nb[j][i] = m.TileAt(span.tx0 + i, span.ty0 + j);
+      for (const KernelEntry* k = b; k != e; ++k) {
+        const int cx = h.ix + k->dx, cy = h.iy + k->dy;
+        const GridTile* t = nb[(cy >> kTileShift) - span.ty0][(cx >> kTileShift) - span.tx0];
+        o += k->weight *
+             (t ? lut[t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))]] : 0.5f);
+      }
     }
-    sum_o += o - kernels.Prior(pp.kernel, h.bx, h.by);
+    sum_o += o - pp.prior[bin];
   }
   // log p(Z | X, S) = sum_i alpha O(z_i) (Eq. 18, 19), up to the particle-independent prior.
   return opt.alpha * sum_o;
@@ -301,8 +337,10 @@ double GridTrackerImpl::LogLikelihood(const Particle& q) const {
 void GridTrackerImpl::Insert(Particle& q, Vec2* hist) const {
   const double inv_cs = 1.0 / opt.cell_size;
   const double c = std::cos(q.s.yaw), s = std::sin(q.s.yaw);
-  auto mark = [&](int ix, int iy, int16_t value) {
-    if (value < offset_raw) return;
+  const double ax = q.s.x, ay = q.s.y, lim = max_cells;
+  const int16_t thr = offset_raw;
+  // A cell enters the offset's bounding box when it crosses the threshold (never leaves).
+  auto mark = [&q](int ix, int iy) {
     if (!q.bb_valid) {
       q.bb_valid = true;
       q.bb_x0 = q.bb_x1 = ix;
@@ -315,27 +353,34 @@ void GridTrackerImpl::Insert(Particle& q, Vec2* hist) const {
     q.bb_y1 = std::max(q.bb_y1, iy);
   };
   for (const PreparedPoint& pp : prepared) {
-    double u, v;
-    ToCells(q, pp.p, inv_cs, c, s, &u, &v);
-    if (!(std::abs(u) < max_cells && std::abs(v) < max_cells)) continue;
+    const double dx = pp.x - ax, dy = pp.y - ay;
+    const double u = (c * dx + s * dy) * inv_cs, v = (-s * dx + c * dy) * inv_cs;
+    if (!(std::abs(u) < lim && std::abs(v) < lim)) continue;
     const CellHit h = LocateHit(u, v);
-    const KernelEntry* b = kernels.Begin(pp.kernel, h.bx, h.by);
-    const KernelEntry* e = kernels.End(pp.kernel, h.bx, h.by);
-    const int reach = kernels.Reach(pp.kernel);
-    const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
-    if (((h.ix - reach) >> kTileShift) == tx && ((h.ix + reach) >> kTileShift) == tx &&
-        ((h.iy - reach) >> kTileShift) == ty && ((h.iy + reach) >> kTileShift) == ty) {
-      GridTile* t = q.map.MutableTile(tx, ty);
-      const int base = ((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1));
+    const int bin = h.by * HitKernelBank::kSubcellBins + h.bx;
+    const KernelEntry* b = pp.entries + pp.start[bin];
+    const KernelEntry* e = pp.entries + pp.start[bin + 1];
+    const TileSpan span(h, pp.reach);
+    if (span.Single()) {
+      GridTile* t = q.map.MutableTile(span.tx0, span.ty0);
+      int16_t* cells =
+          t->cells.data() + (((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1)));
       for (const KernelEntry* k = b; k != e; ++k) {
-        int16_t& cell = t->cells[base + (k->dy << kTileShift) + k->dx];
-        cell = static_cast<int16_t>(std::min<int>(hi, cell + k->increment));  // Eq. (17)
-        mark(h.ix + k->dx, h.iy + k->dy, cell);
+        int16_t& cell = cells[k->offset];
+        const int16_t old = cell;
+        cell = static_cast<int16_t>(std::min<int>(hi, old + k->increment));  // Eq. (17)
+        if (cell >= thr && old < thr) mark(h.ix + k->dx, h.iy + k->dy);
       }
     } else {
+      GridTile* nb[4][4] = {};
       for (const KernelEntry* k = b; k != e; ++k) {
-        const int16_t value = q.map.Add(h.ix + k->dx, h.iy + k->dy, k->increment, lo, hi);
-        mark(h.ix + k->dx, h.iy + k->dy, value);
+        const int cx = h.ix + k->dx, cy = h.iy + k->dy;
+        GridTile*& t = nb[(cy >> kTileShift) - span.ty0][(cx >> kTileShift) - span.tx0];
+        if (!t) t = q.map.MutableTile(cx >> kTileShift, cy >> kTileShift);
+        int16_t& cell = t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))];
+        const int16_t old = cell;
+        cell = static_cast<int16_t>(std::min<int>(hi, old + k->increment));  // Eq. (17)
+        if (cell >= thr && old < thr) mark(cx, cy);
       }
     }
   }
@@ -461,14 +506,24 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
     for (int i = 0; i < n; ++i) ancestors[i] = i;
   }
 
+  if (!resample) {
+    // Weights carry over (normalized); every particle inserts the scan into its own map.
+    ForParticles(n, [&](int i) {
+      Particle& q = particles[i];
+      q.log_weight = std::log(w[i]);
+      Insert(q, &offset_hist[static_cast<std::size_t>(i) * L]);
+    });
+    return;
+  }
   // Children of one ancestor are identical until the next prediction, so the scan is inserted
   // once per distinct ancestor and the result shared (tile pointers) by its other children.
   std::vector<int> run_start;
   for (int k = 0; k < n; ++k)
     if (k == 0 || ancestors[k] != ancestors[k - 1]) run_start.push_back(k);
   run_start.push_back(n);
-  std::vector<Particle> next(n);
-  std::vector<Vec2> next_hist(offset_hist.size());
+  next.resize(n);
+  next_hist.resize(offset_hist.size());
+  const double uniform_log_w = -std::log(static_cast<double>(n));
   const int runs = static_cast<int>(run_start.size()) - 1;
   ForParticles(runs, [&](int r) {
     const int k0 = run_start[r], k1 = run_start[r + 1];
@@ -476,7 +531,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
     next[k0] = particles[a];
     std::copy_n(offset_hist.begin() + static_cast<std::ptrdiff_t>(a) * L, L,
                 next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L);
-    next[k0].log_weight = resample ? -std::log(static_cast<double>(n)) : std::log(w[a]);
+    next[k0].log_weight = uniform_log_w;
     Insert(next[k0], &next_hist[static_cast<std::size_t>(k0) * L]);
     for (int k = k0 + 1; k < k1; ++k) {
       next[k] = next[k0];
@@ -484,8 +539,10 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
                   next_hist.begin() + static_cast<std::ptrdiff_t>(k) * L);
     }
   });
-  particles = std::move(next);
-  offset_hist = std::move(next_hist);
+  particles.swap(next);
+  offset_hist.swap(next_hist);
+  // The previous generation must not keep tiles alive (that would force copies on write).
+  for (Particle& q : next) q.map.Clear();
 }
 
 int GridTrackerImpl::Best() const {

@@ -157,6 +157,7 @@ void HitKernelBank::Build(Set& set, double ray_angle, double sigma_t) const {
           KernelEntry e;
           e.dx = static_cast<int8_t>(dx);
           e.dy = static_cast<int8_t>(dy);
+          e.offset = static_cast<int16_t>(dy * kTileSize + dx);
           const double p_isn = 0.5 + (ph - 0.5) * g;  // inverse sensor model
           e.increment = RawLogOdds(p_isn);            // its log-odds, Eq. (17)
           e.weight = static_cast<float>(p_isn);       // P(m_j | z, X) of Eq. (21)
@@ -169,17 +170,6 @@ void HitKernelBank::Build(Set& set, double ray_angle, double sigma_t) const {
     }
   }
   set.start[Q * Q] = static_cast<int>(set.entries.size());
-}
-
-CellHit LocateHit(double u, double v) {
-  CellHit h;
-  const double fu = std::floor(u), fv = std::floor(v);
-  h.ix = static_cast<int>(fu);
-  h.iy = static_cast<int>(fv);
-  constexpr int Q = HitKernelBank::kSubcellBins;
-  h.bx = std::min(Q - 1, static_cast<int>((u - fu) * Q));
-  h.by = std::min(Q - 1, static_cast<int>((v - fv) * Q));
-  return h;
 }
 
 double CoveredOccupancy(const LogOddsGrid& grid, const HitKernelBank& bank, int set, double u,

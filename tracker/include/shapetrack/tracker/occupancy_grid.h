@@ -66,6 +66,11 @@ class LogOddsGrid {
   GridTile* MutableTile(int tx, int ty);
 
   bool Empty() const { return ntx_ == 0; }
+  /// Drops every tile reference (back to all unknown), keeping the table's capacity.
+  void Clear() {
+    tiles_.clear();
+    tx0_ = ty0_ = ntx_ = nty_ = 0;
+  }
   /// Tile range covered by the pointer table: [tile_x0, tile_x0 + tiles_x) etc.
   int tile_x0() const { return tx0_; }
   int tile_y0() const { return ty0_; }
@@ -90,6 +95,7 @@ class LogOddsGrid {
 struct KernelEntry {
   int8_t dx = 0;
   int8_t dy = 0;
+  int16_t offset = 0;     ///< dy * 16 + dx: index step inside a tile
   int16_t increment = 0;  ///< raw log-odds of the inverse sensor model P(m_j | z) (Eq. 17)
   float weight = 0.f;     ///< P(m_j | z, X) of Eq. (21): the inverse sensor model of cell j
 };
@@ -134,6 +140,11 @@ class HitKernelBank {
   }
   /// O(z) of the unknown map for this kernel: 0.5 * sum_j P(m_j | z).
   float Prior(int id, int bx, int by) const { return sets_[id].prior[by * kSubcellBins + bx]; }
+  /// Raw access for the hot loops: entries, the start index of bin b = by * 4 + bx (17 values)
+  /// and the priors per bin.
+  const KernelEntry* Entries(int id) const { return sets_[id].entries.data(); }
+  const int* Starts(int id) const { return sets_[id].start.data(); }
+  const float* Priors(int id) const { return sets_[id].prior.data(); }
   /// Largest |dx| / |dy| of any entry of set `id`.
   int Reach(int id) const { return sets_[id].reach; }
   std::size_t NumSets() const { return sets_.size(); }
@@ -160,7 +171,20 @@ struct CellHit {
   int ix = 0, iy = 0;
   int bx = 0, by = 0;
 };
-CellHit LocateHit(double u, double v);
+inline CellHit LocateHit(double u, double v) {
+  // floor() by truncation, valid for |u|, |v| < 2^31 (the tracker bounds them far lower).
+  CellHit h;
+  h.ix = static_cast<int>(u);
+  h.ix -= h.ix > u;
+  h.iy = static_cast<int>(v);
+  h.iy -= h.iy > v;
+  constexpr int Q = HitKernelBank::kSubcellBins;
+  h.bx = static_cast<int>((u - h.ix) * Q);
+  h.by = static_cast<int>((v - h.iy) * Q);
+  h.bx -= h.bx >= Q;  // u - ix can round to 1.0
+  h.by -= h.by >= Q;
+  return h;
+}
 
 /// Covered occupancy O(z) = sum_j P(m_j | z, X) P(m_j) (Eq. 21) of a hit at cell coordinates
 /// (u, v) of `grid`, with kernel set `set` of `bank` (reference implementation; the tracker

@@ -1,0 +1,251 @@
+// Tracker benchmarks (issue 7). One "update" = Predict + Update (predict, weigh, resample,
+// insert) of one track with a scan of a car-sized object (4.5 m x 1.8 m, rear and right side
+// visible, 10 m/s on a gentle curve, ego driving at 5 m/s).
+//
+//   BM_GridTrackerUpdate/<particles>/<cell_mm>/<points>          shared copy-on-write maps, 1 thread
+//   BM_GridTrackerUpdateDeepCopy/<particles>/<cell_mm>/<points>  plain deep copies, 1 thread
+//   BM_GridTrackerUpdateParallel/<particles>/<cell_mm>/<points>  shared maps, all cores
+//   BM_GridTrackerTenObjects        10 tracks x N = 500 at 25 Hz: counter realtime_factor (> 1 = real time)
+//   BM_MeanPointKalmanUpdate/<0 kf | 1 ekf>/<points>, BM_BoxTrackerUpdate/<points>
+//
+// Times: `real_time` is wall clock, `cpu_time` the benchmark thread's CPU time (the honest
+// single-thread figure on a loaded machine; for *Parallel only real_time counts).
+//
+// Counters: memory_MB (bytes held by the track, shared tiles once), tiles, resamples,
+// speedup_vs_deep_copy (BM_GridTrackerUpdate only: the same updates from the same state
+// replayed with deep copies in the same run, time ratio deep / shared).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "shapetrack/tracker/factory.h"
+#include "shapetrack/tracker/grid_tracker.h"
+#include "shapetrack/tracker/kalman.h"
+
+namespace st = shapetrack::tracker;
+
+namespace {
+
+constexpr double kPeriod = 0.04;  // 25 Hz
+
+/// Scans of a car-sized object: `points` returns spread evenly over its visible rear and right
+/// side, with 3 cm noise.
+class CarScans {
+ public:
+  CarScans(int points, uint64_t seed, double y = 5.0) : points_(points), rng_(seed), y_(y) {}
+
+  st::EgoMotion Ego(double t) const { return {t - kPeriod, t, 5.0, 0.0}; }
+
+  std::vector<st::ScanPoint> At(double t) {
+    // Object pose relative to the ego: object CTRV (10 m/s, 0.05 rad/s) minus ego (5 m/s).
+    const st::Pose2 world_T_obj = st::Pose2{15.0, y_, 0.0} * st::CtrvDelta(10.0, 0.05, t);
+    const st::Pose2 world_T_ego = st::CtrvDelta(5.0, 0.0, t);
+    const st::Pose2 v_T_o = world_T_ego.Inverse() * world_T_obj;
+    std::normal_distribution<double> n(0.0, 0.03);
+    const double L = 4.5, W = 1.8, total = L + W;
+    std::vector<st::ScanPoint> out(points_);
+    for (int i = 0; i < points_; ++i) {
+      const double s = total * (i + 0.5) / points_;
+      const st::Vec2 p_obj = s < W ? st::Vec2(-L / 2, W / 2 - s) : st::Vec2(-L / 2 + (s - W), -W / 2);
+      st::ScanPoint& sp = out[i];
+      sp.time = t;
+      sp.p_vehicle = v_T_o * p_obj + st::Vec2(n(rng_), n(rng_));
+      sp.range = sp.p_vehicle.norm();
+      sp.azimuth = std::atan2(sp.p_vehicle.y(), sp.p_vehicle.x());
+    }
+    return out;
+  }
+
+ private:
+  int points_;
+  std::mt19937_64 rng_;
+  double y_;
+};
+
+st::GridTrackerOptions Options(const benchmark::State& state, bool share, int threads) {
+  st::GridTrackerOptions o;
+  o.num_particles = static_cast<int>(state.range(0));
+  o.cell_size = state.range(1) / 1000.0;
+  o.share_maps = share;
+  o.num_threads = threads;
+  return o;
+}
+
+/// Initializes a tracker and runs a few scans so the map holds the visible contour.
+void WarmUp(st::ObjectTracker& t, CarScans& scans, double* time, int steps = 6) {
+  for (int k = 0; k < steps; ++k) {
+    *time += kPeriod;
+    t.Predict(*time, scans.Ego(*time));
+    t.Update(scans.At(*time));
+  }
+}
+
+void RunGrid(benchmark::State& state, bool share, int threads, bool ratio) {
+  const int points = static_cast<int>(state.range(2));
+  CarScans scans(points, 7);
+  st::GridTracker tracker(Options(state, share, threads), 11, 0);
+  double t = 0.0;
+  WarmUp(tracker, scans, &t);
+  std::unique_ptr<st::GridTracker> replay_shared, replay_deep;
+  if (ratio) {  // copies of the warmed-up state for the in-run deep-copy comparison
+    CarScans s2(points, 7), s3(points, 7);
+    double t2 = 0, t3 = 0;
+    replay_shared = std::make_unique<st::GridTracker>(Options(state, true, threads), 11, 0);
+    replay_deep = std::make_unique<st::GridTracker>(Options(state, false, threads), 11, 0);
+    WarmUp(*replay_shared, s2, &t2);
+    WarmUp(*replay_deep, s3, &t3);
+  }
+  const double t_start = t;
+  const int res0 = tracker.ResampleCount();
+  int64_t updates = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    t += kPeriod;
+    const std::vector<st::ScanPoint> pts = scans.At(t);
+    state.ResumeTiming();
+    tracker.Predict(t, scans.Ego(t));
+    tracker.Update(pts);
+    ++updates;
+  }
+  state.counters["memory_MB"] = tracker.MemoryBytes() / 1e6;
+  state.counters["tiles"] = static_cast<double>(tracker.DistinctTiles());
+  state.counters["resample_rate"] =
+      updates ? static_cast<double>(tracker.ResampleCount() - res0) / updates : 0.0;
+  state.counters["points"] = points;
+  if (ratio) {
+    // Same scans, same seed, from the same state: only the map copying differs.
+    CarScans a(points, 99), b(points, 99);
+    const int k = static_cast<int>(std::clamp<int64_t>(updates, 3, 20));
+    double ta = t_start, tb = t_start;
+    using Clock = std::chrono::steady_clock;
+    double shared_s = 0, deep_s = 0;
+    for (int i = 0; i < k; ++i) {
+      ta += kPeriod;
+      tb += kPeriod;
+      const auto pa = a.At(ta), pb = b.At(tb);
+      auto c0 = Clock::now();
+      replay_shared->Predict(ta, a.Ego(ta));
+      replay_shared->Update(pa);
+      auto c1 = Clock::now();
+      replay_deep->Predict(tb, b.Ego(tb));
+      replay_deep->Update(pb);
+      auto c2 = Clock::now();
+      shared_s += std::chrono::duration<double>(c1 - c0).count();
+      deep_s += std::chrono::duration<double>(c2 - c1).count();
+    }
+    state.counters["speedup_vs_deep_copy"] = shared_s > 0 ? deep_s / shared_s : 0.0;
+    state.counters["deep_copy_memory_MB"] = replay_deep->MemoryBytes() / 1e6;
+  }
+}
+
+void BM_GridTrackerUpdate(benchmark::State& state) { RunGrid(state, true, 1, true); }
+void BM_GridTrackerUpdateDeepCopy(benchmark::State& state) { RunGrid(state, false, 1, false); }
+void BM_GridTrackerUpdateParallel(benchmark::State& state) {
+  RunGrid(state, true, 0, false);
+  state.counters["threads"] = std::max(1u, std::thread::hardware_concurrency());
+}
+
+void GridArgs(benchmark::internal::Benchmark* b) {
+  for (int n : {100, 1000, 5000})
+    for (int c : {50, 100, 200})
+      for (int p : {50, 200, 800}) b->Args({n, c, p});
+  b->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK(BM_GridTrackerUpdate)->Apply(GridArgs);
+BENCHMARK(BM_GridTrackerUpdateDeepCopy)->Apply(GridArgs);
+BENCHMARK(BM_GridTrackerUpdateParallel)->Apply(GridArgs);
+
+// Ten tracked objects, N = 500 each, 0.1 m cells, 200 points each, two scanners interleaved
+// at 25 Hz in total: one iteration = one 40 ms cycle (every object updated once), particles
+// spread over all cores. realtime_factor = 40 ms / cycle time.
+void BM_GridTrackerTenObjects(benchmark::State& state) {
+  constexpr int kObjects = 10;
+  std::vector<std::unique_ptr<st::GridTracker>> trackers;
+  std::vector<CarScans> scans;
+  st::GridTrackerOptions o;
+  o.num_particles = 500;
+  o.cell_size = 0.1;
+  o.num_threads = 0;
+  double t = 0.0;
+  for (int i = 0; i < kObjects; ++i) {
+    scans.emplace_back(200, 100 + i, 5.0 + 4.0 * i);
+    trackers.push_back(std::make_unique<st::GridTracker>(o, 200 + i, i));
+  }
+  for (int k = 0; k < 4; ++k) {
+    t += kPeriod;
+    for (int i = 0; i < kObjects; ++i) {
+      trackers[i]->Predict(t, scans[i].Ego(t));
+      trackers[i]->Update(scans[i].At(t));
+    }
+  }
+  double total = 0.0;
+  int64_t cycles = 0;
+  std::vector<std::vector<st::ScanPoint>> pts(kObjects);
+  for (auto _ : state) {
+    state.PauseTiming();
+    t += kPeriod;
+    for (int i = 0; i < kObjects; ++i) pts[i] = scans[i].At(t);
+    state.ResumeTiming();
+    const auto c0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < kObjects; ++i) {
+      trackers[i]->Predict(t, scans[i].Ego(t));
+      trackers[i]->Update(pts[i]);
+    }
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+    ++cycles;
+  }
+  state.counters["realtime_factor"] = cycles ? kPeriod / (total / cycles) : 0.0;
+  double mem = 0;
+  for (const auto& tr : trackers) mem += tr->MemoryBytes();
+  state.counters["memory_MB"] = mem / 1e6;
+}
+BENCHMARK(BM_GridTrackerTenObjects)->Unit(benchmark::kMillisecond);
+
+void BM_MeanPointKalmanUpdate(benchmark::State& state) {
+  const int points = static_cast<int>(state.range(1));
+  CarScans scans(points, 3);
+  st::MeanPointKalman kf(state.range(0) ? st::MeanPointKalman::Model::kCtrv
+                                        : st::MeanPointKalman::Model::kConstantVelocity,
+                         st::KalmanOptions{}, 0);
+  double t = 0.0;
+  WarmUp(kf, scans, &t, 3);
+  for (auto _ : state) {
+    state.PauseTiming();
+    t += kPeriod;
+    const auto pts = scans.At(t);
+    state.ResumeTiming();
+    kf.Predict(t, scans.Ego(t));
+    kf.Update(pts);
+    benchmark::DoNotOptimize(kf.state());
+  }
+}
+BENCHMARK(BM_MeanPointKalmanUpdate)
+    ->Args({0, 200})
+    ->Args({1, 200})
+    ->Args({1, 800})
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_BoxTrackerUpdate(benchmark::State& state) {
+  const int points = static_cast<int>(state.range(0));
+  CarScans scans(points, 5);
+  auto box = st::MakeObjectTracker("box", st::TrackerOptions{}, 1, 0);
+  double t = 0.0;
+  WarmUp(*box, scans, &t, 3);
+  for (auto _ : state) {
+    state.PauseTiming();
+    t += kPeriod;
+    const auto pts = scans.At(t);
+    state.ResumeTiming();
+    box->Predict(t, scans.Ego(t));
+    box->Update(pts);
+  }
+}
+BENCHMARK(BM_BoxTrackerUpdate)->Arg(50)->Arg(200)->Arg(800)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
