@@ -107,14 +107,9 @@ struct PreparedPoint {
   int reach = 0;                      ///< max |dx|, |dy| of the set
 };
 
-// Tiles around a hit: the kernel of a hit at cell (ix, iy) with reach r touches the tiles
-// (ix +- r) >> 4, (iy +- r) >> 4; r <= 20 spans at most 4 x 4 tiles.
-struct TileSpan {
-  int tx0, ty0, tx1, ty1;
-  TileSpan(const CellHit& h, int r)
-      : tx0((h.ix - r) >> kTileShift), ty0((h.iy - r) >> kTileShift),
-        tx1((h.ix + r) >> kTileShift), ty1((h.iy + r) >> kTileShift) {}
-  bool Single() const { return tx0 == tx1 && ty0 == ty1; }
+struct HitCell {
+  int ix = 0, iy = 0;
+  int bin = -1;  ///< sub-cell bin by * 4 + bx; -1 = not used
 };
 
 }  // namespace
@@ -165,6 +160,7 @@ class GridTrackerImpl {
 
   std::vector<PreparedPoint> prepared;
   std::vector<int> kernel_ids;
+  std::vector<HitCell> hit_scratch;  ///< particles x points, from weighing, reused by insertion
   std::vector<Particle> next;  ///< resampling buffer, kept to reuse its tile tables
   std::vector<Vec2> next_hist;
 
@@ -172,8 +168,12 @@ class GridTrackerImpl {
   std::vector<Vec2> CompensatePoints(const std::vector<ScanPoint>& points);
   void PreparePoints(const std::vector<ScanPoint>& points, const std::vector<Vec2>& pts,
                      double yaw_ref, const Vec2& velocity);
-  double LogLikelihood(const Particle& q) const;
-  void Insert(Particle& q, Vec2* hist) const;
+  /// Cell and sub-cell bin of every prepared point for particle q (Eq. 13: grid fixed to the
+  /// anchor, rotated by Psi); bin = -1 for hits beyond max_grid_extent.
+  void ComputeHits(const Particle& q, HitCell* hits) const;
+  double LogLikelihood(const Particle& q, const HitCell* hits) const;
+  void Insert(Particle& q, const HitCell* hits, Vec2* hist) const;
+  HitCell* HitsOf(int i) { return hit_scratch.data() + static_cast<std::size_t>(i) * prepared.size(); }
   void Initialize(const Vec2& mean, const std::vector<ScanPoint>& points,
                   const std::vector<Vec2>& pts);
   double MeanYaw(Vec2* velocity) const;
@@ -184,13 +184,6 @@ class GridTrackerImpl {
     });
   }
 
-  // Grid-frame cell coordinates of a vehicle-frame point for particle q.
-  static void ToCells(const Particle& q, const Vec2& p, double inv_cs, double c, double s,
-                      double* u, double* v) {
-    const double dx = p.x() - q.s.x, dy = p.y() - q.s.y;
-    *u = (c * dx + s * dy) * inv_cs;
-    *v = (-s * dx + c * dy) * inv_cs;
-  }
 };
 
 void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
@@ -290,97 +283,116 @@ void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
   }
 }
 
-double GridTrackerImpl::LogLikelihood(const Particle& q) const {
+void GridTrackerImpl::ComputeHits(const Particle& q, HitCell* hits) const {
   const double inv_cs = 1.0 / opt.cell_size;
-  const double c = std::cos(q.s.yaw), s = std::sin(q.s.yaw);
+  const double c = std::cos(q.s.yaw) * inv_cs, s = std::sin(q.s.yaw) * inv_cs;
   const double ax = q.s.x, ay = q.s.y, lim = max_cells;
+  const std::size_t n = prepared.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = prepared[k].x - ax, dy = prepared[k].y - ay;
+    const double u = c * dx + s * dy, v = -s * dx + c * dy;
+    if (!(std::abs(u) < lim && std::abs(v) < lim)) {
+      hits[k].bin = -1;
+      continue;
+    }
+    const CellHit h = LocateHit(u, v);
+    hits[k].ix = h.ix;
+    hits[k].iy = h.iy;
+    hits[k].bin = h.by * HitKernelBank::kSubcellBins + h.bx;
+  }
+}
+
+double GridTrackerImpl::LogLikelihood(const Particle& q, const HitCell* hits) const {
   const LogOddsGrid& m = q.map;
   const float* lut = prob_lut.data() - lo;  // P(m) by raw log-odds
+  const int ntx = m.tiles_x();
+  const int tx_lo = m.tile_x0(), tx_hi = tx_lo + ntx, ty_lo = m.tile_y0(), ty_hi = ty_lo + m.tiles_y();
+  // Table index of tile (tx, ty) = ty * ntx + tx + bias.
+  const std::shared_ptr<GridTile>* table = m.Table();
+  const int bias = -(ty_lo * ntx + tx_lo);
   double sum_o = 0.0;
-  for (const PreparedPoint& pp : prepared) {
-    const double dx = pp.x - ax, dy = pp.y - ay;
-    const double u = (c * dx + s * dy) * inv_cs, v = (-s * dx + c * dy) * inv_cs;
-    if (!(std::abs(u) < lim && std::abs(v) < lim)) continue;
-    const CellHit h = LocateHit(u, v);
-    const int bin = h.by * HitKernelBank::kSubcellBins + h.bx;
-    const KernelEntry* b = pp.entries + pp.start[bin];
-    const KernelEntry* e = pp.entries + pp.start[bin + 1];
-    const TileSpan span(h, pp.reach);
+  const std::size_t n = prepared.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const HitCell& h = hits[i];
+    if (h.bin < 0) continue;
+    const PreparedPoint& pp = prepared[i];
+    const KernelEntry* b = pp.entries + pp.start[h.bin];
+    const KernelEntry* e = pp.entries + pp.start[h.bin + 1];
     // O(z) = sum_j P(m_j | z, X) P(m_j) (Eq. 21).
     float o = 0.f;
-    if (span.Single()) {
-      const GridTile* t = m.TileAt(span.tx0, span.ty0);
-      if (!t) {
-        o = pp.prior[bin];  // all covered cells unknown
-      } else {
-        const int16_t* cells =
-            t->cells.data() + (((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1)));
-        for (const KernelEntry* k = b; k != e; ++k) o += k->weight * lut[cells[k->offset]];
-      }
-    } else {
-      const GridTile* nb[4][4];
-      for (int j = 0; j <= span.ty1 - span.ty0; ++j)
-        for (int i = 0; i <= span.tx1 - span.tx0; ++i) nb[j][i] = m.TileAt(span.tx0 + i, span.ty0 + j);
+    const int r = pp.reach;
+    if (((h.ix - r) >> kTileShift) >= tx_lo && ((h.ix + r) >> kTileShift) < tx_hi &&
+        ((h.iy - r) >> kTileShift) >= ty_lo && ((h.iy + r) >> kTileShift) < ty_hi) {
+      // Inside the tile table (unwritten tiles are the shared zero tile): no branches per cell.
       for (const KernelEntry* k = b; k != e; ++k) {
         const int cx = h.ix + k->dx, cy = h.iy + k->dy;
-        const GridTile* t = nb[(cy >> kTileShift) - span.ty0][(cx >> kTileShift) - span.tx0];
-        o += k->weight *
-             (t ? lut[t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))]] : 0.5f);
+        const GridTile* t = table[(cy >> kTileShift) * ntx + (cx >> kTileShift) + bias].get();
+        o += k->weight * lut[t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))]];
       }
+    } else {
+      for (const KernelEntry* k = b; k != e; ++k) o += k->weight * lut[m.Get(h.ix + k->dx, h.iy + k->dy)];
     }
-    sum_o += o - pp.prior[bin];
+    sum_o += o - pp.prior[h.bin];
   }
   // log p(Z | X, S) = sum_i alpha O(z_i) (Eq. 18, 19), up to the particle-independent prior.
   return opt.alpha * sum_o;
 }
 
-void GridTrackerImpl::Insert(Particle& q, Vec2* hist) const {
-  const double inv_cs = 1.0 / opt.cell_size;
-  const double c = std::cos(q.s.yaw), s = std::sin(q.s.yaw);
-  const double ax = q.s.x, ay = q.s.y, lim = max_cells;
-  const int16_t thr = offset_raw;
-  // A cell enters the offset's bounding box when it crosses the threshold (never leaves).
-  auto mark = [&q](int ix, int iy) {
-    if (!q.bb_valid) {
-      q.bb_valid = true;
-      q.bb_x0 = q.bb_x1 = ix;
-      q.bb_y0 = q.bb_y1 = iy;
-      return;
-    }
-    q.bb_x0 = std::min(q.bb_x0, ix);
-    q.bb_x1 = std::max(q.bb_x1, ix);
-    q.bb_y0 = std::min(q.bb_y0, iy);
-    q.bb_y1 = std::max(q.bb_y1, iy);
-  };
-  for (const PreparedPoint& pp : prepared) {
-    const double dx = pp.x - ax, dy = pp.y - ay;
-    const double u = (c * dx + s * dy) * inv_cs, v = (-s * dx + c * dy) * inv_cs;
-    if (!(std::abs(u) < lim && std::abs(v) < lim)) continue;
-    const CellHit h = LocateHit(u, v);
-    const int bin = h.by * HitKernelBank::kSubcellBins + h.bx;
-    const KernelEntry* b = pp.entries + pp.start[bin];
-    const KernelEntry* e = pp.entries + pp.start[bin + 1];
-    const TileSpan span(h, pp.reach);
-    if (span.Single()) {
-      GridTile* t = q.map.MutableTile(span.tx0, span.ty0);
-      int16_t* cells =
-          t->cells.data() + (((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1)));
-      for (const KernelEntry* k = b; k != e; ++k) {
-        int16_t& cell = cells[k->offset];
-        const int16_t old = cell;
-        cell = static_cast<int16_t>(std::min<int>(hi, old + k->increment));  // Eq. (17)
-        if (cell >= thr && old < thr) mark(h.ix + k->dx, h.iy + k->dy);
+void GridTrackerImpl::Insert(Particle& q, const HitCell* hits, Vec2* hist) const {
+  const std::size_t n = prepared.size();
+  // The tiles this scan writes: made writable once (copy-on-write), then a raw pointer table
+  // over their bounding range serves every cell update without branches.
+  int tx0 = std::numeric_limits<int>::max(), ty0 = tx0, tx1 = std::numeric_limits<int>::min(), ty1 = tx1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const HitCell& h = hits[i];
+    if (h.bin < 0) continue;
+    const int r = prepared[i].reach;
+    tx0 = std::min(tx0, (h.ix - r) >> kTileShift);
+    tx1 = std::max(tx1, (h.ix + r) >> kTileShift);
+    ty0 = std::min(ty0, (h.iy - r) >> kTileShift);
+    ty1 = std::max(ty1, (h.iy + r) >> kTileShift);
+  }
+  if (tx0 > tx1) return;
+  const int w = tx1 - tx0 + 1, hgt = ty1 - ty0 + 1;
+  thread_local std::vector<GridTile*> raw;
+  raw.assign(static_cast<std::size_t>(w) * hgt, nullptr);
+  // Only tiles some kernel reaches are touched (not the whole bounding range).
+  for (std::size_t i = 0; i < n; ++i) {
+    const HitCell& h = hits[i];
+    if (h.bin < 0) continue;
+    const int r = prepared[i].reach;
+    for (int ty = (h.iy - r) >> kTileShift; ty <= (h.iy + r) >> kTileShift; ++ty)
+      for (int tx = (h.ix - r) >> kTileShift; tx <= (h.ix + r) >> kTileShift; ++tx) {
+        GridTile*& t = raw[static_cast<std::size_t>(ty - ty0) * w + (tx - tx0)];
+        if (!t) t = q.map.MutableTile(tx, ty);
       }
-    } else {
-      GridTile* nb[4][4] = {};
-      for (const KernelEntry* k = b; k != e; ++k) {
-        const int cx = h.ix + k->dx, cy = h.iy + k->dy;
-        GridTile*& t = nb[(cy >> kTileShift) - span.ty0][(cx >> kTileShift) - span.tx0];
-        if (!t) t = q.map.MutableTile(cx >> kTileShift, cy >> kTileShift);
-        int16_t& cell = t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))];
-        const int16_t old = cell;
-        cell = static_cast<int16_t>(std::min<int>(hi, old + k->increment));  // Eq. (17)
-        if (cell >= thr && old < thr) mark(cx, cy);
+  }
+  const int bias = -(ty0 * w + tx0);
+  const int16_t thr = offset_raw, top = hi;
+  for (std::size_t i = 0; i < n; ++i) {
+    const HitCell& h = hits[i];
+    if (h.bin < 0) continue;
+    const PreparedPoint& pp = prepared[i];
+    const KernelEntry* b = pp.entries + pp.start[h.bin];
+    const KernelEntry* e = pp.entries + pp.start[h.bin + 1];
+    for (const KernelEntry* k = b; k != e; ++k) {
+      const int cx = h.ix + k->dx, cy = h.iy + k->dy;
+      GridTile* t = raw[(cy >> kTileShift) * w + (cx >> kTileShift) + bias];
+      int16_t& cell = t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))];
+      const int16_t old = cell;
+      cell = static_cast<int16_t>(std::min<int>(top, old + k->increment));  // Eq. (17)
+      if (cell >= thr && old < thr) {
+        // The cell entered the offset's bounding box (it never leaves it).
+        if (!q.bb_valid) {
+          q.bb_valid = true;
+          q.bb_x0 = q.bb_x1 = cx;
+          q.bb_y0 = q.bb_y1 = cy;
+        } else {
+          q.bb_x0 = std::min(q.bb_x0, cx);
+          q.bb_x1 = std::max(q.bb_x1, cx);
+          q.bb_y0 = std::min(q.bb_y0, cy);
+          q.bb_y1 = std::max(q.bb_y1, cy);
+        }
       }
     }
   }
@@ -416,8 +428,10 @@ void GridTrackerImpl::Initialize(const Vec2& mean, const std::vector<ScanPoint>&
     q.log_weight = -std::log(static_cast<double>(n));
   }
   PreparePoints(points, pts, yaw0, Vec2::Zero());
+  hit_scratch.resize(static_cast<std::size_t>(n) * prepared.size());
   ForParticles(n, [&](int i) {
-    Insert(particles[i], &offset_hist[static_cast<std::size_t>(i) * opt.offset_window]);
+    ComputeHits(particles[i], HitsOf(i));
+    Insert(particles[i], HitsOf(i), &offset_hist[static_cast<std::size_t>(i) * opt.offset_window]);
   });
   last_ess = n;
   stage = 2;
@@ -485,12 +499,14 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   Vec2 velocity;
   const double yaw_ref = MeanYaw(&velocity);
   PreparePoints(points, pts, yaw_ref, velocity);
+  hit_scratch.resize(static_cast<std::size_t>(n) * prepared.size());
 
   // Weigh each particle against its map before inserting the scan (Sec. V), Eq. (23).
   std::vector<double> logw(n);
   ForParticles(n, [&](int i) {
     Particle& q = particles[i];
-    q.last_log_likelihood = LogLikelihood(q);
+    ComputeHits(q, HitsOf(i));
+    q.last_log_likelihood = LogLikelihood(q, HitsOf(i));
     logw[i] = q.log_weight + q.last_log_likelihood;
   });
   const std::vector<double> w = NormalizeLogWeights(logw);
@@ -511,7 +527,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
     ForParticles(n, [&](int i) {
       Particle& q = particles[i];
       q.log_weight = std::log(w[i]);
-      Insert(q, &offset_hist[static_cast<std::size_t>(i) * L]);
+      Insert(q, HitsOf(i), &offset_hist[static_cast<std::size_t>(i) * L]);
     });
     return;
   }
@@ -532,7 +548,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
     std::copy_n(offset_hist.begin() + static_cast<std::ptrdiff_t>(a) * L, L,
                 next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L);
     next[k0].log_weight = uniform_log_w;
-    Insert(next[k0], &next_hist[static_cast<std::size_t>(k0) * L]);
+    Insert(next[k0], HitsOf(a), &next_hist[static_cast<std::size_t>(k0) * L]);  // same pose as a
     for (int k = k0 + 1; k < k1; ++k) {
       next[k] = next[k0];
       std::copy_n(next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L, L,

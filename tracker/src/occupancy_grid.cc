@@ -14,6 +14,11 @@ int16_t RawLogOdds(double p) {
   return static_cast<int16_t>(std::clamp(raw, -32767.0, 32767.0));
 }
 
+const std::shared_ptr<GridTile>& LogOddsGrid::ZeroTile() {
+  static const std::shared_ptr<GridTile> zero = std::make_shared<GridTile>();
+  return zero;
+}
+
 LogOddsGrid::LogOddsGrid(const LogOddsGrid& other)
     : share_(other.share_), tx0_(other.tx0_), ty0_(other.ty0_), ntx_(other.ntx_),
       nty_(other.nty_) {
@@ -21,8 +26,10 @@ LogOddsGrid::LogOddsGrid(const LogOddsGrid& other)
     tiles_ = other.tiles_;
   } else {
     tiles_.resize(other.tiles_.size());
+    const GridTile* zero = ZeroTile().get();
     for (std::size_t i = 0; i < tiles_.size(); ++i)
-      if (other.tiles_[i]) tiles_[i] = std::make_shared<GridTile>(*other.tiles_[i]);
+      tiles_[i] = other.tiles_[i].get() == zero ? ZeroTile()
+                                                : std::make_shared<GridTile>(*other.tiles_[i]);
   }
 }
 
@@ -39,13 +46,13 @@ void LogOddsGrid::Grow(int tx, int ty) {
     tx0_ = tx;
     ty0_ = ty;
     ntx_ = nty_ = 1;
-    tiles_.assign(1, nullptr);
+    tiles_.assign(1, ZeroTile());
     return;
   }
   const int nx0 = std::min(tx0_, tx), ny0 = std::min(ty0_, ty);
   const int nx1 = std::max(tx0_ + ntx_, tx + 1), ny1 = std::max(ty0_ + nty_, ty + 1);
   const int nw = nx1 - nx0, nh = ny1 - ny0;
-  std::vector<std::shared_ptr<GridTile>> grown(static_cast<std::size_t>(nw) * nh);
+  std::vector<std::shared_ptr<GridTile>> grown(static_cast<std::size_t>(nw) * nh, ZeroTile());
   for (int j = 0; j < nty_; ++j)
     for (int i = 0; i < ntx_; ++i)
       grown[static_cast<std::size_t>(j + ty0_ - ny0) * nw + (i + tx0_ - nx0)] =
@@ -60,7 +67,7 @@ void LogOddsGrid::Grow(int tx, int ty) {
 GridTile* LogOddsGrid::MutableTile(int tx, int ty) {
   if (tx < tx0_ || ty < ty0_ || tx >= tx0_ + ntx_ || ty >= ty0_ + nty_ || ntx_ == 0) Grow(tx, ty);
   std::shared_ptr<GridTile>& t = tiles_[static_cast<std::size_t>(ty - ty0_) * ntx_ + (tx - tx0_)];
-  if (!t) {
+  if (t.get() == ZeroTile().get()) {
     t = std::make_shared<GridTile>();
   } else if (t.use_count() > 1) {
     // Copy-on-write: another particle still references this tile. Other owners only ever drop
@@ -80,13 +87,15 @@ int16_t LogOddsGrid::Add(int ix, int iy, int delta, int16_t lo, int16_t hi) {
 
 std::size_t LogOddsGrid::NumTiles() const {
   std::size_t n = 0;
-  for (const auto& t : tiles_) n += t != nullptr;
+  const GridTile* zero = ZeroTile().get();
+  for (const auto& t : tiles_) n += t.get() != zero;
   return n;
 }
 
 void LogOddsGrid::CollectTiles(std::unordered_set<const GridTile*>& out) const {
+  const GridTile* zero = ZeroTile().get();
   for (const auto& t : tiles_)
-    if (t) out.insert(t.get());
+    if (t.get() != zero) out.insert(t.get());
 }
 
 // ---------------------------------------------------------------------------------------------

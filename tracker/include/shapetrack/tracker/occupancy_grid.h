@@ -56,7 +56,8 @@ class LogOddsGrid {
   /// tile before writing. Returns the new raw value.
   int16_t Add(int ix, int iy, int delta, int16_t lo, int16_t hi);
 
-  /// Tile at tile coordinates (tx, ty) = (ix >> 4, iy >> 4); nullptr if never written.
+  /// Tile at tile coordinates (tx, ty) = (ix >> 4, iy >> 4); nullptr outside the table, the
+  /// shared all-zero ZeroTile() inside it where nothing was written.
   const GridTile* TileAt(int tx, int ty) const {
     const int i = tx - tx0_, j = ty - ty0_;
     if (i < 0 || j < 0 || i >= ntx_ || j >= nty_) return nullptr;
@@ -66,6 +67,11 @@ class LogOddsGrid {
   GridTile* MutableTile(int tx, int ty);
 
   bool Empty() const { return ntx_ == 0; }
+  /// The read-only all-unknown tile that fills unwritten slots of every table (never written:
+  /// MutableTile replaces it by a fresh tile).
+  static const std::shared_ptr<GridTile>& ZeroTile();
+  /// Table of tile pointers, row-major, tiles_x() per row (for the hot loops).
+  const std::shared_ptr<GridTile>* Table() const { return tiles_.data(); }
   /// Drops every tile reference (back to all unknown), keeping the table's capacity.
   void Clear() {
     tiles_.clear();
@@ -76,7 +82,7 @@ class LogOddsGrid {
   int tile_y0() const { return ty0_; }
   int tiles_x() const { return ntx_; }
   int tiles_y() const { return nty_; }
-  /// Allocated tiles.
+  /// Allocated (written) tiles.
   std::size_t NumTiles() const;
   /// Inserts the addresses of this grid's tiles (to count distinct tiles over many grids).
   void CollectTiles(std::unordered_set<const GridTile*>& out) const;
@@ -88,7 +94,7 @@ class LogOddsGrid {
 
   bool share_ = true;
   int tx0_ = 0, ty0_ = 0, ntx_ = 0, nty_ = 0;
-  std::vector<std::shared_ptr<GridTile>> tiles_;  ///< row-major, ntx_ per row; null = unknown
+  std::vector<std::shared_ptr<GridTile>> tiles_;  ///< row-major, ntx_ per row; ZeroTile() = unknown
 };
 
 /// One cell of a hit kernel, relative to the cell that contains the (sub-cell-binned) hit.
