@@ -77,7 +77,7 @@ st::GridTrackerOptions Options(const benchmark::State& state, bool share, int th
 }
 
 /// Initializes a tracker and runs a few scans so the map holds the visible contour.
-void WarmUp(st::ObjectTracker& t, CarScans& scans, double* time, int steps = 6) {
+void WarmUp(st::ObjectTracker& t, CarScans& scans, double* time, int steps = 4) {
   for (int k = 0; k < steps; ++k) {
     *time += kPeriod;
     t.Predict(*time, scans.Ego(*time));
@@ -120,7 +120,7 @@ void RunGrid(benchmark::State& state, bool share, int threads, bool ratio) {
   if (ratio) {
     // Same scans, same seed, from the same state: only the map copying differs.
     CarScans a(points, 99), b(points, 99);
-    const int k = static_cast<int>(std::clamp<int64_t>(updates, 3, 20));
+    const int k = static_cast<int>(std::clamp<int64_t>(updates, 1, 20));
     double ta = t_start, tb = t_start;
     using Clock = std::chrono::steady_clock;
     double shared_s = 0, deep_s = 0;

@@ -541,10 +541,24 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   next_hist.resize(offset_hist.size());
   const double uniform_log_w = -std::log(static_cast<double>(n));
   const int runs = static_cast<int>(run_start.size()) - 1;
+  if (opt.share_maps) {
+    // Particles that are nobody's ancestor release their tiles now, so that tiles only they
+    // shared with a survivor are not copied needlessly on write.
+    std::vector<char> survives(n, 0);
+    for (int a : ancestors) survives[a] = 1;
+    for (int i = 0; i < n; ++i)
+      if (!survives[i]) particles[i].map.Clear();
+  }
   ForParticles(runs, [&](int r) {
     const int k0 = run_start[r], k1 = run_start[r + 1];
     const int a = ancestors[k0];
-    next[k0] = particles[a];
+    // Each ancestor heads exactly one run: with shared maps it is moved, not copied (a plain
+    // copy would hold a second reference to every tile and force a copy of each written one).
+    if (opt.share_maps) {
+      next[k0] = std::move(particles[a]);
+    } else {
+      next[k0] = particles[a];
+    }
     std::copy_n(offset_hist.begin() + static_cast<std::ptrdiff_t>(a) * L, L,
                 next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L);
     next[k0].log_weight = uniform_log_w;
