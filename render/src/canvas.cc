@@ -640,6 +640,12 @@ void Canvas::Text(double x, double y, std::string_view text, const TextStyle& st
 }
 
 Image Canvas::Read() {
+  Image image;
+  ReadInto(image);
+  return image;
+}
+
+void Canvas::ReadInto(Image& image) {
   Impl& m = *impl_;
   m.MakeCurrent();
   m.Flush();
@@ -647,7 +653,6 @@ Image Canvas::Read() {
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.resolve_fbo);
   glBlitFramebuffer(0, 0, m.width, m.height, 0, 0, m.width, m.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, m.resolve_fbo);
-  Image image;
   image.width = m.width;
   image.height = m.height;
   image.rgb.resize(static_cast<std::size_t>(m.width) * m.height * 3);
@@ -668,7 +673,6 @@ Image Canvas::Read() {
       dst[3 * x + 2] = src[4 * x + 2];
     }
   }
-  return image;
 }
 
 }  // namespace shapetrack::render

@@ -251,6 +251,11 @@ Image FrameRenderer::Render(Canvas& canvas, double t) const {
   return canvas.Read();
 }
 
+void FrameRenderer::RenderInto(Canvas& canvas, double t, Image& image) const {
+  Draw(canvas, t);
+  canvas.ReadInto(image);
+}
+
 void FrameRenderer::Draw(Canvas& canvas, double t) const {
   const int W = canvas.width(), H = canvas.height();
   const View view = ViewAt(t, W, H);
@@ -356,8 +361,13 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
         }
     }
   }
+  // Returns the simulator labelled as ground are drawn smaller and faded, so objects stand out.
   if (options_.draw_points)
-    for (const PointRecord* p : points) canvas.FillCircle(view.ToPixel(p->p_world), 2.2 * ui, LayerColor(p->layer));
+    for (const PointRecord* p : points) {
+      const bool ground = p->label == "ground";
+      canvas.FillCircle(view.ToPixel(p->p_world), (ground ? 1.5 : 2.2) * ui,
+                        LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
+    }
 
   // Tracks.
   std::set<std::string> drawn_kinds;

@@ -190,9 +190,10 @@ VideoStats RenderRunVideo(const RunRecord& record, const FrameOptions& frame_opt
   VideoEncoder encoder(path, options);
   VideoStats stats;
   double render_seconds = 0;
+  Image frame;
   for (std::size_t k = 0; k < times.size(); ++k) {
     const auto r0 = Clock::now();
-    const Image frame = renderer.Render(canvas, times[k]);
+    renderer.RenderInto(canvas, times[k], frame);
     render_seconds += std::chrono::duration<double>(Clock::now() - r0).count();
     encoder.AddFrame(frame);
     if (bar && (k % 5 == 0 || k + 1 == times.size()))

@@ -26,6 +26,8 @@ struct VideoArgs {
   uint64_t seed = 1;
   bool beams = false;
   double view = 0.0;
+  std::string preset = "ultrafast";
+  int crf = 23;
   TrackerArgs trackers;
 };
 
@@ -42,6 +44,8 @@ void AddVideo(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", args->seed, "run seed (with SCENARIO)")->capture_default_str();
   cmd->add_option("--keep-run", args->keep, "with SCENARIO: keep the run folder here instead of a temporary one");
   cmd->add_flag("--beams", args->beams, "draw the laser beams of each sweep");
+  cmd->add_option("--preset", args->preset, "x264 preset (ultrafast ... veryslow)")->capture_default_str();
+  cmd->add_option("--crf", args->crf, "x264 quality, 0-51, lower is better")->capture_default_str();
   AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/true);
   cmd->callback([args, &exit_code]() {
     if (args->scenario.empty() == args->run_dir.empty())
@@ -51,6 +55,8 @@ void AddVideo(CLI::App& app, int& exit_code) {
     try {
       render::ParseSize(args->size, vo.width, vo.height);
       vo.fps = args->fps;
+      vo.preset = args->preset;
+      vo.crf = args->crf;
       vo.Validate();
       fo.camera = render::CameraFromString(args->follow);
       if (args->view > 0) fo.camera.view_width = args->view;

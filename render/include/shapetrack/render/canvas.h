@@ -105,6 +105,8 @@ class Canvas {
 
   /// Resolves the multisampled framebuffer and reads it back.
   Image Read();
+  /// Same into `image`, reusing its buffer (no allocation per video frame).
+  void ReadInto(Image& image);
 
  private:
   struct Impl;

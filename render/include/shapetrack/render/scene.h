@@ -65,6 +65,7 @@ class FrameRenderer {
   /// Clears `canvas` and draws the frame at time `t` into it (call canvas.Read() for pixels).
   void Draw(Canvas& canvas, double t) const;
   Image Render(Canvas& canvas, double t) const;
+  void RenderInto(Canvas& canvas, double t, Image& image) const;
 
  private:
   const RunRecord& record_;

@@ -17,7 +17,9 @@ struct VideoOptions {
   int height = 720;   ///< even
   double fps = 25.0;  ///< frames per second of video; frames sample the run at 1/fps, so the video plays in real time
   int crf = 23;                        ///< x264 quality (lower = better, bigger)
-  std::string preset = "veryfast";     ///< x264 preset
+  /// x264 preset. ultrafast: ~3x less encoder CPU than veryfast for ~2.5x the file size
+  /// (top views compress well: ~6 MB for 20 s at 1280x720).
+  std::string preset = "ultrafast";
   std::string ffmpeg = "ffmpeg";       ///< program name or path
   /// Progress bar on stderr: shown only when stderr is a terminal.
   bool progress = true;
