@@ -145,7 +145,11 @@ TEST(BoxTracker, TwoStepInitializationAndMisses) {
   t.Update(scan(0.0, 20.0));
   EXPECT_FALSE(t.IsInitialized());
   EXPECT_FALSE(t.Estimate().initialized);
-  t.Predict(0.1, EgoMotion{0.0, 0.1, 0.0, 0.0});
+  // A scan before init_baseline (0.1 s) does not complete the initialization.
+  t.Predict(0.04, EgoMotion{0.0, 0.04, 0.0, 0.0});
+  t.Update(scan(0.04, 20.4));
+  EXPECT_FALSE(t.IsInitialized());
+  t.Predict(0.1, EgoMotion{0.04, 0.1, 0.0, 0.0});
   t.Update(scan(0.1, 21.0));
   ASSERT_TRUE(t.IsInitialized());
   EXPECT_NEAR(t.Estimate().speed, 10.0, 1e-6);
@@ -156,6 +160,42 @@ TEST(BoxTracker, TwoStepInitializationAndMisses) {
   t.Update({});
   EXPECT_NEAR(t.Estimate().reference.x() - x_before, 1.0, 1e-6);
   EXPECT_EQ(t.Estimate().num_points, 0);
+}
+
+TEST(BoxTracker, HeadingFlipsWhenAParkedCarDrivesOffTheOtherWay) {
+  BoxTracker t(BoxTrackerOptions{}, 1);
+  // The rear and left side of a car (4.5 x 1.8) whose rear edge is at x0.
+  auto scan = [](double time, double x0) {
+    std::vector<ScanPoint> pts;
+    for (int i = 0; i <= 18; ++i) {
+      ScanPoint p;
+      p.time = time;
+      p.p_vehicle = Vec2(x0, -0.9 + 0.1 * i);
+      pts.push_back(p);
+    }
+    for (int i = 1; i <= 45; ++i) {
+      ScanPoint p;
+      p.time = time;
+      p.p_vehicle = Vec2(x0 + 0.1 * i, 0.9);
+      pts.push_back(p);
+    }
+    return pts;
+  };
+  // Parked, creeping back by a centimetre: initialized pointing backwards (yaw ~ pi).
+  t.Update(scan(0.0, 20.0));
+  t.Predict(0.12, EgoMotion{0.0, 0.12, 0.0, 0.0});
+  t.Update(scan(0.12, 19.99));
+  ASSERT_TRUE(t.IsInitialized());
+  EXPECT_GT(std::abs(t.Estimate().yaw), 3.0);
+  // Then drives off forwards at 5 m/s.
+  double x = 19.99;
+  for (double time = 0.16; time < 2.5; time += 0.04) {
+    x += 5.0 * 0.04;
+    t.Predict(time, EgoMotion{time - 0.04, time, 0.0, 0.0});
+    t.Update(scan(time, x));
+  }
+  EXPECT_LT(std::abs(t.Estimate().yaw), 0.05);
+  EXPECT_NEAR(t.Estimate().speed, 5.0, 0.3);
 }
 
 }  // namespace

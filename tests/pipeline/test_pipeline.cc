@@ -287,6 +287,15 @@ TEST(Pipeline, RejectsUnknownTrackerAndBadOptions) {
   EXPECT_NE(std::find(TrackerNames().begin(), TrackerNames().end(), "box"), TrackerNames().end());
 }
 
+TEST(Pipeline, EmptySweepsAndBadEgo) {
+  Pipeline p("ekf", TrackerOptions{}, PipelineOptions{}, testing::FrontScanners(), 1);
+  const PipelineOutput out = p.Process({}, EgoMotion{0.0, 0.04, 5.0, 0.0});
+  EXPECT_TRUE(out.tracks.empty());
+  EXPECT_EQ(out.num_segments, 0);
+  EXPECT_DOUBLE_EQ(out.time, 0.04);
+  EXPECT_THROW(p.Process({}, EgoMotion{0.04, 0.08, std::nan(""), 0.0}), std::invalid_argument);
+}
+
 TEST(Pipeline, ReportsSourcesOfInvalidAndAssociatedPoints) {
   SyntheticWorld w;
   w.sensors = testing::FrontScanners();

@@ -88,6 +88,8 @@ std::string BoxTrackerOptions::Validate() const {
   positive("init_yaw_sigma", init_yaw_sigma);
   positive("init_yaw_rate_sigma", init_yaw_rate_sigma);
   positive("min_init_dt", min_init_dt);
+  if (!(flip_speed >= 0.0) || !std::isfinite(flip_speed)) e << "flip_speed: must be >= 0; ";
+  if (!(init_baseline >= 0.0) || !std::isfinite(init_baseline)) e << "init_baseline: must be >= 0; ";
   if (!(min_init_speed >= 0.0) || !std::isfinite(min_init_speed)) e << "min_init_speed: must be >= 0; ";
   if (!(extent_grow > 0.0 && extent_grow <= 1.0)) e << "extent_grow: must be in (0, 1]; ";
   if (!(extent_shrink >= 0.0 && extent_shrink <= 1.0)) e << "extent_shrink: must be in [0, 1]; ";
@@ -284,6 +286,7 @@ void BoxTracker::Update(const std::vector<ScanPoint>& points) {
       first_step();
       return;
     }
+    if (dt < options_.init_baseline) return;  // wait for a longer baseline
     // Step 2: v0 and Psi0 from the displacement of the box center.
     const Vec2 d = fit.box.center - first_center_;
     const double moved_speed = d.norm() / dt;
@@ -348,6 +351,15 @@ void BoxTracker::Update(const std::vector<ScanPoint>& points) {
   x_(2) = WrapAngle(x_(2));
   P_ = (Cov::Identity() - gain * h) * P_;
   P_ = 0.5 * (P_ + P_.transpose());
+  // A box's heading is ambiguous by pi (e.g. initialized on a parked car): clear backward
+  // motion means the heading is the other way round. (Psi + pi, -v, omega) is the same motion.
+  if (x_(3) < -options_.flip_speed) {
+    x_(2) = WrapAngle(x_(2) + M_PI);
+    x_(3) = -x_(3);
+    Cov j = Cov::Identity();
+    j(3, 3) = -1.0;
+    P_ = j * P_ * j.transpose();
+  }
 }
 
 TrackEstimate BoxTracker::Estimate() const {

@@ -1,6 +1,7 @@
 #include "shapetrack/tracker/pipeline.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "shapetrack/tracker/factory.h"
@@ -82,6 +83,9 @@ Pipeline::Pipeline(Pipeline&&) noexcept = default;
 Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
 
 PipelineOutput Pipeline::Process(const std::vector<Scan>& scans, const EgoMotion& ego) {
+  if (!std::isfinite(ego.speed) || !std::isfinite(ego.yaw_rate) || !std::isfinite(ego.start_time) ||
+      !std::isfinite(ego.end_time))
+    throw std::invalid_argument("Pipeline::Process: ego motion has a non-finite field");
   const MergedScan merged = MergeScans(scans, sensors_);
   const std::vector<ScanPoint>& points = merged.scan.points;
   // Sweep reference time: the mean point timestamp (robust to scanners with offset sweeps);

@@ -42,7 +42,11 @@ struct BoxTrackerOptions {
   double init_yaw_sigma = 0.3;     ///< rad, 1-sigma of Psi0
   double init_yaw_rate_sigma = 0.3;///< rad/s, 1-sigma of omega0
   double min_init_dt = 1e-3;       ///< s; a second scan closer in time re-does the first step
+  /// s; the second step waits until this long after the first, so v0 and Psi0 come from a
+  /// displacement well above the noise of a partial box (scans in between are skipped).
+  double init_baseline = 0.1;
   double min_init_speed = 0.5;     ///< m/s; below, Psi0 is the box's long axis, not the motion
+  double flip_speed = 0.5;         ///< m/s; an estimated speed below -this flips the heading by pi
   // --- extent filter ---
   double extent_grow = 0.3;        ///< 0..1: weight of a larger measured extent
   double extent_shrink = 0.005;    ///< 0..1: weight of a smaller measured extent

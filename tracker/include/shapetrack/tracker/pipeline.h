@@ -62,7 +62,8 @@ class Pipeline {
   Pipeline(Pipeline&&) noexcept;
   Pipeline& operator=(Pipeline&&) noexcept;
 
-  /// One sweep period: the scans of all sensors for it, and the ego motion over it.
+  /// One sweep period: the scans of all sensors for it, and the ego motion over it. Invalid
+  /// points are dropped and counted; a non-finite ego motion throws std::invalid_argument.
   PipelineOutput Process(const std::vector<Scan>& scans, const EgoMotion& ego);
 
  private:
