@@ -91,7 +91,11 @@ void SimulationRecorder::Write(const std::string& dir) const {
 void SimulateToFolder(const ScenarioSpec& spec, uint64_t seed, const std::string& dir) {
   Simulation sim(spec, seed);
   SimulationRecorder rec(sim, spec);
-  while (!sim.Done()) rec.Add(sim.Step());
+  SimFrame frame;
+  while (!sim.Done()) {
+    sim.StepInto(&frame);
+    rec.Add(frame);
+  }
   rec.Write(dir);
 }
 

@@ -469,9 +469,20 @@ TruthState Simulation::TruthAt(const std::string& object, double t) const {
 }
 
 SimFrame Simulation::Step() {
+  SimFrame f;
+  StepInto(&f);
+  return f;
+}
+
+void Simulation::StepInto(SimFrame* frame) {
   Impl& m = *impl_;
   if (Done()) throw std::logic_error("Simulation::Step after the end of the scenario");
-  SimFrame f;
+  SimFrame& f = *frame;
+  // Clear but keep the capacity of every buffer (the point of StepInto).
+  for (auto& s : f.scans) s.points.clear();
+  for (auto& t : f.point_truth) t.clear();
+  f.truth.clear();
+  f.stats.clear();
   f.start_time = m.frame * m.scan_period;
   f.end_time = (m.frame + 1) * m.scan_period;
   const std::size_t ns = m.spec.sensors.size();
@@ -519,7 +530,6 @@ SimFrame Simulation::Step() {
   f.ego.speed = speed + n.speed_bias + n.speed_sigma * gauss(m.ego_rng);
   f.ego.yaw_rate = yaw_rate + n.yaw_rate_bias + n.yaw_rate_sigma * gauss(m.ego_rng);
   ++m.frame;
-  return f;
 }
 
 }  // namespace shapetrack::sim

@@ -20,19 +20,27 @@ ScenarioSpec LoadOrThrow(const std::string& name) {
   return *r.scenario;
 }
 
+// range(0): 0 = Step() (a fresh frame per scan), 1 = StepInto() (buffers reused).
 void RunScans(benchmark::State& state, const std::string& scenario) {
   const ScenarioSpec spec = LoadOrThrow(scenario);
   auto sim = std::make_unique<Simulation>(spec, 1);
   long beams = 0;
   double simulated = 0.0;
   long points = 0;
+  SimFrame reused;
   for (auto _ : state) {
     if (sim->Done()) {
       state.PauseTiming();
       sim = std::make_unique<Simulation>(spec, 1);
       state.ResumeTiming();
     }
-    const SimFrame f = sim->Step();
+    SimFrame fresh;
+    if (state.range(0) == 0) {
+      fresh = sim->Step();
+    } else {
+      sim->StepInto(&reused);
+    }
+    const SimFrame& f = state.range(0) == 0 ? fresh : reused;
     for (const auto& s : f.scans) points += static_cast<long>(s.points.size());
     beams += sim->BeamsPerScan();
     simulated += sim->ScanPeriod();
@@ -44,11 +52,11 @@ void RunScans(benchmark::State& state, const std::string& scenario) {
 }
 
 void BM_SimulatorBeams(benchmark::State& state) { RunScans(state, "paper-2"); }
-BENCHMARK(BM_SimulatorBeams)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SimulatorBeams)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // A busier world: 6 parked/moving cars close to the sensors.
 void BM_SimulatorBeamsParked(benchmark::State& state) { RunScans(state, "parked-pullout"); }
-BENCHMARK(BM_SimulatorBeamsParked)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SimulatorBeamsParked)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // Whole `simulate` of paper-2 (20 s) into CSV/JSON text, without the disk write.
 void BM_SimulatePaper2Recorded(benchmark::State& state) {
@@ -56,7 +64,11 @@ void BM_SimulatePaper2Recorded(benchmark::State& state) {
   for (auto _ : state) {
     Simulation sim(spec, 1);
     SimulationRecorder rec(sim, spec);
-    while (!sim.Done()) rec.Add(sim.Step());
+    SimFrame frame;
+    while (!sim.Done()) {
+      sim.StepInto(&frame);
+      rec.Add(frame);
+    }
     benchmark::DoNotOptimize(rec.ScansCsv().size());
   }
   state.counters["sim_s_per_wall_s"] =

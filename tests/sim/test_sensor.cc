@@ -277,14 +277,22 @@ TEST(Simulation, SameSeedSameBytesDifferentSeedDifferentNoise) {
   ScenarioSpec spec = *r.scenario;
   spec.duration = 1.0;
   for (auto& s : spec.sensors) s.clutter_rate = 3;
-  auto run = [&](uint64_t seed) {
+  auto run = [&](uint64_t seed, bool reuse) {
     Simulation sim(spec, seed);
     SimulationRecorder rec(sim, spec);
-    while (!sim.Done()) rec.Add(sim.Step());
+    SimFrame frame;
+    while (!sim.Done()) {
+      if (reuse) {
+        sim.StepInto(&frame);
+        rec.Add(frame);
+      } else {
+        rec.Add(sim.Step());
+      }
+    }
     return rec.ScansCsv() + rec.TruthCsv() + rec.EgoCsv() + rec.ObjectsJson() + rec.ScenarioYaml();
   };
-  const std::string a = run(5), b = run(5), c = run(6);
-  EXPECT_EQ(a, b);
+  const std::string a = run(5, false), b = run(5, true), c = run(6, false);
+  EXPECT_EQ(a, b);  // same seed; StepInto (reused buffers) == Step
   EXPECT_NE(a, c);
   EXPECT_NE(a.find("clutter"), std::string::npos);
 }

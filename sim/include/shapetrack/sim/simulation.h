@@ -99,6 +99,9 @@ class Simulation {
   bool Done() const;
   /// Advances one scan period. Throws std::logic_error when Done().
   SimFrame Step();
+  /// Same as Step() into `frame`, reusing its buffers' capacity (no allocation per scan once
+  /// warm). The result is identical to Step()'s.
+  void StepInto(SimFrame* frame);
   /// Exact truth at any t ("ego" too). Throws std::invalid_argument for an unknown id.
   TruthState TruthAt(const std::string& object, double t) const;
 
