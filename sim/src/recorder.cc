@@ -2,7 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <charconv>
 #include <cmath>
+#include <system_error>
 #include <filesystem>
 #include <stdexcept>
 
@@ -12,6 +14,26 @@ namespace shapetrack::sim {
 using tracker::FormatFixed;
 
 namespace {
+// Appends tracker::FormatFixed(value, decimals) without a temporary string: std::to_chars in
+// fixed notation is correctly rounded like printf("%.*f"); same "-0" and nan/inf rules.
+void AppendFixed(std::string& out, double value, int decimals) {
+  if (std::isnan(value)) { out += "nan"; return; }
+  if (std::isinf(value)) { out += value > 0 ? "inf" : "-inf"; return; }
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed, decimals);
+  if (res.ec != std::errc()) {
+    out += FormatFixed(value, decimals);
+    return;
+  }
+  const char* begin = buf;
+  if (buf[0] == '-') {
+    bool all_zero = true;
+    for (const char* p = buf + 1; p < res.ptr; ++p) if (*p != '0' && *p != '.') all_zero = false;
+    if (all_zero) begin = buf + 1;
+  }
+  out.append(begin, static_cast<std::size_t>(res.ptr - begin));
+}
+
 nlohmann::ordered_json PolygonJson(const tracker::Polygon& p) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (const auto& v : p) a.push_back({std::stod(FormatFixed(v.x(), 6)), std::stod(FormatFixed(v.y(), 6))});
@@ -46,23 +68,48 @@ void SimulationRecorder::Add(const SimFrame& f) {
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const auto& p = pts[i];
       const auto& t = f.point_truth[s][i];
-      scans_ += FormatFixed(p.time, 6) + ',' + std::to_string(p.sensor) + ',' + std::to_string(p.layer) + ',' +
-                FormatFixed(p.azimuth, 6) + ',' + FormatFixed(p.range, 4) + ',' + FormatFixed(p.p_vehicle.x(), 4) +
-                ',' + FormatFixed(p.p_vehicle.y(), 4) + ',' + tracker::CsvEscape(t.label) + ',' +
-                FormatFixed(t.true_world.x(), 4) + ',' + FormatFixed(t.true_world.y(), 4) + '\n';
+      AppendFixed(scans_, p.time, 6);
+      scans_ += ',';
+      scans_ += std::to_string(p.sensor);
+      scans_ += ',';
+      scans_ += std::to_string(p.layer);
+      scans_ += ',';
+      AppendFixed(scans_, p.azimuth, 6);
+      scans_ += ',';
+      AppendFixed(scans_, p.range, 4);
+      scans_ += ',';
+      AppendFixed(scans_, p.p_vehicle.x(), 4);
+      scans_ += ',';
+      AppendFixed(scans_, p.p_vehicle.y(), 4);
+      scans_ += ',';
+      scans_ += tracker::CsvEscape(t.label);
+      scans_ += ',';
+      AppendFixed(scans_, t.true_world.x(), 4);
+      scans_ += ',';
+      AppendFixed(scans_, t.true_world.y(), 4);
+      scans_ += '\n';
     }
   }
   for (const TruthState& t : f.truth) {
     if (!t.present) continue;
-    truth_ += FormatFixed(t.time, 6) + ',' + tracker::CsvEscape(t.object) + ',' + FormatFixed(t.world_T_object.x, 6) +
-              ',' + FormatFixed(t.world_T_object.y, 6) + ',' + FormatFixed(t.world_T_object.yaw, 6) + ',' +
-              FormatFixed(t.velocity.x(), 6) + ',' + FormatFixed(t.velocity.y(), 6) + ',' +
-              FormatFixed(t.yaw_rate, 6) + ',' + FormatFixed(t.cog_world.x(), 6) + ',' +
-              FormatFixed(t.cog_world.y(), 6) + '\n';
+    const double v[] = {t.world_T_object.x, t.world_T_object.y, t.world_T_object.yaw, t.velocity.x(),
+                        t.velocity.y(), t.yaw_rate, t.cog_world.x(), t.cog_world.y()};
+    AppendFixed(truth_, t.time, 6);
+    truth_ += ',';
+    truth_ += tracker::CsvEscape(t.object);
+    for (double x : v) {
+      truth_ += ',';
+      AppendFixed(truth_, x, 6);
+    }
+    truth_ += '\n';
   }
   // One row per scan, stamped with the end of the interval it covers.
-  ego_rows_ += FormatFixed(f.ego.end_time, 6) + ',' + FormatFixed(f.ego.speed, 6) + ',' +
-               FormatFixed(f.ego.yaw_rate, 6) + '\n';
+  AppendFixed(ego_rows_, f.ego.end_time, 6);
+  ego_rows_ += ',';
+  AppendFixed(ego_rows_, f.ego.speed, 6);
+  ego_rows_ += ',';
+  AppendFixed(ego_rows_, f.ego.yaw_rate, 6);
+  ego_rows_ += '\n';
 }
 
 std::string SimulationRecorder::ScansCsv() const { return scans_; }

@@ -9,6 +9,7 @@
 #include "shapetrack/sim/recorder.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/sim/simulation.h"
+#include "shapetrack/tracker/io.h"
 
 namespace shapetrack::sim {
 namespace {
@@ -368,5 +369,46 @@ TEST(Simulation, AppearAndDisappear) {
   }
 }
 
+}  // namespace
+}  // namespace shapetrack::sim
+
+namespace shapetrack::sim {
+namespace {
+// The recorder's fast number formatting must give exactly tracker::FormatFixed's bytes.
+TEST(Recorder, RowsAreFormatFixedOfTheFrameValues) {
+  const LoadResult r = LoadScenarioFile(SHAPETRACK_SOURCE_DIR "/scenarios/crossing-cars.yaml");
+  ASSERT_TRUE(r.scenario);
+  ScenarioSpec spec = *r.scenario;
+  spec.duration = 0.4;
+  Simulation sim(spec, 9);
+  SimulationRecorder rec(sim, spec);
+  std::string scans = "time,sensor,layer,azimuth,range,x,y,label,true_x,true_y\n";
+  std::string truth = "time,object,x,y,yaw,vx,vy,yaw_rate,cog_x,cog_y\n";
+  using tracker::FormatFixed;
+  while (!sim.Done()) {
+    const SimFrame f = sim.Step();
+    rec.Add(f);
+    for (std::size_t s = 0; s < f.scans.size(); ++s) {
+      for (std::size_t i = 0; i < f.scans[s].points.size(); ++i) {
+        const auto& p = f.scans[s].points[i];
+        const auto& t = f.point_truth[s][i];
+        scans += FormatFixed(p.time, 6) + "," + std::to_string(p.sensor) + "," + std::to_string(p.layer) + "," +
+                 FormatFixed(p.azimuth, 6) + "," + FormatFixed(p.range, 4) + "," + FormatFixed(p.p_vehicle.x(), 4) +
+                 "," + FormatFixed(p.p_vehicle.y(), 4) + "," + t.label + "," + FormatFixed(t.true_world.x(), 4) + "," +
+                 FormatFixed(t.true_world.y(), 4) + "\n";
+      }
+    }
+    for (const TruthState& t : f.truth) {
+      truth += FormatFixed(t.time, 6) + "," + t.object + "," + FormatFixed(t.world_T_object.x, 6) + "," +
+               FormatFixed(t.world_T_object.y, 6) + "," + FormatFixed(t.world_T_object.yaw, 6) + "," +
+               FormatFixed(t.velocity.x(), 6) + "," + FormatFixed(t.velocity.y(), 6) + "," +
+               FormatFixed(t.yaw_rate, 6) + "," + FormatFixed(t.cog_world.x(), 6) + "," +
+               FormatFixed(t.cog_world.y(), 6) + "\n";
+    }
+  }
+  EXPECT_EQ(rec.ScansCsv(), scans);
+  EXPECT_EQ(rec.TruthCsv(), truth);
+  EXPECT_GT(scans.size(), 10000u);
+}
 }  // namespace
 }  // namespace shapetrack::sim
