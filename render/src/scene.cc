@@ -365,7 +365,9 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
   if (options_.draw_points)
     for (const PointRecord* p : points) {
       const bool ground = p->label == "ground";
-      canvas.FillCircle(view.ToPixel(p->p_world), (ground ? 1.5 : 2.2) * ui,
+      // 2.2 px when zoomed out, growing to a 6 cm dot (at most 6 px) when zoomed in.
+      const double r = std::clamp(0.03 * view.pixels_per_meter, 2.2 * ui, 6.0 * ui);
+      canvas.FillCircle(view.ToPixel(p->p_world), ground ? r * 0.7 : r,
                         LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
     }
 
