@@ -307,8 +307,11 @@ double GridTrackerImpl::LogLikelihood(const Particle& q, const HitCell* hits) co
   const float* lut = prob_lut.data() - lo;  // P(m) by raw log-odds
   const int ntx = m.tiles_x();
   const int tx_lo = m.tile_x0(), tx_hi = tx_lo + ntx, ty_lo = m.tile_y0(), ty_hi = ty_lo + m.tiles_y();
-  // Table index of tile (tx, ty) = ty * ntx + tx + bias.
-  const std::shared_ptr<GridTile>* table = m.Table();
+  // Raw tile pointers (unwritten: the shared zero tile); index of tile (tx, ty) is
+  // ty * ntx + tx + bias.
+  thread_local std::vector<const GridTile*> table;
+  table.resize(static_cast<std::size_t>(ntx) * m.tiles_y());
+  for (std::size_t i = 0; i < table.size(); ++i) table[i] = m.Table()[i].get();
   const int bias = -(ty_lo * ntx + tx_lo);
   double sum_o = 0.0;
   const std::size_t n = prepared.size();
@@ -326,7 +329,7 @@ double GridTrackerImpl::LogLikelihood(const Particle& q, const HitCell* hits) co
       // Inside the tile table (unwritten tiles are the shared zero tile): no branches per cell.
       for (const KernelEntry* k = b; k != e; ++k) {
         const int cx = h.ix + k->dx, cy = h.iy + k->dy;
-        const GridTile* t = table[(cy >> kTileShift) * ntx + (cx >> kTileShift) + bias].get();
+        const GridTile* t = table[(cy >> kTileShift) * ntx + (cx >> kTileShift) + bias];
         o += k->weight * lut[t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))]];
       }
     } else {
