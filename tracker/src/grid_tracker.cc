@@ -327,6 +327,14 @@ double GridTrackerImpl::LogLikelihood(const Particle& q, const HitCell* hits) co
     if (((h.ix - r) >> kTileShift) >= tx_lo && ((h.ix + r) >> kTileShift) < tx_hi &&
         ((h.iy - r) >> kTileShift) >= ty_lo && ((h.iy + r) >> kTileShift) < ty_hi) {
       // Inside the tile table (unwritten tiles are the shared zero tile): no branches per cell.
+      const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
+      if (((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
+          ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty) {
+        // The whole kernel lies in one tile: precomputed in-tile offsets.
+        const int16_t* cells = table[ty * ntx + tx + bias]->cells.data() +
+                               (((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1)));
+        for (const KernelEntry* k = b; k != e; ++k) o += k->weight * lut[cells[k->offset]];
+      } else
       for (const KernelEntry* k = b; k != e; ++k) {
         const int cx = h.ix + k->dx, cy = h.iy + k->dy;
         const GridTile* t = table[(cy >> kTileShift) * ntx + (cx >> kTileShift) + bias];
@@ -372,31 +380,54 @@ void GridTrackerImpl::Insert(Particle& q, const HitCell* hits, Vec2* hist) const
   }
   const int bias = -(ty0 * w + tx0);
   const int16_t thr = offset_raw, top = hi;
+  // Cells above the offset threshold never fall back (hits only add), so marking a cell that
+  // is above it again is harmless: the bounding box only grows to include it.
+  auto mark = [&q](int cx, int cy) {
+    if (!q.bb_valid) {
+      q.bb_valid = true;
+      q.bb_x0 = q.bb_x1 = cx;
+      q.bb_y0 = q.bb_y1 = cy;
+      return;
+    }
+    q.bb_x0 = std::min(q.bb_x0, cx);
+    q.bb_x1 = std::max(q.bb_x1, cx);
+    q.bb_y0 = std::min(q.bb_y0, cy);
+    q.bb_y1 = std::max(q.bb_y1, cy);
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const HitCell& h = hits[i];
     if (h.bin < 0) continue;
     const PreparedPoint& pp = prepared[i];
     const KernelEntry* b = pp.entries + pp.start[h.bin];
     const KernelEntry* e = pp.entries + pp.start[h.bin + 1];
+    const int r = pp.reach;
+    const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
+    if (((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
+        ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty) {
+      // The whole kernel lies in one tile: precomputed in-tile offsets.
+      const int base = ((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1));
+      int16_t* cells = raw[ty * w + tx + bias]->cells.data() + base;
+      bool crossed = false;
+      for (const KernelEntry* k = b; k != e; ++k) {
+        int16_t& cell = cells[k->offset];
+        const int16_t old = cell;
+        cell = static_cast<int16_t>(std::min<int>(top, old + k->increment));  // Eq. (17)
+        crossed |= cell >= thr && old < thr;
+      }
+      if (!crossed) continue;
+      // Rare: some cell entered the offset's bounding box; the kernel's cells are all above
+      // their old values, so re-check them against the threshold.
+      for (const KernelEntry* k = b; k != e; ++k)
+        if (cells[k->offset] >= thr) mark(h.ix + k->dx, h.iy + k->dy);
+      continue;
+    }
     for (const KernelEntry* k = b; k != e; ++k) {
       const int cx = h.ix + k->dx, cy = h.iy + k->dy;
       GridTile* t = raw[(cy >> kTileShift) * w + (cx >> kTileShift) + bias];
       int16_t& cell = t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))];
       const int16_t old = cell;
       cell = static_cast<int16_t>(std::min<int>(top, old + k->increment));  // Eq. (17)
-      if (cell >= thr && old < thr) {
-        // The cell entered the offset's bounding box (it never leaves it).
-        if (!q.bb_valid) {
-          q.bb_valid = true;
-          q.bb_x0 = q.bb_x1 = cx;
-          q.bb_y0 = q.bb_y1 = cy;
-        } else {
-          q.bb_x0 = std::min(q.bb_x0, cx);
-          q.bb_x1 = std::max(q.bb_x1, cx);
-          q.bb_y0 = std::min(q.bb_y0, cy);
-          q.bb_y1 = std::max(q.bb_y1, cy);
-        }
-      }
+      if (cell >= thr && old < thr) mark(cx, cy);  // entered the offset's bounding box
     }
   }
   // Offset C (Sec. IV-B2): the center of the bounding box of the cells above the threshold is
