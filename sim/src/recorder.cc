@@ -60,6 +60,7 @@ SimulationRecorder::SimulationRecorder(const Simulation& sim, const ScenarioSpec
   scans_ = "time,sensor,layer,azimuth,range,x,y,label,true_x,true_y\n";
   truth_ = "time,object,x,y,yaw,vx,vy,yaw_rate,cog_x,cog_y\n";
   ego_rows_ = "time,speed,yaw_rate\n";
+  visibility_ = "time,object,sensor,points,in_fov,visible_fraction\n";
 }
 
 void SimulationRecorder::Add(const SimFrame& f) {
@@ -103,6 +104,14 @@ void SimulationRecorder::Add(const SimFrame& f) {
     }
     truth_ += '\n';
   }
+  for (const ObjectScanStats& st : f.stats) {
+    AppendFixed(visibility_, f.start_time, 6);
+    visibility_ += ',';
+    visibility_ += tracker::CsvEscape(st.object);
+    visibility_ += ',' + std::to_string(st.sensor) + ',' + std::to_string(st.points) + ',' + (st.in_fov ? "1" : "0") + ',';
+    AppendFixed(visibility_, st.visible_fraction, 4);
+    visibility_ += '\n';
+  }
   // One row per scan, stamped with the end of the interval it covers.
   AppendFixed(ego_rows_, f.ego.end_time, 6);
   ego_rows_ += ',';
@@ -116,6 +125,7 @@ std::string SimulationRecorder::ScansCsv() const { return scans_; }
 std::string SimulationRecorder::TruthCsv() const { return truth_; }
 std::string SimulationRecorder::EgoCsv() const { return ego_rows_; }
 std::string SimulationRecorder::ScenarioYaml() const { return scenario_yaml_; }
+std::string SimulationRecorder::VisibilityCsv() const { return visibility_; }
 
 std::string SimulationRecorder::ObjectsJson() const {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
@@ -132,6 +142,7 @@ void SimulationRecorder::Write(const std::string& dir) const {
   tracker::WriteFileAtomic(dir + "/truth.csv", truth_);
   tracker::WriteFileAtomic(dir + "/ego.csv", ego_rows_);
   tracker::WriteFileAtomic(dir + "/objects.json", ObjectsJson());
+  tracker::WriteFileAtomic(dir + "/visibility.csv", visibility_);
   tracker::WriteFileAtomic(dir + "/scenario.yaml", scenario_yaml_);
 }
 

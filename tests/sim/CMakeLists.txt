@@ -20,7 +20,7 @@ if(TARGET shapetrack)
     [ "$rc" -eq 2 ] || { echo "simulate exit $rc, expected 2"; exit 1; }
     printf 'duration: 0.2\n' > "$d/ok.yaml"
     "$1" simulate "$d/ok.yaml" --out "$d/run" --seed 4 || exit 1
-    for f in scans.csv truth.csv objects.json ego.csv scenario.yaml; do [ -s "$d/run/$f" ] || { echo "missing $f"; exit 1; }; done
+    for f in scans.csv truth.csv objects.json ego.csv scenario.yaml visibility.csv; do [ -s "$d/run/$f" ] || { echo "missing $f"; exit 1; }; done
     head -1 "$d/run/scans.csv" | grep -qx 'time,sensor,layer,azimuth,range,x,y,label,true_x,true_y' || exit 1
     head -1 "$d/run/truth.csv" | grep -qx 'time,object,x,y,yaw,vx,vy,yaw_rate,cog_x,cog_y' || exit 1
     head -1 "$d/run/ego.csv" | grep -qx 'time,speed,yaw_rate' || exit 1

@@ -290,7 +290,7 @@ TEST(Simulation, SameSeedSameBytesDifferentSeedDifferentNoise) {
         rec.Add(sim.Step());
       }
     }
-    return rec.ScansCsv() + rec.TruthCsv() + rec.EgoCsv() + rec.ObjectsJson() + rec.ScenarioYaml();
+    return rec.ScansCsv() + rec.TruthCsv() + rec.EgoCsv() + rec.ObjectsJson() + rec.ScenarioYaml() + rec.VisibilityCsv();
   };
   const std::string a = run(5, false), b = run(5, true), c = run(6, false);
   EXPECT_EQ(a, b);  // same seed; StepInto (reused buffers) == Step

@@ -1,5 +1,6 @@
 // Writes the `shapetrack simulate` output contract (docs/outputs.md) into a folder:
-// scans.csv, truth.csv, objects.json, ego.csv, scenario.yaml — each written atomically.
+// scans.csv, truth.csv, objects.json, ego.csv, scenario.yaml (the contract) plus
+// visibility.csv (per-scan FOV/visibility statistics) — each written atomically.
 #pragma once
 
 #include <string>
@@ -23,12 +24,14 @@ class SimulationRecorder {
   std::string EgoCsv() const;
   std::string ObjectsJson() const;
   std::string ScenarioYaml() const;
+  /// Per scan (start time), present object and sensor: points, in_fov (0/1), visible_fraction.
+  std::string VisibilityCsv() const;
 
  private:
   std::vector<ObjectInfo> objects_;
   ObjectInfo ego_;
   std::string scenario_yaml_;
-  std::string scans_, truth_, ego_rows_;
+  std::string scans_, truth_, ego_rows_, visibility_;
 };
 
 /// Runs a whole scenario and records it (what `shapetrack simulate` does).
