@@ -17,6 +17,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -184,7 +185,7 @@ void BM_GridTrackerTenObjects(benchmark::State& state) {
       trackers[i]->Update(scans[i].At(t));
     }
   }
-  double total = 0.0;
+  double total = 0.0, cpu = 0.0;
   int64_t cycles = 0;
   std::vector<std::vector<st::ScanPoint>> pts(kObjects);
   for (auto _ : state) {
@@ -193,14 +194,21 @@ void BM_GridTrackerTenObjects(benchmark::State& state) {
     for (int i = 0; i < kObjects; ++i) pts[i] = scans[i].At(t);
     state.ResumeTiming();
     const auto c0 = std::chrono::steady_clock::now();
+    const std::clock_t p0 = std::clock();  // CPU time of the whole process (all threads)
     for (int i = 0; i < kObjects; ++i) {
       trackers[i]->Predict(t, scans[i].Ego(t));
       trackers[i]->Update(pts[i]);
     }
+    cpu += static_cast<double>(std::clock() - p0) / CLOCKS_PER_SEC;
     total += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     ++cycles;
   }
+  // Wall-clock factor (what counts on a quiet machine) and the CPU-based one: the 40 ms of
+  // both cores divided by the CPU time all threads spent (meaningful on a loaded machine).
+  const double cores = std::max(1u, std::thread::hardware_concurrency());
   state.counters["realtime_factor"] = cycles ? kPeriod / (total / cycles) : 0.0;
+  state.counters["cpu_ms_per_cycle"] = cycles ? 1e3 * cpu / cycles : 0.0;
+  state.counters["realtime_factor_cpu"] = cpu > 0 ? cores * kPeriod / (cpu / cycles) : 0.0;
   double mem = 0;
   for (const auto& tr : trackers) mem += tr->MemoryBytes();
   state.counters["memory_MB"] = mem / 1e6;

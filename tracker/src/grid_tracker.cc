@@ -197,6 +197,8 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
   const double dt = t - time;
   const Pose2 old_T_new = EgoDelta(ego, dt);
   const Pose2 new_T_old = old_T_new.Inverse();
+  const Eigen::Matrix2d new_R_old = new_T_old.Rotation();
+  const Vec2 new_t_old = new_T_old.Translation();
   ++step;
   if (stage >= 2) {
     const double adt = std::abs(dt);
@@ -222,7 +224,12 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
       const Vec2 anchor = AnchorFromCenter(n.Position(), n.yaw, q.offset);
       n.x = anchor.x();
       n.y = anchor.y();
-      q.s = CompensateEgo(n, old_T_new);  // into the vehicle frame of time t (Sec. IV-A)
+      // Into the vehicle frame of time t (Sec. IV-A), as CompensateEgo(n, old_T_new).
+      const Vec2 p = new_R_old * n.Position() + new_t_old;
+      n.x = p.x();
+      n.y = p.y();
+      n.yaw = WrapAngle(n.yaw + new_T_old.yaw);
+      q.s = n;
     });
   } else if (stage == 1) {
     first_mean = new_T_old * first_mean;
