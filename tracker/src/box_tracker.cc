@@ -88,6 +88,8 @@ std::string BoxTrackerOptions::Validate() const {
   positive("init_yaw_sigma", init_yaw_sigma);
   positive("init_yaw_rate_sigma", init_yaw_rate_sigma);
   positive("min_init_dt", min_init_dt);
+  if (!(min_heading_extent >= 0.0) || !std::isfinite(min_heading_extent))
+    e << "min_heading_extent: must be >= 0; ";
   if (!(flip_speed >= 0.0) || !std::isfinite(flip_speed)) e << "flip_speed: must be >= 0; ";
   if (!(init_baseline >= 0.0) || !std::isfinite(init_baseline)) e << "init_baseline: must be >= 0; ";
   if (!(min_init_speed >= 0.0) || !std::isfinite(min_init_speed)) e << "min_init_speed: must be >= 0; ";
@@ -337,16 +339,23 @@ void BoxTracker::Update(const std::vector<ScanPoint>& points) {
   x_(0) += shift.x();
   x_(1) += shift.y();
 
-  Eigen::Matrix<double, 3, 5> h = Eigen::Matrix<double, 3, 5>::Zero();
-  h(0, 0) = h(1, 1) = h(2, 2) = 1.0;
-  Eigen::Vector3d y(c.x() - x_(0), c.y() - x_(1), WrapAngle(yaw_meas - x_(2)));
-  Eigen::Matrix3d r = Eigen::Matrix3d::Zero();
+  // The box heading is only a measurement for boxes with a long side and enough points: a
+  // pedestrian's blob has no meaningful axis; its heading then comes from the motion alone.
+  const bool use_yaw = points.size() >= 3 && std::max(fit.box.length, fit.box.width) >= options_.min_heading_extent;
+  const int dim = use_yaw ? 3 : 2;
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(dim, 5);
+  for (int k = 0; k < dim; ++k) h(k, k) = 1.0;
+  Eigen::VectorXd y(dim);
+  y(0) = c.x() - x_(0);
+  y(1) = c.y() - x_(1);
+  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(dim, dim);
   r(0, 0) = r(1, 1) = options_.center_sigma * options_.center_sigma;
-  // A fit of very few points says little about the heading.
-  const double yaw_sigma = points.size() >= 3 ? options_.yaw_sigma : 10.0 * options_.yaw_sigma;
-  r(2, 2) = yaw_sigma * yaw_sigma;
-  const Eigen::Matrix3d s = h * P_ * h.transpose() + r;
-  const Eigen::Matrix<double, 5, 3> gain = P_ * h.transpose() * s.inverse();
+  if (use_yaw) {
+    y(2) = WrapAngle(yaw_meas - x_(2));
+    r(2, 2) = options_.yaw_sigma * options_.yaw_sigma;
+  }
+  const Eigen::MatrixXd s = h * P_ * h.transpose() + r;
+  const Eigen::MatrixXd gain = P_ * h.transpose() * s.inverse();
   x_ += gain * y;
   x_(2) = WrapAngle(x_(2));
   P_ = (Cov::Identity() - gain * h) * P_;

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <deque>
+#include <functional>
 #include <set>
 #include <cmath>
 #include <limits>
@@ -109,6 +110,7 @@ std::string TrackManagementOptions::Validate() const {
   c.NonNegative("fov_margin", fov_margin);
   c.NonNegative("range_margin", range_margin);
   c.NonNegative("duplicate_distance", duplicate_distance);
+  c.NonNegative("birth_merge_distance", birth_merge_distance);
   return Join(c.e);
 }
 
@@ -124,6 +126,7 @@ std::string MotionClassOptions::Validate() const {
   c.NonNegative("line_max_width", line_max_width);
   c.NonNegative("line_min_length", line_min_length);
   c.AtLeast("min_beams", min_beams, 1);
+  c.Positive("motion_window", motion_window);
   return Join(c.e);
 }
 
@@ -148,6 +151,9 @@ struct TrackManager::Impl {
     bool confirmed = false, moving = false, too_large = false;
     bool line_like = false;             ///< last points form a thin line (aperture rule)
     int beams = 0;                      ///< distinct beams (sensor, azimuth) in the last points
+    /// World-frame centroid of the points of recent hits: the motion the points themselves show,
+    /// independent of the tracker's estimate.
+    std::deque<std::pair<double, Vec2>> centroids;
     Vec2 line_normal = Vec2::UnitY();   ///< across that line
     bool has_birth_world = false;
     Vec2 birth_world = Vec2::Zero();
@@ -354,10 +360,48 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
     if (ti >= 0) {
       auto& tp = track_points[static_cast<std::size_t>(ti)];
       tp.insert(tp.end(), idx.begin(), idx.end());
-    } else if (static_cast<int>(idx.size()) >= m.management.min_birth_points) {
+    } else {
       births.push_back(idx);
     }
   }
+
+  // Segments born in the same sweep this close together are one object seen in pieces (a
+  // truck's cab and box, a car cut by an occluder at first sight): one birth.
+  if (births.size() > 1 && m.management.birth_merge_distance > 0.0) {
+    const double r = m.management.birth_merge_distance;
+    std::vector<int> parent(births.size());
+    for (std::size_t i = 0; i < births.size(); ++i) parent[i] = static_cast<int>(i);
+    std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    std::vector<Box2> boxes;
+    for (const auto& b : births) boxes.push_back(bounds(b));
+    for (std::size_t i = 0; i < births.size(); ++i)
+      for (std::size_t j = i + 1; j < births.size(); ++j) {
+        if (!boxes[i].Overlaps(boxes[j], r)) continue;
+        bool close = false;
+        for (int a : births[i]) {
+          for (int b : births[j])
+            if ((points[static_cast<std::size_t>(a)].p_vehicle - points[static_cast<std::size_t>(b)].p_vehicle).norm() <= r) {
+              close = true;
+              break;
+            }
+          if (close) break;
+        }
+        if (close) parent[static_cast<std::size_t>(find(static_cast<int>(j)))] = find(static_cast<int>(i));
+      }
+    std::vector<std::vector<int>> merged(births.size());
+    for (std::size_t i = 0; i < births.size(); ++i) {
+      auto& dst = merged[static_cast<std::size_t>(find(static_cast<int>(i)))];
+      dst.insert(dst.end(), births[i].begin(), births[i].end());
+    }
+    births.clear();
+    for (auto& b : merged)
+      if (!b.empty()) births.push_back(std::move(b));
+  }
+  births.erase(std::remove_if(births.begin(), births.end(),
+                              [&](const std::vector<int>& b) {
+                                return static_cast<int>(b.size()) < m.management.min_birth_points;
+                              }),
+               births.end());
 
   // 5. Update the existing tracks, then start the new ones.
   auto update = [&](Impl::Track& t, std::vector<int> idx, bool birth) {
@@ -413,6 +457,9 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
       std::set<std::pair<int, long long>> beams;
       for (const ScanPoint& p : pts) beams.emplace(p.sensor, std::llround(p.azimuth * 1e5));
       t.beams = static_cast<int>(beams.size());
+      t.centroids.emplace_back(t_track, world_T_now * (mean + t.estimate.reference));
+      while (t.centroids.size() > 1 && t.centroids.front().first < t_track - m.motion.motion_window)
+        t.centroids.pop_front();
       Impl::Track::Memory entry;
       entry.time = t_track;
       for (const Vec2& s : Thin(std::move(shape), g.max_shape_points))
@@ -438,10 +485,16 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
       if (!t.moving) {
         // Too few beams say nothing about the motion (a lone return sliding along a wall):
         // such an update neither counts for nor against moving.
-        const bool informative = t.beams >= m.motion.min_beams;
-        const bool observable = !t.line_like || std::abs(t.estimate.velocity.dot(t.line_normal)) >= m.motion.moving_speed;
-        const bool fast = speed >= m.motion.moving_speed && moved >= m.motion.min_displacement &&
-                          !t.too_large && observable;
+        // The points must move too: the centroid of the points over the last motion_window,
+        // over ground (a diverged tracker can report any speed). Aperture rule on that motion.
+        const double span = t.centroids.back().first - t.centroids.front().first;
+        const bool informative = t.beams >= m.motion.min_beams && span >= 0.5 * m.motion.motion_window;
+        Vec2 v_points = Vec2::Zero();
+        if (span > 0.0) v_points = (t.centroids.back().second - t.centroids.front().second) / span;
+        const Vec2 normal_world = Rotate(t.line_normal, world_T_now.yaw);
+        const bool observable = !t.line_like || std::abs(v_points.dot(normal_world)) >= m.motion.moving_speed;
+        const bool fast = speed >= m.motion.moving_speed && v_points.norm() >= m.motion.moving_speed &&
+                          moved >= m.motion.min_displacement && !t.too_large && observable;
         if (informative) t.moving_count = fast ? t.moving_count + 1 : 0;
         if (t.moving_count >= m.motion.min_moving_updates) {
           t.moving = true;

@@ -46,6 +46,7 @@ struct BoxTrackerOptions {
   /// displacement well above the noise of a partial box (scans in between are skipped).
   double init_baseline = 0.1;
   double min_init_speed = 0.5;     ///< m/s; below, Psi0 is the box's long axis, not the motion
+  double min_heading_extent = 1.0; ///< m; smaller boxes (pedestrians) give no heading measurement
   double flip_speed = 0.5;         ///< m/s; an estimated speed below -this flips the heading by pi
   // --- extent filter ---
   double extent_grow = 0.3;        ///< 0..1: weight of a larger measured extent

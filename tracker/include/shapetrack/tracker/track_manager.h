@@ -14,7 +14,8 @@
 //  3. Global nearest neighbour (Sec. III): Hungarian assignment of segments to tracks with
 //     cost = mean clipped point-to-shape distance, only for gated pairs.
 //  4. Segments left over that are still gated by a track are merged into that track's points
-//     (an object split in two by an occluder stays one track); the rest start tracks.
+//     (an object split in two by an occluder stays one track); the rest start tracks, pieces
+//     closer than `birth_merge_distance` together.
 //  5. Each track is predicted to the mean timestamp of its points (or the sweep time on a miss)
 //     and updated; its tracker does the two-step initialization (Sec. V).
 //  6. M-of-N confirmation; deletion after `max_coast_time` without points, when a missed track's
@@ -61,10 +62,13 @@ struct GatingOptions {
 
 struct TrackManagementOptions {
   int min_birth_points = 3;       ///< segments with fewer points start no track
+  /// m; new segments of one sweep closer than this (nearest points) start one track together
+  /// (a truck's cab and box, a car cut by an occluder at first sight). 0 = off.
+  double birth_merge_distance = 2.5;
   int confirm_hits = 3;           ///< confirmed after this many sweeps with points ...
   int confirm_window = 5;         ///< ... within its first this many sweeps, else deleted
   int tentative_max_misses = 2;   ///< consecutive misses that delete an unconfirmed track
-  double max_coast_time = 1.0;    ///< s without points that delete a confirmed track
+  double max_coast_time = 1.5;    ///< s without points that delete a confirmed track
   double fov_margin = 0.05;       ///< rad; a missed track outside FOV + margin is deleted
   double range_margin = 5.0;      ///< m beyond max_range that still counts as inside
   /// A younger track whose reference lies inside an older track's hull or within this distance
@@ -89,6 +93,9 @@ struct MotionClassOptions {
   double line_min_length = 1.5;   ///< m
   /// Updates with points from fewer distinct beams than this carry no motion evidence.
   int min_beams = 3;
+  /// s; the points' own centroid must move at moving_speed over this window too (a tracker
+  /// that diverged, or a wall piece riding along with the ego, does not pass both tests).
+  double motion_window = 0.5;
 
   std::string Validate() const;
 };
