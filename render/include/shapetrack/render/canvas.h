@@ -39,7 +39,7 @@ struct CanvasOptions {
   int height = 720;
   /// MSAA samples per pixel (clamped to what the driver offers). 1 (the default) anti-aliases
   /// edges analytically instead: every edge gets a 1 px alpha ramp ("fringe"), which on
-  /// llvmpipe is about 3x faster than 4x MSAA at the same look for 2-D drawing.
+  /// llvmpipe costs about half the CPU of 4x MSAA at the same look for 2-D drawing.
   int samples = 1;
   /// TrueType font for text (regular weight); a bold face is looked up next to it.
   std::string font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
