@@ -108,8 +108,9 @@ struct PreparedPoint {
 };
 
 struct HitCell {
-  int ix = 0, iy = 0;
-  int bin = -1;  ///< sub-cell bin by * 4 + bx; -1 = not used
+  // |ix|, |iy| < max_grid_extent / cell_size <= 30000 (validated), so int16 holds them.
+  int16_t ix = 0, iy = 0;
+  int16_t bin = -1;  ///< sub-cell bin by * 4 + bx; -1 = not used
 };
 
 }  // namespace
@@ -303,9 +304,9 @@ void GridTrackerImpl::ComputeHits(const Particle& q, HitCell* hits) const {
       continue;
     }
     const CellHit h = LocateHit(u, v);
-    hits[k].ix = h.ix;
-    hits[k].iy = h.iy;
-    hits[k].bin = h.by * HitKernelBank::kSubcellBins + h.bx;
+    hits[k].ix = static_cast<int16_t>(h.ix);
+    hits[k].iy = static_cast<int16_t>(h.iy);
+    hits[k].bin = static_cast<int16_t>(h.by * HitKernelBank::kSubcellBins + h.bx);
   }
 }
 
@@ -745,8 +746,11 @@ std::size_t GridTrackerImpl::MemoryBytes() const {
   constexpr std::size_t kControlBlock = 32;  // make_shared control block, approximately
   std::size_t bytes = sizeof(*this) + particles.capacity() * sizeof(Particle) +
                       offset_hist.capacity() * sizeof(Vec2) + prob_lut.capacity() * sizeof(float) +
-                      prepared.capacity() * sizeof(PreparedPoint);
+                      prepared.capacity() * sizeof(PreparedPoint) +
+                      hit_scratch.capacity() * sizeof(HitCell) +
+                      next.capacity() * sizeof(Particle) + next_hist.capacity() * sizeof(Vec2);
   for (const Particle& q : particles) bytes += q.map.TableBytes();
+  for (const Particle& q : next) bytes += q.map.TableBytes();
   bytes += DistinctTiles() * (sizeof(GridTile) + kControlBlock);
   return bytes;
 }
