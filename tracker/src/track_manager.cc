@@ -223,7 +223,7 @@ struct TrackManager::Impl {
     for (const SensorInfo& s : sensors) {
       const Vec2 p = s.vehicle_T_sensor.Inverse() * p_vehicle;
       const double az = std::atan2(p.y(), p.x());
-      if (az >= s.min_azimuth - management.fov_margin && az <= s.max_azimuth + management.fov_margin &&
+      if (az >= s.min_azimuth + management.fov_margin && az <= s.max_azimuth - management.fov_margin &&
           p.norm() <= s.max_range + management.range_margin)
         return true;
     }

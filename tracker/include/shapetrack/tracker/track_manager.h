@@ -69,7 +69,9 @@ struct TrackManagementOptions {
   int confirm_window = 5;         ///< ... within its first this many sweeps, else deleted
   int tentative_max_misses = 2;   ///< consecutive misses that delete an unconfirmed track
   double max_coast_time = 1.5;    ///< s without points that delete a confirmed track
-  double fov_margin = 0.05;       ///< rad; a missed track outside FOV + margin is deleted
+  /// rad; a missed track whose reference is not at least this far inside some scanner's FOV
+  /// is deleted (it is leaving: a visible part near the edge would have given points).
+  double fov_margin = 0.05;
   double range_margin = 5.0;      ///< m beyond max_range that still counts as inside
   /// A younger track whose reference lies inside an older track's hull or within this distance
   /// of its reference is a duplicate and deleted.
