@@ -3,7 +3,6 @@
 #include <stdexcept>
 
 #include "shapetrack/tracker/box_tracker.h"
-#include "shapetrack/tracker/box_tracker.h"
 #include "shapetrack/tracker/grid_tracker.h"
 #include "shapetrack/tracker/kalman.h"
 
@@ -21,7 +20,6 @@ std::unique_ptr<ObjectTracker> MakeObjectTracker(const std::string& name,
   if (name == "ekf")
     return std::make_unique<MeanPointKalman>(MeanPointKalman::Model::kCtrv, options.kalman,
                                              track_id);
-  if (name == "box") return std::make_unique<BoxTracker>(options.box, track_id);
   if (name == "box") return std::make_unique<BoxTracker>(options.box, track_id);
   std::string known;
   for (const std::string& n : TrackerNames()) known += (known.empty() ? "" : ", ") + n;

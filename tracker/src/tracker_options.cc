@@ -23,7 +23,6 @@ std::string TrackerOptions::Validate() const {
   AppendPrefixed(out, "grid", grid.Validate());
   AppendPrefixed(out, "kalman", kalman.Validate());
   AppendPrefixed(out, "box", box.Validate());
-  AppendPrefixed(out, "box", box.Validate());
   return out;
 }
 
