@@ -44,4 +44,4 @@ function(shapetrack_fuzzer name source)
 endfunction()
 
 shapetrack_fuzzer(fuzz_scenario_loader fuzz_scenario_loader.cc shapetrack_sim)
-shapetrack_fuzzer(fuzz_scans_csv fuzz_scans_csv.cc shapetrack_tracker)
+shapetrack_fuzzer(fuzz_scans_csv fuzz_scans_csv.cc shapetrack_sim shapetrack_tracker)

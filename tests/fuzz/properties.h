@@ -1,0 +1,113 @@
+// Properties the fuzz targets check on every input, shared with the unit test that replays the
+// checked-in corpora (tests/reliability/test_fuzz_corpus.cc), so a fuzz finding turned into a
+// corpus file is a regression test in every build, not only in the clang fuzz build.
+//
+// Each function returns "" if the input is handled correctly, else what went wrong. A crash,
+// an abort (Box2D assert) or a sanitizer report is of course a failure too.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "shapetrack/sim/scenario.h"
+#include "shapetrack/sim/simulation.h"
+#include "shapetrack/tracker/io.h"
+
+namespace shapetrack::fuzz {
+
+// Beams per scan period over all sensors and layers: the cost of one Simulation::Step().
+inline double BeamsPerScan(const sim::ScenarioSpec& spec) {
+  double beams = 0.0;
+  for (const auto& s : spec.sensors) {
+    for (const auto& l : s.layers) beams += (l.max_azimuth - l.min_azimuth) / s.angular_step;
+    beams += s.clutter_rate;
+  }
+  return beams;
+}
+
+/// The YAML scenario loader (sim::LoadScenarioString):
+///  - a scenario comes back iff there are no errors; every error names the file, has a
+///    non-negative location and a non-empty message;
+///  - a valid scenario round-trips: ResolvedYaml(spec) loads again without errors and resolves
+///    to the same text (scenario.h's contract);
+///  - nothing the loader accepts trips Box2D: the world is built and, when the sensors are
+///    small enough to keep the fuzzer fast, one scan period is simulated.
+inline std::string CheckScenarioText(const std::string& text) {
+  const sim::LoadResult r = sim::LoadScenarioString(text, "fuzz.yaml");
+  auto with_errors = [](std::string what, const sim::LoadResult& res) {
+    for (const auto& d : res.errors) what += "\n  " + d.ToString();
+    return what;
+  };
+  if (r.scenario.has_value() != r.errors.empty()) return with_errors("scenario set iff no errors: violated", r);
+  for (const auto& d : r.errors) {
+    if (d.file != "fuzz.yaml" || d.message.empty()) return with_errors("error without file or message", r);
+    if (d.line < 0 || d.column < 0) return with_errors("negative line/column", r);
+  }
+  for (const auto& d : r.warnings) {
+    if (d.file != "fuzz.yaml" || d.message.empty()) return "warning without file or message: " + d.ToString();
+  }
+  if (!r.scenario) return "";
+
+  const std::string resolved = sim::ResolvedYaml(*r.scenario);
+  const sim::LoadResult again = sim::LoadScenarioString(resolved, "resolved.yaml");
+  if (!again.scenario)
+    return with_errors("resolved YAML of a valid scenario does not load:\n" + resolved, again);
+  if (sim::ResolvedYaml(*again.scenario) != resolved) return "resolved YAML is not a fixed point";
+
+  try {
+    sim::Simulation simulation(*r.scenario, 1);
+    if (BeamsPerScan(*r.scenario) < 20000.0 && !simulation.Done()) simulation.Step();
+  } catch (const std::exception& e) {
+    return std::string("a validated scenario fails to simulate: ") + e.what();
+  }
+  return "";
+}
+
+/// The recorded-scans CSV reader behind `shapetrack track` (tracker::CsvTable with the
+/// scans.csv / ego.csv columns of docs/outputs.md). The first byte picks the file kind (even:
+/// scans.csv, odd: ego.csv), the rest is the text. Every rejection must be a
+/// tracker::InputError starting "FILE:" (with the row's line for a bad field); a field that
+/// parses reads back the same.
+inline std::string CheckCsvBytes(const uint8_t* data, std::size_t size) {
+  if (size == 0) return "";
+  const bool ego = (data[0] & 1) != 0;
+  const std::string name = ego ? "ego.csv" : "scans.csv";
+  const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
+  static const std::vector<std::string> kScan = {"time", "sensor", "layer", "azimuth", "range", "x", "y"};
+  static const std::vector<std::string> kEgo = {"time", "speed", "yaw_rate"};
+  const auto& columns = ego ? kEgo : kScan;
+  auto bad_message = [&](const std::string& msg) {
+    return msg.rfind(name + ":", 0) != 0 || msg.size() <= name.size() + 2;
+  };
+  tracker::CsvTable table;
+  try {
+    table = tracker::CsvTable::Parse(text, name, columns);
+  } catch (const tracker::InputError& e) {
+    return bad_message(e.what()) ? std::string("badly located error: ") + e.what() : "";
+  }
+  for (const auto& c : columns)
+    if (!table.HasColumn(c)) return "required column '" + c + "' missing after a successful parse";
+  for (std::size_t row = 0; row < table.rows(); ++row) {
+    if (table.Line(row) == 0 || (row > 0 && table.Line(row) <= table.Line(row - 1)))
+      return "row line numbers not increasing at row " + std::to_string(row);
+    for (const auto& c : columns) {
+      const bool integer = !ego && (c == "sensor" || c == "layer");
+      try {
+        if (integer) {
+          if (table.Integer(row, c) != table.Integer(row, c)) return "integer reads back differently";
+        } else {
+          const double a = table.Number(row, c), b = table.Number(row, c);
+          if (!(a == b) && !(a != a && b != b)) return "number reads back differently";
+        }
+      } catch (const tracker::InputError& e) {
+        const std::string loc = name + ":" + std::to_string(table.Line(row)) + ":";
+        if (std::string(e.what()).rfind(loc, 0) != 0) return std::string("field error without its line: ") + e.what();
+      }
+    }
+  }
+  return "";
+}
+
+}  // namespace shapetrack::fuzz

@@ -1,0 +1,27 @@
+# Reliability tests (issue 8, docs/reliability.md).
+#  reliability_unit_tests (label unit): tracker input robustness against the public tracker API,
+#    and a replay of the checked-in fuzz corpora through the fuzz properties — these also run
+#    in the ASan + UBSan build of .ci/run.
+#  reliability_cli_tests (label reliability): drive the real bin/shapetrack: bad inputs give
+#    located messages and exit 2, same seed => same bytes (repeated runs, --jobs, grid threads),
+#    a Monte-Carlo batch killed with SIGKILL resumes.
+if(TARGET shapetrack_sim)
+  shapetrack_test(reliability_unit_tests
+    SOURCES test_tracker_inputs.cc test_fuzz_corpus.cc
+    LIBS shapetrack::sim shapetrack::tracker)
+  target_include_directories(reliability_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/fuzz)
+  if(TARGET shapetrack_eval)
+    target_link_libraries(reliability_unit_tests PRIVATE shapetrack::eval)
+    target_compile_definitions(reliability_unit_tests PRIVATE SHAPETRACK_HAVE_EVAL=1)
+  endif()
+endif()
+
+if(TARGET shapetrack AND TARGET shapetrack_sim)
+  file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_*.cc)
+  shapetrack_test(reliability_cli_tests
+    SOURCES cli.cc ${cli_sources}
+    LIBS shapetrack::tracker nlohmann_json::nlohmann_json
+    LABELS reliability)
+  target_compile_definitions(reliability_cli_tests PRIVATE SHAPETRACK_BIN="$<TARGET_FILE:shapetrack>")
+  add_dependencies(reliability_cli_tests shapetrack)
+endif()

@@ -1,0 +1,61 @@
+// Replays every checked-in fuzz input (tests/fuzz/corpus/<target>/) through the same
+// properties the libFuzzer targets check (tests/fuzz/properties.h), in the ordinary build and
+// in the ASan + UBSan build: a crash the fuzzers once found stays fixed everywhere.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "properties.h"
+
+namespace shapetrack::fuzz {
+namespace {
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+fs::path Corpus(const std::string& target) {
+  return fs::path(SHAPETRACK_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / target;
+}
+
+TEST(FuzzCorpus, ScenarioLoaderInputs) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(Corpus("scenario_loader"))) {
+    if (!e.is_regular_file()) continue;
+    ++files;
+    const std::string problem = CheckScenarioText(Slurp(e.path()));
+    EXPECT_EQ(problem, "") << e.path().filename();
+  }
+  EXPECT_GE(files, 30) << "the checked-in corpus went missing";
+}
+
+TEST(FuzzCorpus, ScansCsvInputs) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(Corpus("scans_csv"))) {
+    if (!e.is_regular_file()) continue;
+    ++files;
+    const std::string bytes = Slurp(e.path());
+    const std::string problem = CheckCsvBytes(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+    EXPECT_EQ(problem, "") << e.path().filename();
+  }
+  EXPECT_GE(files, 15);
+}
+
+// Valid inputs pass the properties (they are not trivially failing).
+TEST(FuzzCorpus, PropertiesAcceptValidInputs) {
+  const std::string ok = "duration: 1\n";
+  EXPECT_EQ(CheckScenarioText(ok), "");
+  const uint8_t good_csv[] = "\x01time,speed,yaw_rate\n0.04,1,0\n";
+  EXPECT_EQ(CheckCsvBytes(good_csv, sizeof good_csv - 1), "");
+  EXPECT_GT(BeamsPerScan(*sim::LoadScenarioString(ok, "x.yaml").scenario), 100.0);
+}
+
+}  // namespace
+}  // namespace shapetrack::fuzz
