@@ -109,6 +109,7 @@ struct SceneAccum {
   double gospa_sum = 0.0, loc_sum = 0.0;
   double false_sum = 0.0, missed_sum = 0.0;
   int scans = 0;
+  int assigned_scans = 0;  // scans with at least one assigned pair
 };
 
 class Runner {
@@ -295,7 +296,10 @@ class Runner {
           tracker::Gospa(estimates, truths, options_.gospa_c, options_.gospa_p);
       SceneAccum& sc = scene_[k];
       sc.gospa_sum += g.distance;
-      sc.loc_sum += g.num_assigned > 0 ? std::pow(g.localization / g.num_assigned, 1.0 / options_.gospa_p) : 0.0;
+      if (g.num_assigned > 0) {
+        sc.loc_sum += std::pow(g.localization / g.num_assigned, 1.0 / options_.gospa_p);
+        ++sc.assigned_scans;
+      }
       sc.false_sum += g.num_false;
       sc.missed_sum += g.num_missed;
       ++sc.scans;
@@ -411,12 +415,13 @@ class Runner {
         const double n = std::max(1, sc.scans);
         MetricMap m;
         m["gospa_mean"] = sc.gospa_sum / n;
-        m["gospa_localization_mean"] = sc.loc_sum / n;
+        m["gospa_localization_mean"] =
+            sc.assigned_scans > 0 ? sc.loc_sum / sc.assigned_scans : nan;
         m["false_tracks_mean"] = sc.false_sum / n;
         m["missed_objects_mean"] = sc.missed_sum / n;
         double switches = 0;
         for (const PairState& st : pairs_[k]) switches += st.id_switches;
-        m["id_switches"] = switches;
+        m["id_switches_total"] = switches;
         result.scene[options_.trackers[k]] = m;
       }
     }

@@ -200,9 +200,13 @@ TEST(Runner, PipelineAssociationScoresMatchedTracks) {
   const ev::RunResult r = ev::RunScenario(o);
   ASSERT_TRUE(r.scene.count("kf"));
   const auto& scene = r.scene.at("kf");
-  for (const char* k : {"gospa_mean", "false_tracks_mean", "missed_objects_mean", "id_switches"})
+  for (const char* k : {"gospa_mean", "gospa_localization_mean", "false_tracks_mean", "missed_objects_mean",
+                        "id_switches_total"})
     EXPECT_TRUE(scene.count(k)) << k;
   EXPECT_TRUE(std::isfinite(scene.at("gospa_mean")));
+  // The car is tracked: its localization part is far below the cut-off c = 3 m.
+  EXPECT_LT(scene.at("gospa_localization_mean"), 2.0);
+  EXPECT_GT(scene.at("gospa_localization_mean"), 0.0);
   const auto& car = r.Get("kf", "car");
   EXPECT_GT(car.metrics.at("samples"), 10);
   EXPECT_LT(car.metrics.at("position_rmse"), 2.5);
