@@ -50,10 +50,12 @@ fs::path TempDir(const std::string& name) {
 }
 
 std::string ScenarioFile() {
+  // Shared by tests that ctest runs in parallel processes: never removed, replaced atomically.
   static const std::string path = [] {
-    const fs::path dir = TempDir("runner-scenario");
+    const fs::path dir = fs::path(SHAPETRACK_BINARY_DIR) / "test-tmp" / "runner-scenario";
+    fs::create_directories(dir);
     const std::string p = (dir / "unit.yaml").string();
-    std::ofstream(p) << kYaml;
+    shapetrack::tracker::WriteFileAtomic(p, kYaml);
     return p;
   }();
   return path;
