@@ -296,7 +296,18 @@ void BoxTracker::Update(const std::vector<ScanPoint>& points) {
     double v0;
     int k = 0;
     if (moved_speed >= options_.min_init_speed) {
-      psi0 = NearestAxisHeading(fit.box.yaw, std::atan2(d.y(), d.x()), &k);
+      // Along each box axis the center can shift by half the change of the visible extent
+      // without any motion (a partly seen face grows or shrinks): the heading is the axis whose
+      // displacement exceeds that the most (the aperture problem of a single face).
+      const Vec2 e1(std::cos(fit.box.yaw), std::sin(fit.box.yaw)), e2(-e1.y(), e1.x());
+      const Vec2 f1(std::cos(first_box_.yaw), std::sin(first_box_.yaw));
+      const bool same = std::abs(f1.dot(e1)) >= std::sqrt(0.5);  // first box axes vs e1/e2
+      const double first_e1 = same ? first_box_.length : first_box_.width;
+      const double first_e2 = same ? first_box_.width : first_box_.length;
+      const double ev1 = std::abs(d.dot(e1)) - 0.5 * std::abs(fit.box.length - first_e1);
+      const double ev2 = std::abs(d.dot(e2)) - 0.5 * std::abs(fit.box.width - first_e2);
+      const Vec2 axis = ev1 >= ev2 ? (d.dot(e1) >= 0.0 ? e1 : Vec2(-e1)) : (d.dot(e2) >= 0.0 ? e2 : Vec2(-e2));
+      psi0 = NearestAxisHeading(fit.box.yaw, std::atan2(axis.y(), axis.x()), &k);
       v0 = std::max(0.0, d.dot(Vec2(std::cos(psi0), std::sin(psi0))) / dt);
     } else {
       // Barely moving: heading along the long side, pointing the way it crept.
