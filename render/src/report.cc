@@ -211,8 +211,7 @@ std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
   Canvas canvas(co);
   const double t0 = rec.StartTime(), t1 = rec.EndTime();
   std::string body;
-  body += "<h1>" + HtmlEscape(rec.scenario) + "</h1>\n<p class=\"sub\">shapetrack run report · " +
-          HtmlEscape(rec.dir) + "</p>\n";
+  body += "<h1>" + HtmlEscape(rec.scenario) + "</h1>\n<p class=\"sub\">shapetrack run report</p>\n";
 
   // Summary.
   body += "<h2>Scenario</h2>\n<table class=\"kv\">\n";
@@ -369,8 +368,7 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
       summary.is_object() && summary.contains("scenario") && summary["scenario"].is_string()
           ? summary["scenario"].get<std::string>()
           : fs::path(mc_dir).lexically_normal().filename().string();
-  std::string body = "<h1>" + HtmlEscape(scenario) + " — Monte Carlo</h1>\n<p class=\"sub\">shapetrack Monte-Carlo report · " +
-                     HtmlEscape(mc_dir) + "</p>\n<table class=\"kv\">\n";
+  std::string body = "<h1>" + HtmlEscape(scenario) + " — Monte Carlo</h1>\n<p class=\"sub\">shapetrack Monte-Carlo report</p>\n<table class=\"kv\">\n";
   auto kv = [&](const std::string& k, const std::string& v) {
     body += "<tr><th class=\"l\">" + HtmlEscape(k) + "</th><td>" + HtmlEscape(v) + "</td></tr>\n";
   };
