@@ -45,3 +45,4 @@ endfunction()
 
 shapetrack_fuzzer(fuzz_scenario_loader fuzz_scenario_loader.cc shapetrack_sim)
 shapetrack_fuzzer(fuzz_scans_csv fuzz_scans_csv.cc shapetrack_sim shapetrack_tracker)
+shapetrack_fuzzer(fuzz_recorded_log fuzz_recorded_log.cc shapetrack_eval shapetrack_sim shapetrack_tracker)

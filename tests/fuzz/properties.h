@@ -111,3 +111,65 @@ inline std::string CheckCsvBytes(const uint8_t* data, std::size_t size) {
 }
 
 }  // namespace shapetrack::fuzz
+
+#if __has_include("shapetrack/eval/recorded.h")
+#include <cmath>
+#include <cstdio>
+#include <unistd.h>
+
+#include "shapetrack/eval/recorded.h"
+
+namespace shapetrack::fuzz {
+
+/// eval::ReadRecordedLog, the reader `shapetrack track` uses, on a scans.csv and an ego.csv
+/// written to temporary files: the input is "SCANS\x1eEGO" (no \x1e: the whole input is
+/// scans.csv with a fixed valid ego.csv). Either a log comes back — sweeps in increasing time,
+/// every point finite, inside its sweep and counted — or a tracker::InputError whose message
+/// starts with one of the two file names. Anything else (another exception, a crash) fails.
+inline std::string CheckRecordedLogBytes(const uint8_t* data, std::size_t size) {
+  const std::string input(reinterpret_cast<const char*>(data), size);
+  const std::size_t sep = input.find('\x1e');
+  const std::string scans = input.substr(0, sep);
+  const std::string ego = sep == std::string::npos ? "time,speed,yaw_rate\n0.04,5,0\n0.08,5,0.01\n0.12,5,0\n"
+                                                   : input.substr(sep + 1);
+  const std::string stem = "/tmp/shapetrack-fuzz-" + std::to_string(::getpid());
+  const std::string scans_path = stem + "-scans.csv", ego_path = stem + "-ego.csv";
+  for (const auto& [path, text] : {std::pair{scans_path, scans}, std::pair{ego_path, ego}}) {
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) return "";  // cannot test without a scratch file; not the reader's fault
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+  }
+  std::string problem;
+  try {
+    const eval::RecordedLog log = eval::ReadRecordedLog(scans_path, ego_path);
+    int points = 0;
+    double last_end = -INFINITY;
+    for (const auto& sweep : log.sweeps) {
+      if (!(sweep.end_time > sweep.start_time) || sweep.start_time < last_end - 1e-9) problem = "sweeps not in time order";
+      last_end = sweep.end_time;
+      for (const auto& scan : sweep.scans)
+        for (const auto& p : scan.points) {
+          ++points;
+          if (!std::isfinite(p.time) || !p.p_vehicle.allFinite()) problem = "non-finite point in a sweep";
+          if (p.time < sweep.start_time || p.time >= sweep.end_time) problem = "point outside its sweep";
+        }
+    }
+    // log.points counts every row read, dropped_points those outside every sweep.
+    if (points != log.points - log.dropped_points || log.dropped_points < 0)
+      problem = "point count " + std::to_string(log.points) + " - " + std::to_string(log.dropped_points) +
+                " dropped != " + std::to_string(points) + " in sweeps";
+  } catch (const tracker::InputError& e) {
+    const std::string msg = e.what();
+    if (msg.rfind(scans_path + ":", 0) != 0 && msg.rfind(ego_path + ":", 0) != 0)
+      problem = "error without its file: " + msg;
+  } catch (const std::exception& e) {
+    problem = std::string("not an InputError: ") + e.what();
+  }
+  std::remove(scans_path.c_str());
+  std::remove(ego_path.c_str());
+  return problem;
+}
+
+}  // namespace shapetrack::fuzz
+#endif

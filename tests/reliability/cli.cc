@@ -45,15 +45,29 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& out_path, c
 }
 }  // namespace
 
+namespace {
+ProcessResult FromStatus(int status) {
+  ProcessResult r;
+  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  return r;
+}
+}  // namespace
+
 ProcessResult Wait(pid_t pid) {
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
   }
-  ProcessResult r;
-  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
-  return r;
+  return FromStatus(status);
+}
+
+bool Ended(pid_t pid, ProcessResult* result) {
+  int status = 0;
+  const pid_t r = waitpid(pid, &status, WNOHANG);
+  if (r != pid) return false;
+  *result = FromStatus(status);
+  return true;
 }
 
 ProcessResult RunShapetrack(const std::vector<std::string>& args) {
@@ -99,7 +113,8 @@ std::map<std::string, uint64_t> HashTree(const std::string& dir) {
   if (!fs::exists(dir)) return out;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     if (!e.is_regular_file()) continue;
-    const std::string bytes = ReadFile(e.path().string());
+    std::string bytes = ReadFile(e.path().string());
+    for (std::size_t pos = 0; (pos = bytes.find(dir, pos)) != std::string::npos;) bytes.replace(pos, dir.size(), "@OUT@");
     uint64_t h = 14695981039346656037ull;
     for (unsigned char c : bytes) {
       h ^= c;

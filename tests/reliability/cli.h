@@ -30,6 +30,8 @@ ProcessResult RunShapetrack(const std::vector<std::string>& args);
 pid_t SpawnShapetrack(const std::vector<std::string>& args, const std::string& log_path);
 /// Waits for a spawned process; returns its ProcessResult (out/err empty).
 ProcessResult Wait(pid_t pid);
+/// True (and *result set) if the spawned process has ended; does not block.
+bool Ended(pid_t pid, ProcessResult* result);
 
 /// A fresh, empty folder under the build tree (removed at the start, kept after the test for
 /// inspection).
@@ -37,7 +39,9 @@ std::string FreshDir(const std::string& name);
 void WriteFile(const std::string& path, const std::string& contents);
 std::string ReadFile(const std::string& path);
 
-/// FNV-1a 64 of every regular file under `dir`, keyed by relative path (sorted).
+/// FNV-1a 64 of every regular file under `dir`, keyed by relative path (sorted). Occurrences
+/// of the folder's own path in a file (reports print where they are) are hashed as "@OUT@", so
+/// two folders compare by content, not by where they were written.
 std::map<std::string, uint64_t> HashTree(const std::string& dir);
 /// Human-readable list of the files whose hashes differ (or exist in only one tree).
 std::string DiffTrees(const std::map<std::string, uint64_t>& a, const std::map<std::string, uint64_t>& b);

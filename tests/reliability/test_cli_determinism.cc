@@ -117,9 +117,9 @@ TEST(Determinism, PipelineAssociationSameSeedSameBytes) {
 TEST(Determinism, MonteCarloJobsDoNotChangeBytes) {
   const Pair p = MakePair("mc-jobs", 1.5);
   ExpectOk(RunShapetrack({"mc", p.scenario, "--out", p.a, "--runs", "4", "--jobs", "1", "--seed", "11",
-                          "--trackers", "grid,kf", "--particles", "30", "--quiet"}));
+                          "--trackers", "kf,box", "--quiet"}));
   ExpectOk(RunShapetrack({"mc", p.scenario, "--out", p.b, "--runs", "4", "--jobs", "2", "--seed", "11",
-                          "--trackers", "grid,kf", "--particles", "30", "--quiet"}));
+                          "--trackers", "kf,box", "--quiet"}));
   const auto ha = HashTree(p.a);
   EXPECT_TRUE(ha.count("runs.csv")) << "no runs.csv";
   EXPECT_TRUE(ha.count("summary.json"));

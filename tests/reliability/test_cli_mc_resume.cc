@@ -46,7 +46,7 @@ TEST(MonteCarloResume, SigkilledBatchResumesWithoutLosingOrRedoingRuns) {
   const std::string killed = root + "/killed/out", reference = root + "/reference/out";
   const int kRuns = 10;
   const std::vector<std::string> common = {"--runs", std::to_string(kRuns), "--jobs", "1", "--seed", "21",
-                                           "--trackers", "grid,kf", "--particles", "40", "--quiet"};
+                                           "--trackers", "kf,box", "--quiet"};
   auto args = [&](const std::string& out) {
     std::vector<std::string> a = {"mc", scenario, "--out", out};
     a.insert(a.end(), common.begin(), common.end());
@@ -55,8 +55,12 @@ TEST(MonteCarloResume, SigkilledBatchResumesWithoutLosingOrRedoingRuns) {
 
   const pid_t pid = SpawnShapetrack(args(killed), root + "/killed.log");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
-  while (FinishedRuns(killed).size() < 2 && std::chrono::steady_clock::now() < deadline)
+  ProcessResult early;
+  while (FinishedRuns(killed).size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    if (Ended(pid, &early)) FAIL() << "the batch ended before it could be killed: " << early.Describe()
+                                   << ReadFile(root + "/killed.log");
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   const ProcessResult dead = Wait(pid);
   ASSERT_EQ(dead.signal, SIGKILL) << "the batch finished before it could be killed\n" << ReadFile(root + "/killed.log");

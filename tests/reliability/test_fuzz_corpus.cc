@@ -48,6 +48,20 @@ TEST(FuzzCorpus, ScansCsvInputs) {
   EXPECT_GE(files, 15);
 }
 
+#ifdef SHAPETRACK_HAVE_EVAL
+TEST(FuzzCorpus, RecordedLogInputs) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(Corpus("recorded_log"))) {
+    if (!e.is_regular_file()) continue;
+    ++files;
+    const std::string bytes = Slurp(e.path());
+    const std::string problem = CheckRecordedLogBytes(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+    EXPECT_EQ(problem, "") << e.path().filename();
+  }
+  EXPECT_GE(files, 8);
+}
+#endif
+
 // Valid inputs pass the properties (they are not trivially failing).
 TEST(FuzzCorpus, PropertiesAcceptValidInputs) {
   const std::string ok = "duration: 1\n";
