@@ -320,3 +320,31 @@ TEST(GridTracker, BadPointsAreIgnored) {
   EXPECT_LT(e.grid.width * e.grid.cell_size, 5.0);
   EXPECT_TRUE(e.reference.allFinite());
 }
+
+TEST(GridTracker, TimeReversalAndLongGaps) {
+  st::GridTrackerOptions o;
+  o.num_particles = 30;
+  st::GridTracker t(o, 5, 0);
+  t.Predict(0.0, {});
+  t.Update(Cluster(10, 0, 0.0, 10));
+  t.Predict(0.1, {0.0, 0.1, 0.0, 0.0});
+  t.Update(Cluster(11, 0, 0.1, 10));
+  ASSERT_TRUE(t.IsInitialized());
+  const st::TrackEstimate before = t.Estimate();
+  // Slightly earlier (overlapping sweeps): no change. Much earlier: a clear error, no change.
+  t.Predict(0.05, {});
+  EXPECT_EQ(t.Estimate().reference, before.reference);
+  EXPECT_THROW(t.Predict(-1.0, {}), std::invalid_argument);
+  EXPECT_THROW(t.Predict(NAN, {}), std::invalid_argument);
+  EXPECT_EQ(t.Estimate().reference, before.reference);
+  EXPECT_EQ(t.Estimate().time, before.time);
+  // A gap longer than max_gap starts the two-step initialization again.
+  t.Predict(0.1 + o.max_gap + 1.0, {});
+  EXPECT_FALSE(t.IsInitialized());
+  t.Update(Cluster(30, 0, 4.1, 10));
+  EXPECT_NEAR(t.Estimate().reference.x(), 30.2, 1e-9);
+  t.Predict(4.2, {});
+  t.Update(Cluster(30, 0, 4.2, 10));
+  EXPECT_TRUE(t.IsInitialized());
+  EXPECT_LT(std::abs(t.Estimate().speed), 1.5);
+}

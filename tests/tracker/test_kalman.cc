@@ -109,3 +109,23 @@ TEST(MeanPointKalman, MissedDetectionPredictsOnly) {
   EXPECT_GT(e.covariance(0, 0), var0);
   EXPECT_EQ(e.num_points, 0);
 }
+
+TEST(MeanPointKalman, TimeReversalAndLongGaps) {
+  for (auto model : {st::MeanPointKalman::Model::kConstantVelocity, st::MeanPointKalman::Model::kCtrv}) {
+    st::MeanPointKalman f(model, {}, 0);
+    std::mt19937_64 rng(2);
+    for (int k = 0; k < 10; ++k) {
+      f.Predict(0.1 * k, {});
+      f.Update(Blob(st::Vec2(1.0 * k, 0), 0.1 * k, rng));
+    }
+    const st::Vec2 ref = f.Estimate().reference;
+    f.Predict(0.85, {});  // within time_tolerance: kept
+    EXPECT_EQ(f.Estimate().reference, ref);
+    EXPECT_THROW(f.Predict(0.2, {}), std::invalid_argument);
+    EXPECT_EQ(f.Estimate().reference, ref);
+    f.Predict(20.0, {});  // beyond max_gap: re-initialize
+    EXPECT_FALSE(f.IsInitialized());
+    f.Update(Blob(st::Vec2(50, 3), 20.0, rng));
+    EXPECT_NEAR(f.Estimate().reference.x(), 50.0, 0.2);
+  }
+}

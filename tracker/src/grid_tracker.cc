@@ -74,6 +74,9 @@ std::string GridTrackerOptions::Validate() const {
   Check(e, Finite(init_yaw_rate_sigma) && init_yaw_rate_sigma >= 0.0, "init_yaw_rate_sigma",
         "must be finite and >= 0");
   Check(e, Finite(min_init_dt) && min_init_dt >= 0.0, "min_init_dt", "must be finite and >= 0");
+  Check(e, Finite(max_gap) && max_gap > 0.0, "max_gap", "must be a finite number > 0");
+  Check(e, Finite(time_tolerance) && time_tolerance >= 0.0, "time_tolerance",
+        "must be finite and >= 0");
   Check(e, num_threads >= 0 && num_threads <= 256, "num_threads", "must be in [0, 256]");
   if (Finite(hit_probability) && hit_probability > 0.5 && hit_probability < 1.0 &&
       Finite(log_odds_max) && log_odds_max > 0.0) {
@@ -188,7 +191,7 @@ class GridTrackerImpl {
 };
 
 void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
-  if (!std::isfinite(t)) return;
+  if (!std::isfinite(t)) throw std::invalid_argument("grid: Predict time is not finite");
   if (!has_time) {
     has_time = true;
     time = t;
@@ -196,13 +199,31 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
     return;
   }
   const double dt = t - time;
+  if (dt < -opt.time_tolerance)
+    throw std::invalid_argument("grid: Predict to time " + std::to_string(t) +
+                                " s, earlier than the track time " + std::to_string(time) + " s");
+  if (dt < 0.0) return;  // overlapping sweeps: keep the state at the track time
+  if (dt > opt.max_gap) {
+    // Too long without data: drop the state and start the two-step initialization again.
+    stage = 0;
+    particles.clear();
+    offset_hist.clear();
+    next.clear();
+    last_points.clear();
+    num_points = 0;
+    last_ess = 0.0;
+    time = t;
+    last_ego = ego;
+    ++step;
+    return;
+  }
   const Pose2 old_T_new = EgoDelta(ego, dt);
   const Pose2 new_T_old = old_T_new.Inverse();
   const Eigen::Matrix2d new_R_old = new_T_old.Rotation();
   const Vec2 new_t_old = new_T_old.Translation();
   ++step;
   if (stage >= 2) {
-    const double adt = std::abs(dt);
+    const double adt = dt;
     const double h = 0.5 * adt * adt;
     const uint64_t s0 = seed ^ kPredictSalt;
     ForParticles(static_cast<int>(particles.size()), [&](int i) {

@@ -29,6 +29,9 @@ std::string KalmanOptions::Validate() const {
   Check(e, positive(init_yaw_rate_sigma), "init_yaw_rate_sigma", "must be a finite number > 0");
   Check(e, std::isfinite(min_init_dt) && min_init_dt >= 0.0, "min_init_dt",
         "must be a finite number >= 0");
+  Check(e, positive(max_gap), "max_gap", "must be a finite number > 0");
+  Check(e, std::isfinite(time_tolerance) && time_tolerance >= 0.0, "time_tolerance",
+        "must be a finite number >= 0");
   return e.str();
 }
 
@@ -103,7 +106,21 @@ void MeanPointKalman::Predict(double t, const EgoMotion& ego) {
     last_ego_ = ego;
     return;
   }
+  if (!std::isfinite(t)) throw std::invalid_argument(Name() + ": Predict time is not finite");
   const double dt = t - time_;
+  if (dt < -options_.time_tolerance)
+    throw std::invalid_argument(Name() + ": Predict to time " + std::to_string(t) +
+                                " s, earlier than the track time " + std::to_string(time_) + " s");
+  if (dt < 0.0) return;  // overlapping sweeps: keep the state at the track time
+  if (dt > options_.max_gap) {
+    // Too long without data: start over with the two-step initialization.
+    stage_ = 0;
+    last_points_.clear();
+    num_points_ = 0;
+    time_ = t;
+    last_ego_ = ego;
+    return;
+  }
   const Pose2 new_T_old = EgoDelta(ego, dt).Inverse();
   if (stage_ >= 2) {
     const Vec2 old_pos(x_(0), x_(1));

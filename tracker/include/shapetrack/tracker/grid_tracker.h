@@ -61,6 +61,12 @@ struct GridTrackerOptions {
   double init_speed_sigma = 1.5;    ///< m/s, spread of v around v0
   double init_yaw_rate_sigma = 0.2; ///< rad/s, spread of omega around 0
   double min_init_dt = 1e-3;        ///< s; a second scan closer in time re-does the first step
+  /// s; a Predict further ahead than this drops the track state and starts the two-step
+  /// initialization again (predicting a car seconds ahead at its old speed helps nobody).
+  double max_gap = 3.0;
+  /// s; a Predict up to this much earlier than the track time (overlapping sweeps of two
+  /// scanners) keeps the state as it is; earlier than that is an error.
+  double time_tolerance = 0.1;
   // --- speed (issue 7) ---
   int num_threads = 1;              ///< threads for the particles; 0 = all cores
   bool share_maps = true;           ///< copy-on-write tiles; false = deep copies (baseline)
@@ -81,6 +87,8 @@ class GridTracker : public ObjectTracker {
   GridTracker& operator=(GridTracker&&) noexcept;
 
   std::string Name() const override { return "grid"; }
+  /// Throws std::invalid_argument if t is not finite or more than time_tolerance earlier than
+  /// the track time (state unchanged).
   void Predict(double t, const EgoMotion& ego) override;
   void Update(const std::vector<ScanPoint>& points) override;
   bool IsInitialized() const override;

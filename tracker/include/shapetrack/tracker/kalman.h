@@ -23,6 +23,8 @@ struct KalmanOptions {
   double init_yaw_sigma = 0.3;      ///< rad, initial 1-sigma of the yaw (CTRV)
   double init_yaw_rate_sigma = 0.3; ///< rad/s, initial 1-sigma of the yaw rate (CTRV)
   double min_init_dt = 1e-3;        ///< s; a second scan closer in time re-does the first step
+  double max_gap = 3.0;             ///< s; a longer Predict restarts the two-step initialization
+  double time_tolerance = 0.1;      ///< s; Predict this much into the past keeps the state, more throws
 
   /// Empty if valid, else "field: message; field: message".
   std::string Validate() const;
@@ -37,6 +39,8 @@ class MeanPointKalman : public ObjectTracker {
 
   /// "kf" for the constant-velocity KF, "ekf" for the CTRV EKF.
   std::string Name() const override;
+  /// Throws std::invalid_argument if t is not finite or more than time_tolerance earlier than
+  /// the track time (state unchanged).
   void Predict(double t, const EgoMotion& ego) override;
   void Update(const std::vector<ScanPoint>& points) override;
   bool IsInitialized() const override { return stage_ >= 2; }
