@@ -43,7 +43,11 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
     s.ego.yaw_rate = w;
     log.sweeps.push_back(s);
   }
-  const double first_period = ends.size() > 1 ? ends[1] - ends[0] : 0.0;
+  // One row gives no sweep period: the sweep would be empty and every point silently dropped.
+  if (ends.size() < 2)
+    throw tracker::InputError(ego_csv, ego.Line(0),
+                              "only one ego row: at least 2 are needed (the sweep period is the time between rows)");
+  const double first_period = ends[1] - ends[0];
   for (std::size_t i = 0; i < log.sweeps.size(); ++i) {
     const double start = i == 0 ? ends[0] - first_period : ends[i - 1];
     log.sweeps[i].start_time = log.sweeps[i].ego.start_time = start;

@@ -124,7 +124,7 @@ namespace shapetrack::fuzz {
 /// eval::ReadRecordedLog, the reader `shapetrack track` uses, on a scans.csv and an ego.csv
 /// written to temporary files: the input is "SCANS\x1eEGO" (no \x1e: the whole input is
 /// scans.csv with a fixed valid ego.csv). Either a log comes back — sweeps in increasing time,
-/// every point finite, inside its sweep and counted — or a tracker::InputError whose message
+/// every point with a finite time, inside its sweep and counted — or a tracker::InputError whose message
 /// starts with one of the two file names. Anything else (another exception, a crash) fails.
 inline std::string CheckRecordedLogBytes(const uint8_t* data, std::size_t size) {
   const std::string input(reinterpret_cast<const char*>(data), size);
@@ -151,7 +151,9 @@ inline std::string CheckRecordedLogBytes(const uint8_t* data, std::size_t size) 
       for (const auto& scan : sweep.scans)
         for (const auto& p : scan.points) {
           ++points;
-          if (!std::isfinite(p.time) || !p.p_vehicle.allFinite()) problem = "non-finite point in a sweep";
+          // Non-finite coordinates pass on: the Pipeline drops and counts them
+          // (dropped_invalid_points). A non-finite time cannot be placed in a sweep.
+          if (!std::isfinite(p.time)) problem = "non-finite time in a sweep";
           if (p.time < sweep.start_time || p.time >= sweep.end_time) problem = "point outside its sweep";
         }
     }

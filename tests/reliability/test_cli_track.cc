@@ -85,6 +85,9 @@ std::vector<BadRecording> Cases() {
       {"ego_not_a_number", "ego.csv",
        [](std::vector<std::string>& l) { l[2] = std::regex_replace(l[2], std::regex(",[^,]*,"), ",fast,"); },
        "FILE:3: column 'speed': 'fast' is not a number"},
+      // Found by fuzz_recorded_log: one ego row made an empty sweep and dropped every point.
+      {"ego_single_row", "ego.csv", [](std::vector<std::string>& l) { l.resize(2); },
+       "FILE:2: only one ego row"},
       {"ego_no_rows", "ego.csv", [](std::vector<std::string>& l) { l.resize(1); }, "FILE: no ego motion rows"},
   };
 }
