@@ -455,6 +455,12 @@ std::vector<tracker::SensorInfo> Simulation::Sensors() const {
     info.max_range = s.max_range;
     info.range_sigma = std::hypot(s.range_sigma, s.range_resolution / std::sqrt(12.0));
     info.azimuth_sigma = s.azimuth_jitter;
+    // Vertical geometry, so the pipeline's ground removal matches this mount (layer l of a
+    // ScanPoint indexes s.layers).
+    info.mount_height = s.z;
+    info.pitch = s.pitch;
+    info.layer_elevation.clear();
+    for (const LayerSpec& l : s.layers) info.layer_elevation.push_back(l.elevation);
     out.push_back(info);
   }
   return out;

@@ -410,5 +410,18 @@ TEST(Recorder, RowsAreFormatFixedOfTheFrameValues) {
   EXPECT_EQ(rec.TruthCsv(), truth);
   EXPECT_GT(scans.size(), 10000u);
 }
+TEST(Sensor, SensorInfoCarriesTheVerticalMount) {
+  // The pipeline's ground removal reads mount height, pitch and layer elevations from here.
+  const ScenarioSpec spec = Load(
+      "duration: 0.04\nsensors:\n  - {x: 1, y: 0, z: 0.8, yaw_deg: 0, pitch_deg: -1}\n");
+  Simulation sim(spec, 1);
+  const auto sensors = sim.Sensors();
+  ASSERT_EQ(sensors.size(), 1u);
+  EXPECT_DOUBLE_EQ(sensors[0].mount_height, 0.8);
+  EXPECT_NEAR(sensors[0].pitch, -M_PI / 180.0, 1e-12);
+  ASSERT_EQ(sensors[0].layer_elevation.size(), spec.sensors[0].layers.size());
+  for (std::size_t l = 0; l < spec.sensors[0].layers.size(); ++l)
+    EXPECT_DOUBLE_EQ(sensors[0].layer_elevation[l], spec.sensors[0].layers[l].elevation);
+}
 }  // namespace
 }  // namespace shapetrack::sim
