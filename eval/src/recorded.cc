@@ -43,11 +43,7 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
     s.ego.yaw_rate = w;
     log.sweeps.push_back(s);
   }
-  // One row gives no sweep period: the sweep would be empty and every point silently dropped.
-  if (ends.size() < 2)
-    throw tracker::InputError(ego_csv, ego.Line(0),
-                              "only one ego row: at least 2 are needed (the sweep period is the time between rows)");
-  const double first_period = ends[1] - ends[0];
+  const double first_period = ends.size() > 1 ? ends[1] - ends[0] : 0.0;
   for (std::size_t i = 0; i < log.sweeps.size(); ++i) {
     const double start = i == 0 ? ends[0] - first_period : ends[i - 1];
     log.sweeps[i].start_time = log.sweeps[i].ego.start_time = start;
@@ -55,6 +51,10 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
 
   const tracker::CsvTable scans = tracker::CsvTable::Read(
       scans_csv, {"time", "sensor", "layer", "azimuth", "range", "x", "y"});
+  // One ego row gives no sweep period: its sweep would be empty and every point silently dropped.
+  if (ends.size() < 2)
+    throw tracker::InputError(ego_csv, ego.Line(0),
+                              "only one ego row: at least 2 are needed (the sweep period is the time between rows)");
   std::set<int> ids;
   std::vector<std::map<int, std::vector<tracker::ScanPoint>>> by_sweep(log.sweeps.size());
   for (std::size_t r = 0; r < scans.rows(); ++r) {
