@@ -24,6 +24,8 @@ struct BadScenario {
   std::string message;   ///< expected part of the message
 };
 
+void PrintTo(const BadScenario& c, std::ostream* os) { *os << c.name; }
+
 std::string Seg(const std::string& segments) {
   return "duration: 3\nobjects:\n  - id: a\n    shape: car\n    motion:\n      start: {x: 20, y: 0, speed: 10}\n"
          "      segments:\n" + segments;
@@ -136,14 +138,15 @@ TEST(BadScenarioFiles, FolderInsteadOfFileIsBadInput) {
 }
 
 // A huge file: either refused up front with a clear message, or read; never a crash or an
-// out-of-memory kill. 64 MiB of objects is far beyond any real scenario.
+// out-of-memory kill. 20 MiB of objects is far beyond any real scenario (while unlimited,
+// yaml-cpp spends about a minute on it).
 TEST(BadScenarioFiles, HugeFileIsRefusedWithAClearMessage) {
   const std::string dir = FreshDir("huge-file");
   const std::string file = dir + "/huge.yaml";
   std::string yaml = "duration: 5\nobjects:\n";
   const std::string row = "  - {id: oXXXXXXXX, shape: car, motion: {start: {x: 100, y: 100, speed: 1}}}\n";
-  yaml.reserve(64u << 20);
-  for (int i = 0; yaml.size() < (64u << 20); ++i) yaml += row;
+  yaml.reserve(20u << 20);
+  while (yaml.size() < (20u << 20)) yaml += row;
   WriteFile(file, yaml);
   const ProcessResult r = RunShapetrack({"validate", file});
   EXPECT_EQ(r.signal, 0) << r.Describe();

@@ -92,6 +92,8 @@ std::vector<BadRecording> Cases() {
   };
 }
 
+void PrintTo(const BadRecording& c, std::ostream* os) { *os << c.name; }
+
 class BadRecordingTest : public ::testing::TestWithParam<BadRecording> {};
 
 TEST_P(BadRecordingTest, TrackGivesFileLineMessageAndExit2) {
