@@ -77,6 +77,9 @@ std::string BoxTrackerOptions::Validate() const {
     if (!(v > 0.0) || !std::isfinite(v)) e << name << ": must be a positive number; ";
   };
   positive("fit_angle_step", fit_angle_step);
+  positive("max_gap", max_gap);
+  if (!(time_tolerance >= 0.0) || !std::isfinite(time_tolerance))
+    e << "time_tolerance: must be a finite number >= 0; ";
   if (fit_angle_step > M_PI / 4.0) e << "fit_angle_step: must be <= pi/4; ";
   positive("closeness_d0", closeness_d0);
   positive("min_extent", min_extent);
@@ -171,9 +174,20 @@ void BoxTracker::Predict(double t, const EgoMotion& ego) {
     has_time_ = true;
     return;
   }
+  if (!std::isfinite(t)) throw std::invalid_argument("box: Predict time is not finite");
   const double dt = t - time_;
+  if (dt < -options_.time_tolerance)
+    throw std::invalid_argument("box: Predict to time " + std::to_string(t) +
+                                " s, earlier than the track time " + std::to_string(time_) + " s");
+  if (dt <= 0.0) return;  // overlapping sweeps: keep the state at the track time
   time_ = t;
-  if (stage_ == 0 || dt == 0.0) return;
+  if (dt > options_.max_gap) {
+    // Too long without data: start over with the two-step initialization.
+    stage_ = 0;
+    num_points_ = 0;
+    return;
+  }
+  if (stage_ == 0) return;
   // Ego compensation: the new vehicle frame seen from the old one is CtrvDelta over dt.
   const Pose2 new_T_old = CtrvDelta(ego.speed, ego.yaw_rate, dt).Inverse();
   if (stage_ == 1) {
@@ -248,7 +262,12 @@ Vec2 BoxTracker::MeasuredCenter(const LShapeFit& fit, double yaw, double length,
   return a * h + b * nrm;
 }
 
-void BoxTracker::Update(const std::vector<ScanPoint>& points) {
+void BoxTracker::Update(const std::vector<ScanPoint>& input) {
+  // Non-finite returns are dropped (and not counted); none left is a missed detection.
+  std::vector<ScanPoint> points;
+  points.reserve(input.size());
+  for (const ScanPoint& p : input)
+    if (std::isfinite(p.time) && p.p_vehicle.allFinite()) points.push_back(p);
   num_points_ = static_cast<int>(points.size());
   if (points.empty()) return;  // missed detection: the prediction stands
   if (!has_time_) {

@@ -86,6 +86,13 @@ PipelineOutput Pipeline::Process(const std::vector<Scan>& scans, const EgoMotion
   if (!std::isfinite(ego.speed) || !std::isfinite(ego.yaw_rate) || !std::isfinite(ego.start_time) ||
       !std::isfinite(ego.end_time))
     throw std::invalid_argument("Pipeline::Process: ego motion has a non-finite field");
+  // Sweeps arrive in time order; an older or repeated sweep would predict tracks backwards.
+  if (has_previous_sweep_ && !(ego.end_time > previous_end_time_))
+    throw std::invalid_argument("Pipeline::Process: sweep ending at time " + std::to_string(ego.end_time) +
+                                " s is not after the previous sweep (ending at time " +
+                                std::to_string(previous_end_time_) + " s)");
+  has_previous_sweep_ = true;
+  previous_end_time_ = ego.end_time;
   const MergedScan merged = MergeScans(scans, sensors_);
   const std::vector<ScanPoint>& points = merged.scan.points;
   // Sweep reference time: the mean point timestamp (robust to scanners with offset sweeps);

@@ -47,6 +47,8 @@ struct BoxTrackerOptions {
   double init_baseline = 0.1;
   double min_init_speed = 0.5;     ///< m/s; below, Psi0 is the box's long axis, not the motion
   double min_heading_extent = 1.0; ///< m; smaller boxes (pedestrians) give no heading measurement
+  double max_gap = 3.0;            ///< s; a longer Predict restarts the two-step initialization
+  double time_tolerance = 0.1;     ///< s; Predict this much into the past keeps the state, more throws
   double flip_speed = 0.5;         ///< m/s; an estimated speed below -this flips the heading by pi
   // --- extent filter ---
   double extent_grow = 0.3;        ///< 0..1: weight of a larger measured extent

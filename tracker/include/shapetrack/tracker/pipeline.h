@@ -70,6 +70,8 @@ class Pipeline {
   std::vector<SensorInfo> sensors_;
   PipelineOptions options_;
   std::unique_ptr<TrackManager> manager_;
+  bool has_previous_sweep_ = false;
+  double previous_end_time_ = 0.0;  ///< end of the last processed sweep's ego interval
 };
 
 }  // namespace shapetrack::tracker
