@@ -246,4 +246,15 @@ Polygon UnionOutline(const std::vector<Polygon>& polygons) {
   return Normalized(clean);
 }
 
+double OverlapArea(const Polygon& a, const Polygon& b) {
+  BPolygon pa = ToBoost(a), pb = ToBoost(b);
+  bg::correct(pa);
+  bg::correct(pb);
+  std::vector<BPolygon> inter;
+  bg::intersection(pa, pb, inter);
+  double area = 0.0;
+  for (const BPolygon& q : inter) area += bg::area(q);
+  return area;
+}
+
 }  // namespace shapetrack::sim

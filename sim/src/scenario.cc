@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <random>
 #include <tuple>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -27,6 +29,7 @@ using tracker::Pose2;
 using tracker::Vec2;
 
 namespace {
+
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
@@ -66,6 +69,49 @@ class Loader {
   }
   std::string file_;
 };
+
+constexpr double kMaxSpeed = 200.0;  // m/s, bound of every speed in a scenario
+
+// Location (1-based line and column) and description of the first NUL byte or invalid UTF-8
+// sequence in `text`; empty message if the text is clean.
+struct TextProblem { int line = 0, column = 0; std::string message; };
+TextProblem FindBadText(const std::string& text) {
+  TextProblem p;
+  int line = 1, col = 1;
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = b[i];
+    std::size_t len = 0;
+    if (c == 0) {
+      p = {line, col, "the file contains a NUL byte (binary data, not a YAML text file)"};
+      return p;
+    }
+    if (c < 0x80) len = 1;
+    else if (c >= 0xC2 && c <= 0xDF) len = 2;
+    else if (c >= 0xE0 && c <= 0xEF) len = 3;
+    else if (c >= 0xF0 && c <= 0xF4) len = 4;
+    bool good = len > 0 && i + len <= n;
+    for (std::size_t k = 1; good && k < len; ++k) good = (b[i + k] & 0xC0) == 0x80;
+    if (good && len == 3) {
+      if (c == 0xE0 && b[i + 1] < 0xA0) good = false;  // overlong
+      if (c == 0xED && b[i + 1] >= 0xA0) good = false;  // surrogate
+    }
+    if (good && len == 4) {
+      if (c == 0xF0 && b[i + 1] < 0x90) good = false;
+      if (c == 0xF4 && b[i + 1] >= 0x90) good = false;
+    }
+    if (!good) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(c));
+      p = {line, col, std::string("the file is not valid UTF-8 (bad byte ") + hex + ")"};
+      return p;
+    }
+    if (c == '\n') { ++line; col = 1; } else { ++col; }
+    i += len;
+  }
+  return p;
+}
 
 bool IsNonFiniteText(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -476,7 +522,7 @@ bool ReadMotion(Loader& L, const YAML::Node& n, const std::string& path, MotionS
       double yaw = 0;
       ok = Number(L, s, "yaw_deg", &yaw, Between(-360, 360), kDeg) && ok;
       mo.start.yaw = tracker::WrapAngle(yaw);
-      ok = Number(L, s, "speed", &mo.start_speed, Between(0, 200)) && ok;
+      ok = Number(L, s, "speed", &mo.start_speed, Between(0, kMaxSpeed)) && ok;
       s.Finish();
     } else {
       m.Get("start");
@@ -489,7 +535,7 @@ bool ReadMotion(Loader& L, const YAML::Node& n, const std::string& path, MotionS
       bool sok = Number(L, s, "duration", &seg.duration, Bounds{0.0, 1e5, true, false}, 1.0, true);
       if (s.Has("speed")) {
         double sp_v = 0;
-        if (Number(L, s, "speed", &sp_v, Between(0, 200))) seg.set_speed = sp_v; else sok = false;
+        if (Number(L, s, "speed", &sp_v, Between(0, kMaxSpeed))) seg.set_speed = sp_v; else sok = false;
       } else {
         s.Get("speed");
       }
@@ -501,6 +547,10 @@ bool ReadMotion(Loader& L, const YAML::Node& n, const std::string& path, MotionS
         const double v1 = v0 + seg.acceleration * seg.duration;
         if (v1 < -1e-9) {
           L.Error(sn, sp, "speed becomes negative (" + Num(v1) + " m/s at the end of this segment)");
+          sok = false;
+        } else if (v1 > kMaxSpeed + 1e-9) {
+          L.Error(sn, sp, "speed exceeds the limit of " + Num(kMaxSpeed) + " m/s (" + Num(v1) +
+                              " m/s at the end of this segment)");
           sok = false;
         }
         v = std::max(0.0, v1);
@@ -518,7 +568,7 @@ bool ReadMotion(Loader& L, const YAML::Node& n, const std::string& path, MotionS
       double x = 0, y = 0;
       bool wok = Number(L, w, "x", &x, Between(-1e4, 1e4), 1.0, true);
       wok = Number(L, w, "y", &y, Between(-1e4, 1e4), 1.0, true) && wok;
-      wok = Number(L, w, "speed", &wp.speed, Between(0, 200), 1.0, true) && wok;
+      wok = Number(L, w, "speed", &wp.speed, Between(0, kMaxSpeed), 1.0, true) && wok;
       w.Finish();
       wp.position = Vec2(x, y);
       if (wok) mo.waypoints.push_back(wp); else ok = false;
@@ -737,6 +787,50 @@ bool ReadSensor(Loader& L, MapReader* own, MapReader* defaults, SensorSpec* s) {
   return ok;
 }
 
+// World-frame outline pieces of a body at t = 0.
+std::vector<Polygon> FootprintAtStart(const ObjectSpec& o) {
+  Pose2 pose = o.motion.start;
+  if (o.motion.kind == MotionSpec::Kind::kWaypoints && o.motion.waypoints.size() >= 2) {
+    const Vec2 a = o.motion.waypoints[0].position, b = o.motion.waypoints[1].position;
+    pose = Pose2{a.x(), a.y(), std::atan2(b.y() - a.y(), b.x() - a.x())};
+  }
+  std::vector<Polygon> out;
+  for (const ShapePart& part : o.shape.parts) {
+    Polygon w;
+    for (const Vec2& v : part.polygon) w.push_back(pose * v);
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+// Warns about each pair of bodies (objects, statics, ego) present at t = 0 whose outlines
+// overlap by more than a sliver (touching is fine).
+void WarnOverlapsAtStart(Loader& L, const ScenarioSpec& s,
+                         const std::vector<std::pair<YAML::Node, std::string>>& nodes) {
+  try {
+    std::vector<const ObjectSpec*> bodies{&s.ego};
+    std::vector<std::vector<Polygon>> prints{FootprintAtStart(s.ego)};
+    for (const ObjectSpec& o : s.objects) {
+      bodies.push_back(&o);
+      prints.push_back(o.appear <= 0.0 ? FootprintAtStart(o) : std::vector<Polygon>{});
+    }
+    for (std::size_t j = 1; j < bodies.size(); ++j) {
+      for (std::size_t i = 0; i < j; ++i) {
+        double area = 0.0;
+        for (const Polygon& a : prints[i]) {
+          for (const Polygon& b : prints[j]) area += OverlapArea(a, b);
+        }
+        if (area > 1e-4) {
+          L.Warn(nodes[j - 1].first, nodes[j - 1].second,
+                 "'" + bodies[i]->id + "' and '" + bodies[j]->id + "' overlap at t = 0 (" + Num(area) + " m^2)");
+        }
+      }
+    }
+  } catch (const std::exception&) {
+    // Geometry trouble here only costs a warning; the scenario itself was validated.
+  }
+}
+
 void ParseScenario(Loader& L, const YAML::Node& root, const std::string& default_name, ScenarioSpec* out, bool* ok_out) {
   MapReader m(L, root, "");
   if (!m.ok()) {
@@ -775,14 +869,16 @@ void ParseScenario(Loader& L, const YAML::Node& root, const std::string& default
   }
 
   std::set<std::string> ids;
+  std::vector<std::pair<YAML::Node, std::string>> object_nodes;  // parallel to s.objects
   ForEachItem(L, m.Get("objects"), "objects", [&](const YAML::Node& n, const std::string& p, std::size_t) {
     ObjectSpec o;
-    if (ReadObject(L, n, p, false, &o, &ids)) s.objects.push_back(o); else ok = false;
+    if (ReadObject(L, n, p, false, &o, &ids)) { s.objects.push_back(o); object_nodes.emplace_back(n, p); } else ok = false;
   });
   ForEachItem(L, m.Get("statics"), "statics", [&](const YAML::Node& n, const std::string& p, std::size_t) {
     ObjectSpec o;
-    if (ReadObject(L, n, p, true, &o, &ids)) s.objects.push_back(o); else ok = false;
+    if (ReadObject(L, n, p, true, &o, &ids)) { s.objects.push_back(o); object_nodes.emplace_back(n, p); } else ok = false;
   });
+  if (ok) WarnOverlapsAtStart(L, s, object_nodes);
 
   // Sensors.
   std::optional<MapReader> defaults;
@@ -980,6 +1076,10 @@ LoadResult LoadScenarioString(const std::string& yaml, const std::string& name) 
   LoadResult result;
   Loader L(name);
   YAML::Node root;
+  if (const TextProblem bad = FindBadText(yaml); !bad.message.empty()) {
+    result.errors.push_back(Diagnostic{name, bad.line, bad.column, "", bad.message});
+    return result;
+  }
   try {
     root = YAML::Load(yaml);
   } catch (const YAML::DeepRecursion& e) {
@@ -1010,11 +1110,23 @@ LoadResult LoadScenarioString(const std::string& yaml, const std::string& name) 
   return result;
 }
 
+// Scenario files larger than this are refused before reading (see docs/scenarios.md).
+constexpr std::uintmax_t kMaxScenarioFileBytes = 8u << 20;
+
 LoadResult LoadScenarioFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     LoadResult r;
     r.errors.push_back(Diagnostic{path, 0, 0, "", "cannot open the file"});
+    return r;
+  }
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxScenarioFileBytes) {
+    LoadResult r;
+    r.errors.push_back(Diagnostic{path, 1, 1, "", "the file is too large (" + std::to_string(size) +
+                                                      " bytes; the limit is " + std::to_string(kMaxScenarioFileBytes) +
+                                                      " bytes = 8 MiB)"});
     return r;
   }
   std::ostringstream ss;

@@ -35,4 +35,8 @@ bool IsStrictlyConvex(const tracker::Polygon& polygon, double eps = 1e-9);
 /// Throws std::invalid_argument if the union is not a single polygon without holes.
 tracker::Polygon UnionOutline(const std::vector<tracker::Polygon>& polygons);
 
+/// Area of the intersection of two simple polygons (any orientation; Boost.Geometry); 0 if
+/// they are disjoint or only touch.
+double OverlapArea(const tracker::Polygon& a, const tracker::Polygon& b);
+
 }  // namespace shapetrack::sim
