@@ -89,11 +89,15 @@ void BM_PipelineSweep(benchmark::State& state) {
   Pipeline pipeline(name, TrackerOptions{}, PipelineOptions{}, sensors, 1);
   std::mt19937_64 rng(3);
   double t = 0.0;
-  const EgoMotion ego{0.0, 0.04, 0.0, 0.0};
-  for (int k = 0; k < 25; ++k, t += 0.04) pipeline.Process(SyntheticSweep(static_cast<int>(state.range(0)), t, rng), ego);
+  // Standing ego; each sweep's interval follows the previous one (the pipeline refuses sweeps
+  // out of time order).
+  auto ego_at = [](double t0) { return EgoMotion{t0, t0 + 0.04, 0.0, 0.0}; };
+  for (int k = 0; k < 25; ++k, t += 0.04)
+    pipeline.Process(SyntheticSweep(static_cast<int>(state.range(0)), t, rng), ego_at(t));
   for (auto _ : state) {
     state.PauseTiming();  // scene generation is not the pipeline's cost
     const std::vector<Scan> sweep = SyntheticSweep(static_cast<int>(state.range(0)), t, rng);
+    const EgoMotion ego = ego_at(t);
     t += 0.04;
     state.ResumeTiming();
     benchmark::DoNotOptimize(pipeline.Process(sweep, ego));

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <unistd.h>
 #include <regex>
 #include <string>
 #include <vector>
@@ -17,10 +18,11 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// A simulated recording, made once for the whole suite.
+// A simulated recording, made once per test process: ctest runs the cases as parallel
+// processes, so each makes its own folder instead of racing on a shared one.
 const std::string& Recording() {
   static const std::string dir = [] {
-    const std::string root = FreshDir("track-recording");
+    const std::string root = FreshDir("track-recording-" + std::to_string(::getpid()));
     WriteFile(root + "/short.yaml", ShortScenarioYaml(1.0));
     const ProcessResult r = RunShapetrack({"simulate", root + "/short.yaml", "--out", root + "/sim", "--seed", "4"});
     if (r.exit_code != 0) ADD_FAILURE() << r.Describe();
