@@ -7,20 +7,10 @@
 #include "shapetrack/tracker/factory.h"
 #include "shapetrack/tracker/random.h"
 #include "shapetrack/tracker/scan_merge.h"
+#include "option_errors.h"
 
 namespace shapetrack::tracker {
 namespace {
-
-void AppendPrefixed(std::string& out, const std::string& prefix, const std::string& errors) {
-  std::size_t start = 0;
-  while (start < errors.size()) {
-    std::size_t end = errors.find("; ", start);
-    if (end == std::string::npos) end = errors.size();
-    if (!out.empty()) out += "; ";
-    out += prefix + "." + errors.substr(start, end - start);
-    start = end + 2;
-  }
-}
 
 // The trackers that model the scanner geometry get the mount poses unless the caller set them.
 TrackerOptions WithSensors(TrackerOptions options, const std::vector<SensorInfo>& sensors) {

@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "option_errors.h"
+
 namespace shapetrack::tracker {
 namespace {
 
@@ -12,18 +14,6 @@ std::string Join(std::ostringstream& e) {
   std::string s = e.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
-}
-
-void Prefixed(std::ostringstream& e, const std::string& prefix, const std::string& problems) {
-  if (problems.empty()) return;
-  // Each "field: message" of a member gets the member's key path in front.
-  std::size_t start = 0;
-  while (start < problems.size()) {
-    std::size_t end = problems.find("; ", start);
-    if (end == std::string::npos) end = problems.size();
-    e << prefix << "." << problems.substr(start, end - start) << "; ";
-    start = end + 2;
-  }
 }
 
 }  // namespace
@@ -35,11 +25,11 @@ std::string GroundOptions::Validate() const {
 }
 
 std::string SegmentationOptions::Validate() const {
-  std::ostringstream e;
-  Prefixed(e, "ground", ground.Validate());
-  Prefixed(e, "dbscan", dbscan.Validate());
-  if (min_segment_points < 1) e << "min_segment_points: must be >= 1; ";
-  return Join(e);
+  std::string out;
+  AppendPrefixed(out, "ground", ground.Validate());
+  AppendPrefixed(out, "dbscan", dbscan.Validate());
+  if (min_segment_points < 1) out += std::string(out.empty() ? "" : "; ") + "min_segment_points: must be >= 1";
+  return out;
 }
 
 double ReturnHeight(const ScanPoint& p, const SensorInfo& sensor) {
