@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "batch_files.h"
 #include "shapetrack/eval/montecarlo.h"
 #include "shapetrack/eval/statistics.h"
 #include "shapetrack/eval/writers.h"
@@ -20,6 +21,27 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using nlohmann::ordered_json;
 
+namespace internal {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw tracker::InputError(path, 0, "cannot read file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string RunFileName(int run) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "run-%06d.json", run);
+  return buf;
+}
+
+}  // namespace internal
+
+using internal::ReadFile;
+using internal::RunFileName;
+
 uint64_t MonteCarloRunSeed(uint64_t batch_seed, int index) {
   return tracker::DeriveSeed(batch_seed, "mc-run", static_cast<uint64_t>(index));
 }
@@ -29,14 +51,6 @@ namespace {
 const char* kSceneObject = "_scene";
 
 bool IsTimingMetric(const std::string& name) { return name.rfind("update_ms", 0) == 0; }
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw tracker::InputError(path, 0, "cannot read file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 json ParseJson(const std::string& text, const std::string& path) {
   try {
@@ -54,12 +68,6 @@ T Get(const json& j, const char* key, const std::string& path) {
   } catch (const json::exception& e) {
     throw tracker::InputError(path, 0, std::string("key '") + key + "': " + e.what());
   }
-}
-
-std::string RunFileName(int run) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "run-%06d.json", run);
-  return buf;
 }
 
 ordered_json SummaryToJson(const Summary& s) {

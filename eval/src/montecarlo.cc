@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "batch_files.h"
 #include "shapetrack/eval/statistics.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/scenario.h"
@@ -27,23 +28,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using nlohmann::ordered_json;
 
-namespace {
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw tracker::InputError(path, 0, "cannot read file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string RunFileName(int run) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "run-%06d.json", run);
-  return buf;
-}
-
-}  // namespace
+using internal::ReadFile;
+using internal::RunFileName;
 
 void MonteCarloOptions::Validate() const {
   if (runs < 1) throw std::invalid_argument("runs: must be >= 1");

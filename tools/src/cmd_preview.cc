@@ -8,6 +8,7 @@
 
 #include "command.h"
 #include "render_args.h"
+#include "scenario_args.h"
 #include "shapetrack/render/scene.h"
 #include "shapetrack/render/video.h"
 #include "shapetrack/sim/recorder.h"
@@ -19,10 +20,7 @@ struct PreviewArgs {
   std::string scenario;
   std::string out;
   double at = 0.0;
-  std::string size = "1280x720";
-  std::string follow = "fixed";
-  uint64_t seed = 1;
-  bool beams = false;
+  ViewArgs view;
 };
 
 void AddPreview(CLI::App& app, int& exit_code) {
@@ -31,30 +29,20 @@ void AddPreview(CLI::App& app, int& exit_code) {
   cmd->add_option("scenario", args->scenario, "scenario YAML file")->required();
   cmd->add_option("--out", args->out, "output PNG file")->required();
   cmd->add_option("--at", args->at, "time in s")->capture_default_str();
-  cmd->add_option("--size", args->size, "image size WxH")->capture_default_str();
-  cmd->add_option("--follow", args->follow, "camera: fixed (whole scene), ego, or an object id")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "simulation seed")->capture_default_str();
-  cmd->add_flag("--beams", args->beams, "draw the laser beams of the last sweep");
+  AddViewArgs(*cmd, args->view, "fixed", "simulation seed", "draw the laser beams of the last sweep");
   cmd->callback([args, &exit_code]() {
     render::CanvasOptions canvas_options;
     try {
-      render::ParseSize(args->size, canvas_options.width, canvas_options.height);
+      render::ParseSize(args->view.size, canvas_options.width, canvas_options.height);
       canvas_options.Validate();
     } catch (const std::invalid_argument& e) {
       throw BadInput(std::string("preview: --size: ") + e.what());
     }
-    const sim::LoadResult loaded = sim::LoadScenarioFile(args->scenario);
-    for (const auto& w : loaded.warnings) std::fprintf(stderr, "warning: %s\n", w.ToString().c_str());
-    if (!loaded.scenario) {
-      std::string msg;
-      for (const auto& e : loaded.errors) msg += (msg.empty() ? "" : "\n") + e.ToString();
-      throw BadInput(msg);
-    }
-    const sim::ScenarioSpec& spec = *loaded.scenario;
+    const sim::ScenarioSpec spec = LoadScenarioArg(args->scenario);
     if (!(args->at >= 0.0) || args->at > spec.duration + 1e-9)
       throw BadInput("preview: --at " + std::to_string(args->at) + " is outside the scenario [0, " +
                      std::to_string(spec.duration) + "] s");
-    sim::Simulation sim(spec, args->seed);
+    sim::Simulation sim(spec, args->view.seed);
     sim::SimulationRecorder recorder(sim, spec);
     // Simulate up to T (the sweep that contains T, so its points are shown).
     while (!sim.Done()) {
@@ -68,8 +56,8 @@ void AddPreview(CLI::App& app, int& exit_code) {
     AddScenarioLayout(spec, sim, record);
     render::FrameOptions fo;
     fo.label_objects = true;
-    fo.draw_beams = args->beams;
-    fo.camera = render::CameraFromString(args->follow);
+    fo.draw_beams = args->view.beams;
+    fo.camera = render::CameraFromString(args->view.follow);
     try {
       fo.Validate();
     } catch (const std::invalid_argument& e) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "command.h"
+#include "scenario_args.h"
 #include "shapetrack/sim/recorder.h"
 #include "shapetrack/sim/scenario.h"
 
@@ -26,14 +27,7 @@ void AddSimulate(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", args->seed, "run seed (sensor noise, dropouts, clutter, ego noise)");
   cmd->add_flag("--perturb", args->perturb, "draw the scenario's Monte-Carlo perturbations from the seed");
   cmd->callback([args, &exit_code]() {
-    const sim::LoadResult loaded = sim::LoadScenarioFile(args->scenario);
-    for (const auto& w : loaded.warnings) std::fprintf(stderr, "warning: %s\n", w.ToString().c_str());
-    if (!loaded.scenario) {
-      std::string msg;
-      for (const auto& e : loaded.errors) msg += (msg.empty() ? "" : "\n") + e.ToString();
-      throw BadInput(msg);
-    }
-    sim::ScenarioSpec spec = *loaded.scenario;
+    sim::ScenarioSpec spec = LoadScenarioArg(args->scenario);
     if (args->perturb) spec = sim::ApplyPerturbations(spec, args->seed);
     sim::SimulateToFolder(spec, args->seed, args->out);
     std::fprintf(stderr, "simulate: %s -> %s (seed %llu)\n", args->scenario.c_str(), args->out.c_str(),

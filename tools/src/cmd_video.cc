@@ -9,6 +9,7 @@
 #include "command.h"
 #include "render_args.h"
 #include "run_args.h"
+#include "scenario_args.h"
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/render/video.h"
 
@@ -21,10 +22,7 @@ struct VideoArgs {
   std::string out;
   std::string keep;
   double fps = 25.0;
-  std::string size = "1280x720";
-  std::string follow = "ego";
-  uint64_t seed = 1;
-  bool beams = false;
+  ViewArgs view_args;
   double view = 0.0;
   std::string preset = "ultrafast";
   int crf = 23;
@@ -38,12 +36,9 @@ void AddVideo(CLI::App& app, int& exit_code) {
   cmd->add_option("--run", args->run_dir, "re-render this recorded run folder instead")->check(CLI::ExistingDirectory);
   cmd->add_option("--out", args->out, "output .mp4 file")->required();
   cmd->add_option("--fps", args->fps, "frames per second (the video plays in real time)")->capture_default_str();
-  cmd->add_option("--size", args->size, "frame size WxH (even numbers)")->capture_default_str();
-  cmd->add_option("--follow", args->follow, "camera: ego, fixed (whole scene) or an object id")->capture_default_str();
+  AddViewArgs(*cmd, args->view_args, "ego", "run seed (with SCENARIO)", "draw the laser beams of each sweep");
   cmd->add_option("--view", args->view, "width of the view in m for the follow cameras (default 70 ego, 40 object)");
-  cmd->add_option("--seed", args->seed, "run seed (with SCENARIO)")->capture_default_str();
   cmd->add_option("--keep-run", args->keep, "with SCENARIO: keep the run folder here instead of a temporary one");
-  cmd->add_flag("--beams", args->beams, "draw the laser beams of each sweep");
   cmd->add_option("--preset", args->preset, "x264 preset (ultrafast ... veryslow)")->capture_default_str();
   cmd->add_option("--crf", args->crf, "x264 quality, 0-51, lower is better")->capture_default_str();
   AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/true);
@@ -53,14 +48,14 @@ void AddVideo(CLI::App& app, int& exit_code) {
     render::VideoOptions vo;
     render::FrameOptions fo;
     try {
-      render::ParseSize(args->size, vo.width, vo.height);
+      render::ParseSize(args->view_args.size, vo.width, vo.height);
       vo.fps = args->fps;
       vo.preset = args->preset;
       vo.crf = args->crf;
       vo.Validate();
-      fo.camera = render::CameraFromString(args->follow);
+      fo.camera = render::CameraFromString(args->view_args.follow);
       if (args->view > 0) fo.camera.view_width = args->view;
-      fo.draw_beams = args->beams;
+      fo.draw_beams = args->view_args.beams;
       fo.Validate();
     } catch (const std::invalid_argument& e) {
       throw BadInput(std::string("video: ") + e.what());
@@ -70,7 +65,7 @@ void AddVideo(CLI::App& app, int& exit_code) {
     if (!args->scenario.empty()) {
       eval::RunOptions options;
       options.scenario_path = args->scenario;
-      options.seed = args->seed;
+      options.seed = args->view_args.seed;
       ApplyTrackerArgs(args->trackers, options);
       if (args->keep.empty()) {
         tmp = std::make_unique<TempDir>("shapetrack-video");
