@@ -61,6 +61,34 @@ void BM_PolarDbscan(benchmark::State& state) {
 }
 BENCHMARK(BM_PolarDbscan)->Arg(6)->Arg(24)->Unit(benchmark::kMicrosecond);
 
+// DBSCAN's dense worst case: all `points` returns on one 4.5 x 1.8 m car 12 m ahead (rear face and
+// right side, 2 cm noise), so every point has thousands of neighbours.
+void BM_DbscanPolar(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::vector<SensorInfo> sensors = {Scanner(0, 0.8, 0.35)};
+  std::vector<ScanPoint> points;
+  points.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double a = u(rng);
+    const Vec2 p = i % 3 == 0 ? Vec2(12.0, 2.1 + 1.8 * a) : Vec2(12.0 + 4.5 * a, 2.1);
+    ScanPoint sp;
+    sp.sensor = 0;
+    sp.layer = 1 + i % 3;
+    const Vec2 q = p - Vec2(3.6, 0.8);
+    sp.range = q.norm();
+    sp.azimuth = std::atan2(q.y(), q.x());
+    sp.p_vehicle = p + Vec2(noise(rng), noise(rng));
+    points.push_back(sp);
+  }
+  const DbscanOptions opt;
+  for (auto _ : state) benchmark::DoNotOptimize(PolarDbscan(points, sensors, opt));
+  state.counters["points"] = static_cast<double>(n);
+}
+BENCHMARK(BM_DbscanPolar)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
 void BM_Hungarian(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   std::mt19937_64 rng(2);

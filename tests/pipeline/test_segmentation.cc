@@ -1,10 +1,12 @@
 // Scan merging, ground removal and polar DBSCAN on known point sets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <functional>
 #include <random>
+#include <stdexcept>
 
 #include "shapetrack/tracker/dbscan.h"
 #include "shapetrack/tracker/scan_merge.h"
@@ -114,6 +116,118 @@ TEST(Dbscan, MatchesBruteForceClustersOnRandomSets) {
         ASSERT_EQ(labels[i] == labels[j], find(static_cast<int>(i)) == find(static_cast<int>(j)))
             << "trial " << trial << " points " << i << "," << j;
   }
+}
+
+// DBSCAN by its definition, O(n^2): core points have >= min_points neighbours (themselves
+// included), clusters are the connected components of the core points numbered in order of their
+// lowest core index, a border point takes the lowest cluster number among its core neighbours.
+std::vector<int> BruteForceDbscan(const std::vector<ScanPoint>& pts, const std::vector<SensorInfo>& sensors,
+                                  const DbscanOptions& opt) {
+  const int n = static_cast<int>(pts.size());
+  std::vector<std::vector<char>> nb(n, std::vector<char>(n, 0));
+  std::vector<char> core(n, 0);
+  for (int i = 0; i < n; ++i) {
+    int count = 0;
+    for (int j = 0; j < n; ++j) {
+      nb[i][j] = i == j || PolarNeighbours(pts[i], pts[j], sensors, opt);
+      count += nb[i][j];
+    }
+    core[i] = count >= opt.min_points;
+  }
+  std::vector<int> labels(n, -1);
+  int cluster = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!core[i] || labels[i] >= 0) continue;
+    std::vector<int> stack = {i};
+    labels[i] = cluster;
+    while (!stack.empty()) {
+      const int a = stack.back();
+      stack.pop_back();
+      for (int b = 0; b < n; ++b)
+        if (core[b] && labels[b] < 0 && nb[a][b]) {
+          labels[b] = cluster;
+          stack.push_back(b);
+        }
+    }
+    ++cluster;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (core[i]) continue;
+    for (int j = 0; j < n; ++j)
+      if (core[j] && nb[i][j] && (labels[i] < 0 || labels[j] < labels[i])) labels[i] = labels[j];
+  }
+  return labels;
+}
+
+TEST(Dbscan, EqualsTheBruteForceDefinitionOnRandomSetsWithDenseClumps) {
+  // Sparse scatter plus dense clumps (many points per grid cell, the fast path) and lines, for
+  // several min_points: labels must equal the definition exactly, numbering and border rule included.
+  const std::vector<SensorInfo> sensors = {Sensor(0, 3.6, 0.8, 0.6), Sensor(1, 3.6, -0.8, -0.6)};
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(2.0, 80.0), uy(-25.0, 25.0), unit(0.0, 1.0);
+  std::normal_distribution<double> clump(0.0, 0.4);
+  int clusters_seen = 0, borders_seen = 0, noise_seen = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    DbscanOptions opt;
+    opt.min_points = 1 + trial % 5;
+    if (trial % 4 == 3) {  // other neighbourhood shapes
+      opt.radial_eps = 0.3 + 1.5 * unit(rng);
+      opt.tangential_eps = 0.2 + 0.8 * unit(rng);
+      opt.radial_eps_per_m = 0.02 * unit(rng);
+      opt.tangential_eps_rad = 0.03 * unit(rng);
+    }
+    std::vector<ScanPoint> pts;
+    const int scatter = 60 + static_cast<int>(unit(rng) * 120);
+    for (int i = 0; i < scatter; ++i) pts.push_back(Point(sensors[i % 2], Vec2(ux(rng), uy(rng))));
+    for (int c = 0; c < 4; ++c) {
+      const Vec2 center(ux(rng), uy(rng));
+      for (int i = 0; i < 40; ++i) pts.push_back(Point(sensors[(c + i) % 2], center + Vec2(clump(rng), clump(rng))));
+    }
+    const Vec2 a(ux(rng), uy(rng)), b(ux(rng), uy(rng));
+    for (const Vec2& p : Line(a, b, 0.3 + unit(rng))) pts.push_back(Point(sensors[0], p));
+    std::shuffle(pts.begin(), pts.end(), rng);
+    const std::vector<int> expected = BruteForceDbscan(pts, sensors, opt);
+    ASSERT_EQ(PolarDbscan(pts, sensors, opt), expected) << "trial " << trial << " min_points " << opt.min_points;
+    std::vector<int> count(pts.size(), 0);
+    for (int l : expected) {
+      if (l < 0) ++noise_seen; else ++count[static_cast<std::size_t>(l)];
+      clusters_seen = std::max(clusters_seen, l + 1);
+    }
+    // A border point: not core under the definition but labelled.
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (expected[i] < 0) continue;
+      int nbs = 0;
+      for (std::size_t j = 0; j < pts.size(); ++j) nbs += i == j || PolarNeighbours(pts[i], pts[j], sensors, opt);
+      borders_seen += nbs < opt.min_points;
+    }
+  }
+  // The sets exercise every case of the definition.
+  EXPECT_GT(clusters_seen, 5);
+  EXPECT_GT(borders_seen, 10);
+  EXPECT_GT(noise_seen, 10);
+}
+
+TEST(Dbscan, DenseObjectIsOneClusterAndNonFinitePointsAreNoise) {
+  const std::vector<SensorInfo> sensors = {Sensor(0, 0, 0, 0)};
+  std::vector<ScanPoint> pts;
+  for (int i = 0; i < 20000; ++i) pts.push_back(Point(sensors[0], Vec2(12.0 + 4.5 * (i % 1000) / 1000.0, 2.0 + 0.001 * (i / 1000))));
+  ScanPoint bad = Point(sensors[0], Vec2(12, 2));
+  bad.p_vehicle = Vec2(std::numeric_limits<double>::quiet_NaN(), 2.0);
+  pts.push_back(bad);
+  bad.p_vehicle = Vec2(std::numeric_limits<double>::infinity(), 2.0);
+  pts.push_back(bad);
+  const std::vector<int> labels = PolarDbscan(pts, sensors, DbscanOptions{});
+  for (std::size_t i = 0; i + 2 < pts.size(); ++i) ASSERT_EQ(labels[i], 0) << i;
+  EXPECT_EQ(labels[pts.size() - 2], -1);
+  EXPECT_EQ(labels[pts.size() - 1], -1);
+  DbscanOptions one;
+  one.min_points = 1;  // then every point is core: an isolated one is its own cluster
+  const std::vector<int> l1 = PolarDbscan(pts, sensors, one);
+  EXPECT_EQ(l1[pts.size() - 2], 1);
+  EXPECT_EQ(l1[pts.size() - 1], 2);
+  DbscanOptions invalid;
+  invalid.tangential_eps = 0.0;
+  EXPECT_THROW(PolarDbscan(pts, sensors, invalid), std::invalid_argument);
 }
 
 TEST(Dbscan, ValidateNamesTheField) {

@@ -33,7 +33,13 @@ struct DbscanOptions {
 
 /// Label per point: cluster index 0..K-1 (numbered in order of their first core point), or -1
 /// for noise. Points are in the vehicle frame (p_vehicle); `sensors` gives the scanner origins
-/// (an id not listed uses the vehicle origin). O(n * neighbours) with a uniform hash grid.
+/// (an id not listed uses the vehicle origin). The result is exactly the brute-force DBSCAN over
+/// PolarNeighbours: core points have >= min_points neighbours (themselves included), clusters are
+/// the connected components of the core points, a border point joins the lowest-numbered
+/// cluster among its core neighbours. Non-finite points are noise unless min_points is 1.
+/// Cost: a sort plus a grid of cells so small that the points of a cell are mutual neighbours,
+/// so a dense cell makes its points core at once and joins its neighbours as a whole — about
+/// O(n log n) even with all points on one object. Throws std::invalid_argument on invalid options.
 std::vector<int> PolarDbscan(const std::vector<ScanPoint>& points,
                              const std::vector<SensorInfo>& sensors, const DbscanOptions& options);
 
