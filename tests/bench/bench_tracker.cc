@@ -16,6 +16,7 @@
 // replayed with deep copies in the same run, time ratio deep / shared).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -86,61 +87,88 @@ void WarmUp(st::ObjectTracker& t, CarScans& scans, double* time, int steps = 4) 
   }
 }
 
+/// CPU time of the calling thread, seconds.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// The object drives away from the slower ego (5 m/s relative), so a long run would see it ever
+/// farther, with ever larger measurement ellipses and kernels: the cost per update would depend
+/// on how many iterations Google Benchmark chooses. Every benchmark therefore measures windows
+/// of kWindow updates (1 s of scans, range ~15-20 m) on a freshly initialized and warmed-up
+/// track (not timed), which makes the figures independent of the iteration count.
+constexpr int kWindow = 25;
+
+/// One track in its window: tracker, scan source and time.
+struct GridRun {
+  GridRun(const st::GridTrackerOptions& o, int points, uint64_t scan_seed)
+      : scans(points, scan_seed), tracker(o, 11, 0) {
+    WarmUp(tracker, scans, &t);
+  }
+  CarScans scans;
+  st::GridTracker tracker;
+  double t = 0.0;
+  int used = 0;  ///< updates of the window done
+};
+
 void RunGrid(benchmark::State& state, bool share, int threads, bool ratio) {
   const int points = static_cast<int>(state.range(2));
-  CarScans scans(points, 7);
-  st::GridTracker tracker(Options(state, share, threads), 11, 0);
-  double t = 0.0;
-  WarmUp(tracker, scans, &t);
-  std::unique_ptr<st::GridTracker> replay_shared, replay_deep;
-  if (ratio) {  // copies of the warmed-up state for the in-run deep-copy comparison
-    CarScans s2(points, 7), s3(points, 7);
-    double t2 = 0, t3 = 0;
-    replay_shared = std::make_unique<st::GridTracker>(Options(state, true, threads), 11, 0);
-    replay_deep = std::make_unique<st::GridTracker>(Options(state, false, threads), 11, 0);
-    WarmUp(*replay_shared, s2, &t2);
-    WarmUp(*replay_deep, s3, &t3);
-  }
-  const double t_start = t;
-  const int res0 = tracker.ResampleCount();
-  int64_t updates = 0;
+  const st::GridTrackerOptions o = Options(state, share, threads);
+  std::unique_ptr<GridRun> run;
+  int64_t updates = 0, resamples = 0;
+  double memory = 0.0, tiles = 0.0;
+  int windows = 0;
+  auto close_window = [&] {
+    if (!run) return;
+    resamples += run->tracker.ResampleCount();
+    memory += run->tracker.MemoryBytes();
+    tiles += static_cast<double>(run->tracker.DistinctTiles());
+    ++windows;
+  };
   for (auto _ : state) {
     state.PauseTiming();
-    t += kPeriod;
-    const std::vector<st::ScanPoint> pts = scans.At(t);
+    if (!run || run->used == kWindow) {
+      close_window();
+      run.reset();  // free the old track before warming up the next
+      run = std::make_unique<GridRun>(o, points, 7);
+      resamples -= run->tracker.ResampleCount();
+    }
+    run->t += kPeriod;
+    const std::vector<st::ScanPoint> pts = run->scans.At(run->t);
     state.ResumeTiming();
-    tracker.Predict(t, scans.Ego(t));
-    tracker.Update(pts);
+    run->tracker.Predict(run->t, run->scans.Ego(run->t));
+    run->tracker.Update(pts);
+    ++run->used;
     ++updates;
   }
-  state.counters["memory_MB"] = tracker.MemoryBytes() / 1e6;
-  state.counters["tiles"] = static_cast<double>(tracker.DistinctTiles());
-  state.counters["resample_rate"] =
-      updates ? static_cast<double>(tracker.ResampleCount() - res0) / updates : 0.0;
+  close_window();
+  state.counters["memory_MB"] = windows ? memory / windows / 1e6 : 0.0;
+  state.counters["tiles"] = windows ? tiles / windows : 0.0;
+  state.counters["resample_rate"] = updates ? static_cast<double>(resamples) / updates : 0.0;
   state.counters["points"] = points;
   if (ratio) {
-    // Same scans, same seed, from the same state: only the map copying differs.
-    CarScans a(points, 99), b(points, 99);
-    const int k = static_cast<int>(std::clamp<int64_t>(updates, 1, 20));
-    double ta = t_start, tb = t_start;
-    using Clock = std::chrono::steady_clock;
+    // One window each, same scans and seed, shared and deep maps alternating update by update:
+    // only the map copying differs. Thread CPU time (the machine may be shared).
+    GridRun a(Options(state, true, threads), points, 99), b(Options(state, false, threads), points, 99);
     double shared_s = 0, deep_s = 0;
-    for (int i = 0; i < k; ++i) {
-      ta += kPeriod;
-      tb += kPeriod;
-      const auto pa = a.At(ta), pb = b.At(tb);
-      auto c0 = Clock::now();
-      replay_shared->Predict(ta, a.Ego(ta));
-      replay_shared->Update(pa);
-      auto c1 = Clock::now();
-      replay_deep->Predict(tb, b.Ego(tb));
-      replay_deep->Update(pb);
-      auto c2 = Clock::now();
-      shared_s += std::chrono::duration<double>(c1 - c0).count();
-      deep_s += std::chrono::duration<double>(c2 - c1).count();
+    for (int i = 0; i < kWindow; ++i) {
+      a.t += kPeriod;
+      b.t += kPeriod;
+      const auto pa = a.scans.At(a.t), pb = b.scans.At(b.t);
+      const double c0 = ThreadCpuSeconds();
+      a.tracker.Predict(a.t, a.scans.Ego(a.t));
+      a.tracker.Update(pa);
+      const double c1 = ThreadCpuSeconds();
+      b.tracker.Predict(b.t, b.scans.Ego(b.t));
+      b.tracker.Update(pb);
+      const double c2 = ThreadCpuSeconds();
+      shared_s += c1 - c0;
+      deep_s += c2 - c1;
     }
     state.counters["speedup_vs_deep_copy"] = shared_s > 0 ? deep_s / shared_s : 0.0;
-    state.counters["deep_copy_memory_MB"] = replay_deep->MemoryBytes() / 1e6;
+    state.counters["deep_copy_memory_MB"] = b.tracker.MemoryBytes() / 1e6;
   }
 }
 
@@ -174,22 +202,39 @@ void BM_GridTrackerTenObjects(benchmark::State& state) {
   o.cell_size = 0.1;
   o.num_threads = 0;
   double t = 0.0;
-  for (int i = 0; i < kObjects; ++i) {
-    scans.emplace_back(200, 100 + i, 5.0 + 4.0 * i);
-    trackers.push_back(std::make_unique<st::GridTracker>(o, 200 + i, i));
-  }
-  for (int k = 0; k < 4; ++k) {
-    t += kPeriod;
+  int used = kWindow;  // cycles of the current window (see kWindow)
+  auto restart = [&] {
+    trackers.clear();
+    scans.clear();
+    t = 0.0;
     for (int i = 0; i < kObjects; ++i) {
-      trackers[i]->Predict(t, scans[i].Ego(t));
-      trackers[i]->Update(scans[i].At(t));
+      scans.emplace_back(200, 100 + i, 5.0 + 4.0 * i);
+      trackers.push_back(std::make_unique<st::GridTracker>(o, 200 + i, i));
     }
-  }
+    for (int k = 0; k < 4; ++k) {
+      t += kPeriod;
+      for (int i = 0; i < kObjects; ++i) {
+        trackers[i]->Predict(t, scans[i].Ego(t));
+        trackers[i]->Update(scans[i].At(t));
+      }
+    }
+    used = 0;
+  };
   double total = 0.0, cpu = 0.0;
   int64_t cycles = 0;
   std::vector<std::vector<st::ScanPoint>> pts(kObjects);
+  double mem = 0;
   for (auto _ : state) {
     state.PauseTiming();
+    if (used == kWindow) {
+      if (!trackers.empty()) {
+        double m = 0;
+        for (const auto& tr : trackers) m += tr->MemoryBytes();
+        mem = std::max(mem, m);
+      }
+      restart();
+    }
+    ++used;
     t += kPeriod;
     for (int i = 0; i < kObjects; ++i) pts[i] = scans[i].At(t);
     state.ResumeTiming();
@@ -209,9 +254,9 @@ void BM_GridTrackerTenObjects(benchmark::State& state) {
   state.counters["realtime_factor"] = cycles ? kPeriod / (total / cycles) : 0.0;
   state.counters["cpu_ms_per_cycle"] = cycles ? 1e3 * cpu / cycles : 0.0;
   state.counters["realtime_factor_cpu"] = cpu > 0 ? cores * kPeriod / (cpu / cycles) : 0.0;
-  double mem = 0;
-  for (const auto& tr : trackers) mem += tr->MemoryBytes();
-  state.counters["memory_MB"] = mem / 1e6;
+  double m = 0;
+  for (const auto& tr : trackers) m += tr->MemoryBytes();
+  state.counters["memory_MB"] = std::max(mem, m) / 1e6;  // largest at the end of a window
 }
 BENCHMARK(BM_GridTrackerTenObjects)->Unit(benchmark::kMillisecond);
 

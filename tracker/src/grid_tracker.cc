@@ -110,6 +110,12 @@ struct PreparedPoint {
   int reach = 0;                      ///< max |dx|, |dy| of the set
 };
 
+struct TileBox {
+  int tx0 = std::numeric_limits<int>::max(), ty0 = tx0;
+  int tx1 = std::numeric_limits<int>::min(), ty1 = tx1;
+  bool Empty() const { return tx0 > tx1; }
+};
+
 struct HitCell {
   // |ix|, |iy| < max_grid_extent / cell_size <= 30000 (validated), so int16 holds them.
   int16_t ix = 0, iy = 0;
@@ -164,7 +170,6 @@ class GridTrackerImpl {
 
   std::vector<PreparedPoint> prepared;
   std::vector<int> kernel_ids;
-  std::vector<HitCell> hit_scratch;  ///< particles x points, from weighing, reused by insertion
   std::vector<Particle> next;  ///< resampling buffer, kept to reuse its tile tables
   std::vector<Vec2> next_hist;
 
@@ -173,15 +178,37 @@ class GridTrackerImpl {
   void PreparePoints(const std::vector<ScanPoint>& points, const std::vector<Vec2>& pts,
                      double yaw_ref, const Vec2& velocity);
   /// Cell and sub-cell bin of every prepared point for particle q (Eq. 13: grid fixed to the
-  /// anchor, rotated by Psi); bin = -1 for hits beyond max_grid_extent.
-  void ComputeHits(const Particle& q, HitCell* hits) const;
-  double LogLikelihood(const Particle& q, const HitCell* hits) const;
+  /// anchor, rotated by Psi); bin = -1 for hits beyond max_grid_extent. Returns the range of
+  /// tiles the kernels of the used hits reach (empty if none is used).
+  TileBox ComputeHits(const Particle& q, HitCell* hits) const;
+  /// Weighs particle q against its map (if `weigh`; Eq. 18-21) and then inserts the scan into
+  /// it (Eq. 17, 24), in one pass while its tiles are in cache. Inserting before resampling is
+  /// what the resampled children would do anyway: a child of q inserts q's hits (same pose)
+  /// into a copy of q's map. Returns log p(Z | X, S) up to the particle-independent prior.
+  /// `ahead`: the map processed next on this thread; its tiles in the range of this scan are
+  /// prefetched (maps of distinct particles are distinct memory: the first touch misses cache).
+  double WeighAndInsert(Particle& q, Vec2* hist, bool weigh, const LogOddsGrid* ahead) const;
+  double LogLikelihood(const LogOddsGrid& m, const HitCell* hits) const;
   void Insert(Particle& q, const HitCell* hits, Vec2* hist) const;
-  HitCell* HitsOf(int i) { return hit_scratch.data() + static_cast<std::size_t>(i) * prepared.size(); }
   void Initialize(const Vec2& mean, const std::vector<ScanPoint>& points,
                   const std::vector<Vec2>& pts);
   double MeanYaw(Vec2* velocity) const;
   int Best() const;
+  /// WeighAndInsert over all particles; logw[i] = log w_i + log-likelihood if `weigh`.
+  void WeighAndInsertAll(bool weigh, double* logw) {
+    const int n = static_cast<int>(particles.size());
+    const std::size_t L = static_cast<std::size_t>(opt.offset_window);
+    pool.ParallelFor(n, std::max(1, n / (4 * pool.threads())), [&](int b, int e) {
+      for (int i = b; i < e; ++i) {
+        Particle& q = particles[i];
+        const double ll = WeighAndInsert(q, &offset_hist[i * L], weigh,
+                                         i + 1 < e ? &particles[i + 1].map : nullptr);
+        if (!weigh) continue;
+        q.last_log_likelihood = ll;
+        logw[i] = q.log_weight + ll;
+      }
+    });
+  }
   void ForParticles(int n, const std::function<void(int)>& fn) {
     pool.ParallelFor(n, std::max(1, n / (4 * pool.threads())), [&](int b, int e) {
       for (int i = b; i < e; ++i) fn(i);
@@ -312,11 +339,12 @@ void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
   }
 }
 
-void GridTrackerImpl::ComputeHits(const Particle& q, HitCell* hits) const {
+TileBox GridTrackerImpl::ComputeHits(const Particle& q, HitCell* hits) const {
   const double inv_cs = 1.0 / opt.cell_size;
   const double c = std::cos(q.s.yaw) * inv_cs, s = std::sin(q.s.yaw) * inv_cs;
   const double ax = q.s.x, ay = q.s.y, lim = max_cells;
   const std::size_t n = prepared.size();
+  int x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = std::numeric_limits<int>::min(), y1 = x1;
   for (std::size_t k = 0; k < n; ++k) {
     const double dx = prepared[k].x - ax, dy = prepared[k].y - ay;
     const double u = c * dx + s * dy, v = -s * dx + c * dy;
@@ -328,20 +356,50 @@ void GridTrackerImpl::ComputeHits(const Particle& q, HitCell* hits) const {
     hits[k].ix = static_cast<int16_t>(h.ix);
     hits[k].iy = static_cast<int16_t>(h.iy);
     hits[k].bin = static_cast<int16_t>(h.by * HitKernelBank::kSubcellBins + h.bx);
+    const int r = prepared[k].reach;
+    x0 = std::min(x0, h.ix - r);
+    x1 = std::max(x1, h.ix + r);
+    y0 = std::min(y0, h.iy - r);
+    y1 = std::max(y1, h.iy + r);
   }
+  TileBox box;
+  if (x0 > x1) return box;
+  box.tx0 = x0 >> kTileShift;
+  box.tx1 = x1 >> kTileShift;
+  box.ty0 = y0 >> kTileShift;
+  box.ty1 = y1 >> kTileShift;
+  return box;
 }
 
-double GridTrackerImpl::LogLikelihood(const Particle& q, const HitCell* hits) const {
-  const LogOddsGrid& m = q.map;
+double GridTrackerImpl::WeighAndInsert(Particle& q, Vec2* hist, bool weigh,
+                                       const LogOddsGrid* ahead) const {
+  thread_local std::vector<HitCell> hits;
+  hits.resize(prepared.size());
+  const TileBox box = ComputeHits(q, hits.data());
+  if (box.Empty()) return 0.0;  // no usable hit: nothing to weigh or insert
+  // The table then covers every kernel, so neither pass needs bounds checks per cell.
+  q.map.Reserve(box.tx0, box.ty0, box.tx1, box.ty1);
+  if (ahead) {
+    for (int ty = box.ty0; ty <= box.ty1; ++ty)
+      for (int tx = box.tx0; tx <= box.tx1; ++tx) {
+        const GridTile* t = ahead->TileAt(tx, ty);
+        if (!t || t == LogOddsGrid::ZeroTile().get()) continue;
+        const char* p = reinterpret_cast<const char*>(t);
+        for (std::size_t off = 0; off < sizeof(GridTile); off += 64) __builtin_prefetch(p + off);
+      }
+  }
+  const double ll = weigh ? LogLikelihood(q.map, hits.data()) : 0.0;
+  Insert(q, hits.data(), hist);
+  return ll;
+}
+
+double GridTrackerImpl::LogLikelihood(const LogOddsGrid& m, const HitCell* hits) const {
   const float* lut = prob_lut.data() - lo;  // P(m) by raw log-odds
   const int ntx = m.tiles_x();
-  const int tx_lo = m.tile_x0(), tx_hi = tx_lo + ntx, ty_lo = m.tile_y0(), ty_hi = ty_lo + m.tiles_y();
-  // Raw tile pointers (unwritten: the shared zero tile); index of tile (tx, ty) is
-  // ty * ntx + tx + bias.
-  thread_local std::vector<const GridTile*> table;
-  table.resize(static_cast<std::size_t>(ntx) * m.tiles_y());
-  for (std::size_t i = 0; i < table.size(); ++i) table[i] = m.Table()[i].get();
-  const int bias = -(ty_lo * ntx + tx_lo);
+  // Tile (tx, ty) is table[ty * ntx + tx + bias]; unwritten slots hold the shared zero tile, and
+  // the table covers every kernel of this scan (WeighAndInsert reserved it).
+  const TilePtr* table = m.Table();
+  const int bias = -(m.tile_y0() * ntx + m.tile_x0());
   double sum_o = 0.0;
   const std::size_t n = prepared.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -353,24 +411,19 @@ double GridTrackerImpl::LogLikelihood(const Particle& q, const HitCell* hits) co
     // O(z) = sum_j P(m_j | z, X) P(m_j) (Eq. 21).
     float o = 0.f;
     const int r = pp.reach;
-    if (((h.ix - r) >> kTileShift) >= tx_lo && ((h.ix + r) >> kTileShift) < tx_hi &&
-        ((h.iy - r) >> kTileShift) >= ty_lo && ((h.iy + r) >> kTileShift) < ty_hi) {
-      // Inside the tile table (unwritten tiles are the shared zero tile): no branches per cell.
-      const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
-      if (((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
-          ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty) {
-        // The whole kernel lies in one tile: precomputed in-tile offsets.
-        const int16_t* cells = table[ty * ntx + tx + bias]->cells.data() +
-                               (((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1)));
-        for (const KernelEntry* k = b; k != e; ++k) o += k->weight * lut[cells[k->offset]];
-      } else
+    const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
+    if (((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
+        ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty) {
+      // The whole kernel lies in one tile: precomputed in-tile offsets.
+      const int16_t* cells = table[ty * ntx + tx + bias].get()->cells.data() +
+                             (((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1)));
+      for (const KernelEntry* k = b; k != e; ++k) o += k->weight * lut[cells[k->offset]];
+    } else {
       for (const KernelEntry* k = b; k != e; ++k) {
         const int cx = h.ix + k->dx, cy = h.iy + k->dy;
-        const GridTile* t = table[(cy >> kTileShift) * ntx + (cx >> kTileShift) + bias];
+        const GridTile* t = table[(cy >> kTileShift) * ntx + (cx >> kTileShift) + bias].get();
         o += k->weight * lut[t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))]];
       }
-    } else {
-      for (const KernelEntry* k = b; k != e; ++k) o += k->weight * lut[m.Get(h.ix + k->dx, h.iy + k->dy)];
     }
     sum_o += o - pp.prior[h.bin];
   }
@@ -380,35 +433,28 @@ double GridTrackerImpl::LogLikelihood(const Particle& q, const HitCell* hits) co
 
 void GridTrackerImpl::Insert(Particle& q, const HitCell* hits, Vec2* hist) const {
   const std::size_t n = prepared.size();
-  // The tiles this scan writes: made writable once (copy-on-write), then a raw pointer table
-  // over their bounding range serves every cell update without branches.
-  int tx0 = std::numeric_limits<int>::max(), ty0 = tx0, tx1 = std::numeric_limits<int>::min(), ty1 = tx1;
-  for (std::size_t i = 0; i < n; ++i) {
-    const HitCell& h = hits[i];
-    if (h.bin < 0) continue;
-    const int r = prepared[i].reach;
-    tx0 = std::min(tx0, (h.ix - r) >> kTileShift);
-    tx1 = std::max(tx1, (h.ix + r) >> kTileShift);
-    ty0 = std::min(ty0, (h.iy - r) >> kTileShift);
-    ty1 = std::max(ty1, (h.iy + r) >> kTileShift);
-  }
-  if (tx0 > tx1) return;
-  const int w = tx1 - tx0 + 1, hgt = ty1 - ty0 + 1;
+  LogOddsGrid& m = q.map;
+  // The tiles this scan writes are made writable once (copy-on-write); the table covers them.
+  const int ntx = m.tiles_x(), tx_lo = m.tile_x0(), ty_lo = m.tile_y0();
+  const std::size_t slots = static_cast<std::size_t>(ntx) * m.tiles_y();
+  thread_local std::vector<uint8_t> touched;
   thread_local std::vector<GridTile*> raw;
-  raw.assign(static_cast<std::size_t>(w) * hgt, nullptr);
-  // Only tiles some kernel reaches are touched (not the whole bounding range).
+  touched.assign(slots, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const HitCell& h = hits[i];
     if (h.bin < 0) continue;
     const int r = prepared[i].reach;
     for (int ty = (h.iy - r) >> kTileShift; ty <= (h.iy + r) >> kTileShift; ++ty)
-      for (int tx = (h.ix - r) >> kTileShift; tx <= (h.ix + r) >> kTileShift; ++tx) {
-        GridTile*& t = raw[static_cast<std::size_t>(ty - ty0) * w + (tx - tx0)];
-        if (!t) t = q.map.MutableTile(tx, ty);
-      }
+      for (int tx = (h.ix - r) >> kTileShift; tx <= (h.ix + r) >> kTileShift; ++tx)
+        touched[static_cast<std::size_t>(ty - ty_lo) * ntx + (tx - tx_lo)] = 1;
   }
-  const int bias = -(ty0 * w + tx0);
-  const int16_t thr = offset_raw, top = hi;
+  raw.assign(slots, nullptr);
+  for (std::size_t k = 0; k < slots; ++k)
+    if (touched[k])
+      raw[k] = m.MutableTile(tx_lo + static_cast<int>(k % ntx), ty_lo + static_cast<int>(k / ntx));
+  const int w = ntx;
+  const int bias = -(ty_lo * w + tx_lo);
+  const int thr = offset_raw, top = hi, bottom = lo;
   // Cells above the offset threshold never fall back (hits only add), so marking a cell that
   // is above it again is harmless: the bounding box only grows to include it.
   auto mark = [&q](int cx, int cy) {
@@ -430,22 +476,30 @@ void GridTrackerImpl::Insert(Particle& q, const HitCell* hits, Vec2* hist) const
     const KernelEntry* b = pp.entries + pp.start[h.bin];
     const KernelEntry* e = pp.entries + pp.start[h.bin + 1];
     const int r = pp.reach;
+    // A kernel inside the offset's bounding box cannot extend it: no threshold checks.
+    const bool inside = q.bb_valid && h.ix - r >= q.bb_x0 && h.ix + r <= q.bb_x1 &&
+                        h.iy - r >= q.bb_y0 && h.iy + r <= q.bb_y1;
     const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
     if (((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
         ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty) {
       // The whole kernel lies in one tile: precomputed in-tile offsets.
       const int base = ((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1));
       int16_t* cells = raw[ty * w + tx + bias]->cells.data() + base;
+      if (inside) {
+        for (const KernelEntry* k = b; k != e; ++k)
+          cells[k->offset] = static_cast<int16_t>(std::clamp(cells[k->offset] + k->increment, bottom, top));  // Eq. (17)
+        continue;
+      }
       bool crossed = false;
       for (const KernelEntry* k = b; k != e; ++k) {
         int16_t& cell = cells[k->offset];
-        const int16_t old = cell;
-        cell = static_cast<int16_t>(std::min<int>(top, old + k->increment));  // Eq. (17)
-        crossed |= cell >= thr && old < thr;
+        const int old = cell;
+        const int v = std::clamp(old + k->increment, bottom, top);  // Eq. (17), clamped
+        cell = static_cast<int16_t>(v);
+        crossed |= v >= thr && old < thr;
       }
       if (!crossed) continue;
-      // Rare: some cell entered the offset's bounding box; the kernel's cells are all above
-      // their old values, so re-check them against the threshold.
+      // Rare: some cell entered the offset's bounding box; re-check the kernel's cells.
       for (const KernelEntry* k = b; k != e; ++k)
         if (cells[k->offset] >= thr) mark(h.ix + k->dx, h.iy + k->dy);
       continue;
@@ -454,9 +508,10 @@ void GridTrackerImpl::Insert(Particle& q, const HitCell* hits, Vec2* hist) const
       const int cx = h.ix + k->dx, cy = h.iy + k->dy;
       GridTile* t = raw[(cy >> kTileShift) * w + (cx >> kTileShift) + bias];
       int16_t& cell = t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))];
-      const int16_t old = cell;
-      cell = static_cast<int16_t>(std::min<int>(top, old + k->increment));  // Eq. (17)
-      if (cell >= thr && old < thr) mark(cx, cy);  // entered the offset's bounding box
+      const int old = cell;
+      const int v = std::clamp(old + k->increment, bottom, top);  // Eq. (17), clamped
+      cell = static_cast<int16_t>(v);
+      if (!inside && v >= thr && old < thr) mark(cx, cy);  // entered the offset's bounding box
     }
   }
   // Offset C (Sec. IV-B2): the center of the bounding box of the cells above the threshold is
@@ -491,11 +546,7 @@ void GridTrackerImpl::Initialize(const Vec2& mean, const std::vector<ScanPoint>&
     q.log_weight = -std::log(static_cast<double>(n));
   }
   PreparePoints(points, pts, yaw0, Vec2::Zero());
-  hit_scratch.resize(static_cast<std::size_t>(n) * prepared.size());
-  ForParticles(n, [&](int i) {
-    ComputeHits(particles[i], HitsOf(i));
-    Insert(particles[i], HitsOf(i), &offset_hist[static_cast<std::size_t>(i) * opt.offset_window]);
-  });
+  WeighAndInsertAll(false, nullptr);
   last_ess = n;
   stage = 2;
 }
@@ -562,40 +613,22 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   Vec2 velocity;
   const double yaw_ref = MeanYaw(&velocity);
   PreparePoints(points, pts, yaw_ref, velocity);
-  hit_scratch.resize(static_cast<std::size_t>(n) * prepared.size());
 
-  // Weigh each particle against its map before inserting the scan (Sec. V), Eq. (23).
+  // Weigh each particle against its map before inserting the scan (Sec. V), Eq. (23), and
+  // insert it right away (see WeighAndInsert: resampled children would insert the same hits).
   std::vector<double> logw(n);
-  ForParticles(n, [&](int i) {
-    Particle& q = particles[i];
-    ComputeHits(q, HitsOf(i));
-    q.last_log_likelihood = LogLikelihood(q, HitsOf(i));
-    logw[i] = q.log_weight + q.last_log_likelihood;
-  });
+  WeighAndInsertAll(true, logw.data());
   const std::vector<double> w = NormalizeLogWeights(logw);
   last_ess = EffectiveSampleSize(w);
 
-  std::vector<int> ancestors(n);
-  const bool resample = last_ess < opt.resample_threshold * n;
-  if (resample) {
-    StreamRng rng(StreamSeed(seed ^ kResampleSalt, step, 0));
-    ancestors = SystematicResample(w, rng.Uniform());
-    ++resample_count;
-  } else {
-    for (int i = 0; i < n; ++i) ancestors[i] = i;
-  }
-
-  if (!resample) {
-    // Weights carry over (normalized); every particle inserts the scan into its own map.
-    ForParticles(n, [&](int i) {
-      Particle& q = particles[i];
-      q.log_weight = std::log(w[i]);
-      Insert(q, HitsOf(i), &offset_hist[static_cast<std::size_t>(i) * L]);
-    });
+  if (!(last_ess < opt.resample_threshold * n)) {
+    for (int i = 0; i < n; ++i) particles[i].log_weight = std::log(w[i]);  // carried over
     return;
   }
-  // Children of one ancestor are identical until the next prediction, so the scan is inserted
-  // once per distinct ancestor and the result shared (tile pointers) by its other children.
+  StreamRng rng(StreamSeed(seed ^ kResampleSalt, step, 0));
+  const std::vector<int> ancestors = SystematicResample(w, rng.Uniform());
+  ++resample_count;
+  // Children of one ancestor are identical until the next prediction: they share its tiles.
   std::vector<int> run_start;
   for (int k = 0; k < n; ++k)
     if (k == 0 || ancestors[k] != ancestors[k - 1]) run_start.push_back(k);
@@ -605,8 +638,8 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   const double uniform_log_w = -std::log(static_cast<double>(n));
   const int runs = static_cast<int>(run_start.size()) - 1;
   if (opt.share_maps) {
-    // Particles that are nobody's ancestor release their tiles now, so that tiles only they
-    // shared with a survivor are not copied needlessly on write.
+    // Particles that are nobody's ancestor release their tiles now (before the copies below add
+    // references: reference counts only rise in this phase and only fall while maps are written).
     std::vector<char> survives(n, 0);
     for (int a : ancestors) survives[a] = 1;
     for (int i = 0; i < n; ++i)
@@ -622,10 +655,9 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
     } else {
       next[k0] = particles[a];
     }
+    next[k0].log_weight = uniform_log_w;
     std::copy_n(offset_hist.begin() + static_cast<std::ptrdiff_t>(a) * L, L,
                 next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L);
-    next[k0].log_weight = uniform_log_w;
-    Insert(next[k0], HitsOf(a), &next_hist[static_cast<std::size_t>(k0) * L]);  // same pose as a
     for (int k = k0 + 1; k < k1; ++k) {
       next[k] = next[k0];
       std::copy_n(next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L, L,
@@ -764,11 +796,10 @@ std::size_t GridTrackerImpl::DistinctTiles() const {
 }
 
 std::size_t GridTrackerImpl::MemoryBytes() const {
-  constexpr std::size_t kControlBlock = 32;  // make_shared control block, approximately
+  constexpr std::size_t kControlBlock = 16;  // malloc header and rounding, approximately
   std::size_t bytes = sizeof(*this) + particles.capacity() * sizeof(Particle) +
                       offset_hist.capacity() * sizeof(Vec2) + prob_lut.capacity() * sizeof(float) +
                       prepared.capacity() * sizeof(PreparedPoint) +
-                      hit_scratch.capacity() * sizeof(HitCell) +
                       next.capacity() * sizeof(Particle) + next_hist.capacity() * sizeof(Vec2);
   for (const Particle& q : particles) bytes += q.map.TableBytes();
   for (const Particle& q : next) bytes += q.map.TableBytes();

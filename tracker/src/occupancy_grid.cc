@@ -14,10 +14,8 @@ int16_t RawLogOdds(double p) {
   return static_cast<int16_t>(std::clamp(raw, -32767.0, 32767.0));
 }
 
-const std::shared_ptr<GridTile>& LogOddsGrid::ZeroTile() {
-  static const std::shared_ptr<GridTile> zero = std::make_shared<GridTile>();
-  return zero;
-}
+GridTile TilePtr::zero_tile_;
+const TilePtr TilePtr::zero_(&TilePtr::zero_tile_);
 
 LogOddsGrid::LogOddsGrid(const LogOddsGrid& other)
     : share_(other.share_), tx0_(other.tx0_), ty0_(other.ty0_), ntx_(other.ntx_),
@@ -26,10 +24,8 @@ LogOddsGrid::LogOddsGrid(const LogOddsGrid& other)
     tiles_ = other.tiles_;
   } else {
     tiles_.resize(other.tiles_.size());
-    const GridTile* zero = ZeroTile().get();
     for (std::size_t i = 0; i < tiles_.size(); ++i)
-      tiles_[i] = other.tiles_[i].get() == zero ? ZeroTile()
-                                                : std::make_shared<GridTile>(*other.tiles_[i]);
+      tiles_[i] = other.tiles_[i].IsZero() ? ZeroTile() : TilePtr(new GridTile(*other.tiles_[i].get()));
   }
 }
 
@@ -52,7 +48,7 @@ void LogOddsGrid::Grow(int tx, int ty) {
   const int nx0 = std::min(tx0_, tx), ny0 = std::min(ty0_, ty);
   const int nx1 = std::max(tx0_ + ntx_, tx + 1), ny1 = std::max(ty0_ + nty_, ty + 1);
   const int nw = nx1 - nx0, nh = ny1 - ny0;
-  std::vector<std::shared_ptr<GridTile>> grown(static_cast<std::size_t>(nw) * nh, ZeroTile());
+  std::vector<TilePtr> grown(static_cast<std::size_t>(nw) * nh, ZeroTile());
   for (int j = 0; j < nty_; ++j)
     for (int i = 0; i < ntx_; ++i)
       grown[static_cast<std::size_t>(j + ty0_ - ny0) * nw + (i + tx0_ - nx0)] =
@@ -64,15 +60,23 @@ void LogOddsGrid::Grow(int tx, int ty) {
   nty_ = nh;
 }
 
+void LogOddsGrid::Reserve(int tx0, int ty0, int tx1, int ty1) {
+  if (tx0 > tx1 || ty0 > ty1) return;
+  if (ntx_ == 0 || tx0 < tx0_ || ty0 < ty0_ || tx0 >= tx0_ + ntx_ || ty0 >= ty0_ + nty_)
+    Grow(tx0, ty0);
+  if (tx1 < tx0_ || ty1 < ty0_ || tx1 >= tx0_ + ntx_ || ty1 >= ty0_ + nty_) Grow(tx1, ty1);
+}
+
 GridTile* LogOddsGrid::MutableTile(int tx, int ty) {
   if (tx < tx0_ || ty < ty0_ || tx >= tx0_ + ntx_ || ty >= ty0_ + nty_ || ntx_ == 0) Grow(tx, ty);
-  std::shared_ptr<GridTile>& t = tiles_[static_cast<std::size_t>(ty - ty0_) * ntx_ + (tx - tx0_)];
-  if (t.get() == ZeroTile().get()) {
-    t = std::make_shared<GridTile>();
-  } else if (t.use_count() > 1) {
-    // Copy-on-write: another particle still references this tile. Other owners only ever drop
-    // references while we write, so use_count() == 1 means we are the sole owner.
-    t = std::make_shared<GridTile>(*t);
+  TilePtr& t = tiles_[static_cast<std::size_t>(ty - ty0_) * ntx_ + (tx - tx0_)];
+  if (t.IsZero()) {
+    t = TilePtr(new GridTile());
+  } else if (!t.Unique()) {
+    // Copy-on-write: another particle still references this tile. While particles write,
+    // other owners only ever drop references (copies are made in a separate phase), so
+    // Unique() cannot turn false after it was true.
+    t = TilePtr(new GridTile(*t.get()));
   }
   return t.get();
 }
@@ -87,15 +91,13 @@ int16_t LogOddsGrid::Add(int ix, int iy, int delta, int16_t lo, int16_t hi) {
 
 std::size_t LogOddsGrid::NumTiles() const {
   std::size_t n = 0;
-  const GridTile* zero = ZeroTile().get();
-  for (const auto& t : tiles_) n += t.get() != zero;
+  for (const TilePtr& t : tiles_) n += !t.IsZero();
   return n;
 }
 
 void LogOddsGrid::CollectTiles(std::unordered_set<const GridTile*>& out) const {
-  const GridTile* zero = ZeroTile().get();
-  for (const auto& t : tiles_)
-    if (t.get() != zero) out.insert(t.get());
+  for (const TilePtr& t : tiles_)
+    if (!t.IsZero()) out.insert(t.get());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -28,9 +29,65 @@ inline constexpr int kTileSize = 1 << kTileShift;  // 16 cells
 inline constexpr int kTileCells = kTileSize * kTileSize;
 inline constexpr double kLogOddsScale = 1024.0;   // raw int16 unit = 1/1024 log-odds
 
+/// One 16x16 block of cells with its owner count. Copies copy the cells only.
 struct GridTile {
+  GridTile() = default;
+  GridTile(const GridTile& other) : cells(other.cells) {}
+  GridTile& operator=(const GridTile&) = delete;
+
+  /// Owners (TilePtr); starts at 1 for the TilePtr that adopts a new tile. Atomic because
+  /// particles on different threads may share a tile and drop it concurrently (copy on write).
+  std::atomic<int32_t> refs{1};
   std::array<int16_t, kTileCells> cells{};  ///< row-major, cell (x, y) at y * 16 + x
 };
+
+/// Intrusive reference-counted tile pointer (one machine word, so a table of them is a table of
+/// raw pointers for the hot loops). The shared all-zero tile is never counted: copying tables
+/// full of it costs no atomic traffic on one cache line shared by every thread.
+class TilePtr {
+ public:
+  TilePtr() = default;
+  /// Adopts a tile created with new (its refs already counts this owner).
+  explicit constexpr TilePtr(GridTile* adopt) : t_(adopt) {}
+  TilePtr(const TilePtr& o) : t_(o.t_) { Retain(); }
+  TilePtr(TilePtr&& o) noexcept : t_(o.t_) { o.t_ = nullptr; }
+  TilePtr& operator=(const TilePtr& o) {
+    if (t_ != o.t_) {
+      o.Retain();
+      Release();
+      t_ = o.t_;
+    }
+    return *this;
+  }
+  TilePtr& operator=(TilePtr&& o) noexcept {
+    if (this != &o) {
+      Release();
+      t_ = o.t_;
+      o.t_ = nullptr;
+    }
+    return *this;
+  }
+  ~TilePtr() { Release(); }
+
+  GridTile* get() const { return t_; }
+  bool IsZero() const { return t_ == &zero_tile_; }
+  /// True if this is the only owner (the zero tile never is: it must not be written).
+  bool Unique() const { return !IsZero() && t_->refs.load(std::memory_order_acquire) == 1; }
+  static const TilePtr& Zero() { return zero_; }
+
+ private:
+  void Retain() const {
+    if (t_ && t_ != &zero_tile_) t_->refs.fetch_add(1, std::memory_order_relaxed);
+  }
+  void Release() {
+    if (t_ && t_ != &zero_tile_ && t_->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) delete t_;
+  }
+
+  GridTile* t_ = nullptr;
+  static GridTile zero_tile_;
+  static const TilePtr zero_;
+};
+static_assert(sizeof(TilePtr) == sizeof(GridTile*), "a tile table must be a pointer table");
 
 /// log(p / (1 - p)) (Eq. 16) and its inverse.
 double LogOdds(double p);
@@ -69,9 +126,11 @@ class LogOddsGrid {
   bool Empty() const { return ntx_ == 0; }
   /// The read-only all-unknown tile that fills unwritten slots of every table (never written:
   /// MutableTile replaces it by a fresh tile).
-  static const std::shared_ptr<GridTile>& ZeroTile();
+  static const TilePtr& ZeroTile() { return TilePtr::Zero(); }
   /// Table of tile pointers, row-major, tiles_x() per row (for the hot loops).
-  const std::shared_ptr<GridTile>* Table() const { return tiles_.data(); }
+  const TilePtr* Table() const { return tiles_.data(); }
+  /// Grows the table (not the tiles) to cover tiles [tx0, tx1] x [ty0, ty1].
+  void Reserve(int tx0, int ty0, int tx1, int ty1);
   /// Drops every tile reference (back to all unknown), keeping the table's capacity.
   void Clear() {
     tiles_.clear();
@@ -94,7 +153,7 @@ class LogOddsGrid {
 
   bool share_ = true;
   int tx0_ = 0, ty0_ = 0, ntx_ = 0, nty_ = 0;
-  std::vector<std::shared_ptr<GridTile>> tiles_;  ///< row-major, ntx_ per row; ZeroTile() = unknown
+  std::vector<TilePtr> tiles_;  ///< row-major, ntx_ per row; ZeroTile() = unknown
 };
 
 /// One cell of a hit kernel, relative to the cell that contains the (sub-cell-binned) hit.
