@@ -250,6 +250,46 @@ TEST_P(PipelineScenes, StaticWallAndGroundGiveNoMovingTrack) {
   EXPECT_GE(dropped_ground, ground_points);
 }
 
+// parked-pullout in small: the ego drives at 8 m/s past a row of parked cars 3.2 m to its right
+// (seen at grazing angles, their visible parts slide along them as the ego passes, and DBSCAN
+// joins neighbours along the line of sight), while a car leaves the row ahead. Before the fix a
+// parked car's track took its neighbour's points and slid on as a moving track; no parked car
+// may become moving, the leaving car must.
+TEST_P(PipelineScenes, ParkedRowPassedAtCloseRangeStaysStatic) {
+  SyntheticWorld w;
+  w.sensors = testing::FrontScanners();
+  w.ego_speed = 8.0;
+  w.range_sigma = 0.02;
+  const double lengths[] = {4.5, 4.9, 5.2, 4.5};
+  const double xs[] = {28.0, 34.0, 40.0, 60.0};
+  for (int i = 0; i < 4; ++i) {
+    SyntheticObject parked;
+    parked.length = lengths[i];
+    parked.world_T_start = Pose2{xs[i], -3.2, 0.0};
+    w.objects.push_back(parked);
+  }
+  SyntheticObject leaving;  // label 4
+  leaving.world_T_start = Pose2{47.0, -3.2, 0.3};
+  leaving.speed = 3.0;
+  w.objects.push_back(leaving);
+  const std::vector<SweepRecord> records = RunScene(w, GetParam(), 4.0);
+  Dump(records, w);
+  int leaving_moving = 0;
+  for (const SweepRecord& r : records)
+    for (const PipelineTrack& t : r.out.tracks) {
+      if (!t.confirmed || !t.moving) continue;
+      const int label = MajorityLabel(t, r);
+      EXPECT_FALSE(label >= 0 && label < 4)
+          << "parked car " << label << " has moving track " << t.id << " at t=" << r.out.time << " speed "
+          << t.estimate.speed;
+      leaving_moving += label == 4 ? 1 : 0;
+    }
+  // The box tracker is late here (known weakness, docs/pipeline.md): the leaving car is born
+  // together with the parked car 2 m behind it (birth_merge_distance), so its first box spans
+  // both and its speed only builds up once the cars are apart (~9 sweeps moving of 100).
+  EXPECT_GE(leaving_moving, GetParam() == "box" ? 5 : 25) << "the car leaving the row is not tracked as moving";
+}
+
 INSTANTIATE_TEST_SUITE_P(Trackers, PipelineScenes, ::testing::Values("box", "ekf", "kf", "grid"),
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 

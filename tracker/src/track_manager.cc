@@ -127,6 +127,10 @@ std::string MotionClassOptions::Validate() const {
   c.NonNegative("line_min_length", line_min_length);
   c.AtLeast("min_beams", min_beams, 1);
   c.Positive("motion_window", motion_window);
+  c.AtLeast("registration_points", registration_points, 1);
+  c.Positive("registration_clip", registration_clip);
+  c.NonNegative("registration_static_distance", registration_static_distance);
+  if (!(registration_ratio > 0.0 && registration_ratio <= 1.0)) c.e << "registration_ratio: must be in (0, 1]; ";
   return Join(c.e);
 }
 
@@ -147,6 +151,7 @@ struct TrackManager::Impl {
     std::deque<Memory> memory;
     std::vector<Vec2> hull_world;  ///< estimate.hull at `time`, world frame
     int sweeps = 0, hits = 0, misses = 0;
+    int last_hit_points = 0;           ///< points of the last update that had points
     double last_hit_time = 0.0;
     bool confirmed = false, moving = false, too_large = false;
     bool line_like = false;             ///< last points form a thin line (aperture rule)
@@ -187,7 +192,13 @@ struct TrackManager::Impl {
     const double dt = sweep_time - t.time;
     const TrackEstimate& e = t.estimate;
     // Velocity over ground in world axes; constant-velocity extrapolation is plenty for a gate.
-    const Vec2 v_world = e.initialized ? Rotate(e.velocity, WorldTVehicleAt(t.time, ego).yaw) : Vec2::Zero();
+    // A track that has been static for min_static_updates hits keeps its shape in place: a
+    // mean-point filter on a parked car passed at close range reports the sliding visible part
+    // as speed, and a shape moved with it would reach the next parked car. (A starting car is
+    // slow at first: its last hit's points still gate it until it is classified moving.)
+    const bool settled_static = !t.moving && t.hits >= motion.min_static_updates;
+    const Vec2 v_world = e.initialized && !settled_static ? Rotate(e.velocity, WorldTVehicleAt(t.time, ego).yaw)
+                                                          : Vec2::Zero();
     const Pose2 vehicle_T_world = world_T_vehicle.Inverse();
     t.pred_shape.clear();
     t.pred_hull.clear();
@@ -295,10 +306,15 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
     std::vector<int> touching;
     std::vector<std::vector<double>> dist;
     if (g.split_segments) {
-      const double need = std::max<double>(g.split_min_points, g.split_min_fraction * s.indices.size());
       for (int ti = 0; ti < num_tracks; ++ti) {
         const Impl::Track& t = m.tracks[static_cast<std::size_t>(ti)];
         if (!t.estimate.initialized) continue;
+        // The fraction is of the smaller of the segment and the track's last hit: a small far
+        // car merged into the segment of a big near one (parked cars seen along the row) is
+        // still a substantial part of its own track, and must not be handed to the near one.
+        const double base = static_cast<double>(std::min<std::size_t>(
+            s.indices.size(), static_cast<std::size_t>(std::max(1, t.last_hit_points))));
+        const double need = std::max<double>(g.split_min_points, g.split_min_fraction * base);
         std::vector<double> d = distances(s.indices, t, box);
         const auto in = std::count_if(d.begin(), d.end(), [&](double v) { return v <= t.gate; });
         if (static_cast<double>(in) >= need) {
@@ -405,6 +421,7 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
 
   // 5. Update the existing tracks, then start the new ones.
   auto update = [&](Impl::Track& t, std::vector<int> idx, bool birth) {
+    bool registered_static = false;  // this sweep's points fit the past points without motion
     std::sort(idx.begin(), idx.end());
     std::vector<ScanPoint> pts;
     pts.reserve(idx.size());
@@ -428,6 +445,7 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
     if (!pts.empty()) {
       ++t.hits;
       t.misses = 0;
+      t.last_hit_points = static_cast<int>(pts.size());
       t.last_hit_time = t_track;
       std::vector<Vec2> shape;
       shape.reserve(pts.size());
@@ -460,6 +478,43 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
       t.centroids.emplace_back(t_track, world_T_now * (mean + t.estimate.reference));
       while (t.centroids.size() > 1 && t.centroids.front().first < t_track - m.motion.motion_window)
         t.centroids.pop_front();
+      // Registration evidence for the motion class: do this sweep's points lie where the points
+      // of ~motion_window ago were (static), or where they were moved to with the track's (or
+      // the points' centroid) velocity? A parked car passed at close range shows a sliding
+      // visible part (its centroid and a mean-point filter "move") but its points stay put.
+      registered_static = false;
+      if (!t.moving && t.estimate.initialized && std::abs(t.estimate.speed) >= m.motion.moving_speed &&
+          !t.memory.empty()) {
+        const Impl::Track::Memory* past = nullptr;
+        for (const Impl::Track::Memory& e : t.memory)
+          if (e.time >= t_track - m.motion.motion_window) {
+            past = &e;
+            break;
+          }
+        const double dt = past ? t_track - past->time : 0.0;
+        if (past && !past->world.empty() && dt >= 0.5 * m.motion.motion_window) {
+          std::vector<Vec2> now_world;
+          for (const Vec2& s : Thin(shape, m.motion.registration_points))
+            now_world.push_back(world_T_now * (s + t.estimate.reference));
+          auto misfit = [&](const Vec2& shift) {
+            double sum = 0.0;
+            for (const Vec2& p : now_world) {
+              double best = m.motion.registration_clip;
+              for (const Vec2& q : past->world) best = std::min(best, (q + shift - p).norm());
+              sum += best;
+            }
+            return sum / static_cast<double>(now_world.size());
+          };
+          const Vec2 v_track = Rotate(t.estimate.velocity, world_T_now.yaw);
+          Vec2 v_centroid = Vec2::Zero();
+          const double span = t_track - t.centroids.front().first;
+          if (span > 0.0) v_centroid = (world_T_now * (mean + t.estimate.reference) - t.centroids.front().second) / span;
+          const double still = misfit(Vec2::Zero());
+          const double moved = std::min(misfit(v_track * dt), misfit(v_centroid * dt));
+          registered_static = still <= m.motion.registration_static_distance ||
+                              !(moved < m.motion.registration_ratio * still);
+        }
+      }
       Impl::Track::Memory entry;
       entry.time = t_track;
       for (const Vec2& s : Thin(std::move(shape), g.max_shape_points))
@@ -494,7 +549,8 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
         const Vec2 normal_world = Rotate(t.line_normal, world_T_now.yaw);
         const bool observable = !t.line_like || std::abs(v_points.dot(normal_world)) >= m.motion.moving_speed;
         const bool fast = speed >= m.motion.moving_speed && v_points.norm() >= m.motion.moving_speed &&
-                          moved >= m.motion.min_displacement && !t.too_large && observable;
+                          moved >= m.motion.min_displacement && !t.too_large && observable &&
+                          !registered_static;
         if (informative) t.moving_count = fast ? t.moving_count + 1 : 0;
         if (t.moving_count >= m.motion.min_moving_updates) {
           t.moving = true;
@@ -542,6 +598,9 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
     if (!drop) {
       // Older tracks come first (id order): a younger one sitting on an older one is a duplicate.
       for (const Impl::Track& older : kept) {
+        // A confirmed static track next to a moving one is another object (a parked car the
+        // moving one passes closely and whose hull grew over it), not a duplicate.
+        if (t.confirmed && older.confirmed && t.moving != older.moving) continue;
         const bool inside = PolygonDistance(t.estimate.reference, older.estimate.hull) == 0.0;
         if (inside || (t.estimate.reference - older.estimate.reference).norm() < mg.duplicate_distance) {
           drop = true;

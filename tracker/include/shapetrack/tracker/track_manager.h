@@ -50,7 +50,9 @@ struct GatingOptions {
   double coast_gate_rate = 5.0;
   double min_inlier_fraction = 0.5;  ///< of a segment's points inside the gate, to be gated
   bool split_segments = true;        ///< split a segment shared by several initialized tracks
-  double split_min_fraction = 0.2;   ///< a track "touches" a segment with this fraction ...
+  /// A track "touches" a segment with this fraction of the segment's points, or of the
+  /// points of the track's last hit if that is smaller, inside its gate ...
+  double split_min_fraction = 0.2;
   int split_min_points = 2;          ///< ... and at least this many points in its gate
   int max_shape_points = 256;        ///< shape points per track and hit (deterministic thinning)
   /// s: the predicted shape is made of the points of the hits of this last stretch of time, so
@@ -98,6 +100,18 @@ struct MotionClassOptions {
   /// s; the points' own centroid must move at moving_speed over this window too (a tracker
   /// that diverged, or a wall piece riding along with the ego, does not pass both tests).
   double motion_window = 0.5;
+  /// Registration test: this sweep's points (thinned to registration_points) against the points
+  /// of the hit ~motion_window ago, mean nearest distance clipped at registration_clip (m). An
+  /// update is no evidence of motion if the points fit those past points left in place within
+  /// registration_static_distance (m), or if moving the past points with the track's velocity
+  /// (or its points' centroid velocity) does not fit better by the factor registration_ratio.
+  /// A static car passed at close range shows a sliding visible part (its centroid and a
+  /// mean-point filter "move"), but its points stay put; a moving object's faces across its
+  /// motion are |v| dt (>= 0.4 m at moving_speed) away from their past places.
+  int registration_points = 64;
+  double registration_clip = 1.0;
+  double registration_static_distance = 0.2;
+  double registration_ratio = 0.8;
 
   std::string Validate() const;
 };
