@@ -195,7 +195,8 @@ class Runner {
   void Oracle(const sim::SimFrame& frame) {
     const auto points = PointsByTarget(frame);
     const double mid = 0.5 * (frame.start_time + frame.end_time);
-    for (std::size_t k = 0; k < options_.trackers.size(); ++k)
+    for (std::size_t k = 0; k < options_.trackers.size(); ++k) {
+      std::vector<Vec2> estimates;  // the initialized oracle tracks, for the scene GOSPA
       for (std::size_t o = 0; o < targets_.size(); ++o) {
         PairState& st = pairs_[k][o];
         const auto& pts = points[o];
@@ -227,8 +228,30 @@ class Runner {
         st.last_time = t;
         st.misses = pts.empty() ? st.misses + 1 : 0;
         Record(k, o, est, static_cast<int>(pts.size()), ms);
+        if (est.initialized) estimates.push_back(sim_.TruthAt("ego", est.time).world_T_object * est.reference);
         if (st.misses >= options_.max_misses) st.tracker.reset();
       }
+      AccumulateGospa(k, estimates, mid);
+    }
+  }
+
+  // Scene GOSPA of one sweep between `estimates` (world) and the targets with >= 3 returns.
+  void AccumulateGospa(std::size_t k, const std::vector<Vec2>& estimates, double time) {
+    std::vector<Vec2> truths;
+    for (const std::string& id : targets_) {
+      const sim::TruthState t = sim_.TruthAt(id, time);
+      if (t.present && returns_[id] >= 3) truths.push_back(t.cog_world);
+    }
+    const tracker::GospaResult g = tracker::Gospa(estimates, truths, options_.gospa_c, options_.gospa_p);
+    SceneAccum& sc = scene_[k];
+    sc.gospa_sum += g.distance;
+    if (g.num_assigned > 0) {
+      sc.loc_sum += std::pow(g.localization / g.num_assigned, 1.0 / options_.gospa_p);
+      ++sc.assigned_scans;
+    }
+    sc.false_sum += g.num_false;
+    sc.missed_sum += g.num_missed;
+    ++sc.scans;
   }
 
   // Majority truth label of a pipeline track's points this sweep ("" if not a target).
@@ -287,22 +310,7 @@ class Runner {
       for (std::size_t o = 0; o < targets_.size(); ++o)
         if (chosen[o])
           Score(k, o, chosen[o]->estimate, static_cast<int>(chosen[o]->points.size()), ms);
-      std::vector<Vec2> truths;
-      for (const std::string& id : targets_) {
-        const sim::TruthState t = sim_.TruthAt(id, out.time);
-        if (t.present && returns_[id] >= 3) truths.push_back(t.cog_world);
-      }
-      const tracker::GospaResult g =
-          tracker::Gospa(estimates, truths, options_.gospa_c, options_.gospa_p);
-      SceneAccum& sc = scene_[k];
-      sc.gospa_sum += g.distance;
-      if (g.num_assigned > 0) {
-        sc.loc_sum += std::pow(g.localization / g.num_assigned, 1.0 / options_.gospa_p);
-        ++sc.assigned_scans;
-      }
-      sc.false_sum += g.num_false;
-      sc.missed_sum += g.num_missed;
-      ++sc.scans;
+      AccumulateGospa(k, estimates, out.time);
     }
   }
 
@@ -410,7 +418,7 @@ class Runner {
         if (options_.keep_samples) r.samples = std::move(st.samples);
         result.objects.push_back(std::move(r));
       }
-      if (options_.association == "pipeline") {
+      {  // scene metrics; oracle: GOSPA between the oracle tracks and the targets
         const SceneAccum& sc = scene_[k];
         const double n = std::max(1, sc.scans);
         MetricMap m;
@@ -419,9 +427,11 @@ class Runner {
             sc.assigned_scans > 0 ? sc.loc_sum / sc.assigned_scans : nan;
         m["false_tracks_mean"] = sc.false_sum / n;
         m["missed_objects_mean"] = sc.missed_sum / n;
-        double switches = 0;
-        for (const PairState& st : pairs_[k]) switches += st.id_switches;
-        m["id_switches_total"] = switches;
+        if (options_.association == "pipeline") {
+          double switches = 0;
+          for (const PairState& st : pairs_[k]) switches += st.id_switches;
+          m["id_switches_total"] = switches;
+        }
         result.scene[options_.trackers[k]] = m;
       }
     }

@@ -195,6 +195,22 @@ TEST(Runner, BadInputIsReported) {
   }
 }
 
+TEST(Runner, OracleAssociationHasSceneGospaWithoutFalseTracks) {
+  ev::RunOptions o = Options();
+  o.trackers = {"kf"};
+  const ev::RunResult r = ev::RunScenario(o);
+  ASSERT_TRUE(r.scene.count("kf"));
+  const auto& scene = r.scene.at("kf");
+  EXPECT_FALSE(scene.count("id_switches_total"));  // pipeline only
+  // One oracle track per target: it is never a false track far from its object, and the car
+  // is missed only in its first sweeps (two-step initialization).
+  EXPECT_LT(scene.at("false_tracks_mean"), 0.05);
+  EXPECT_LT(scene.at("missed_objects_mean"), 0.3);
+  EXPECT_GT(scene.at("gospa_localization_mean"), 0.0);
+  EXPECT_LT(scene.at("gospa_localization_mean"), 2.0);
+  EXPECT_GT(scene.at("gospa_mean"), 0.0);
+}
+
 TEST(Runner, PipelineAssociationScoresMatchedTracks) {
   ev::RunOptions o = Options();
   o.association = "pipeline";
@@ -234,9 +250,9 @@ TEST(MonteCarlo, BytesDoNotDependOnJobsOrShards) {
   ev::RunMonteCarlo(Mc(three.string(), 3));
   EXPECT_EQ(Slurp(one / "runs.csv"), Slurp(three / "runs.csv"));
   EXPECT_EQ(Slurp(one / "summary.json"), Slurp(three / "summary.json"));
-  // 4 runs x 2 trackers x 1 object + header.
+  // 4 runs x 2 trackers x (1 object + the scene row) + header.
   const std::string csv = Slurp(one / "runs.csv");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 17);
 
   const fs::path s0 = TempDir("mc-s0"), s1 = TempDir("mc-s1"), merged = TempDir("mc-merged-real");
   ev::MonteCarloOptions a = Mc(s0.string(), 2), b = Mc(s1.string(), 2);
