@@ -61,7 +61,10 @@ HullScore ScoreHull(const Polygon& truth, const Polygon& hull) {
   if (!(s.hull_area > 0.0)) return s;
   BMulti inter;
   bg::intersection(ToBoost(truth), ToBoost(hull), inter);
-  const double a = std::abs(bg::area(inter));
+  // Boost's intersection of a sliver hull (area ~1e-13 m^2: three nearly collinear returns of a
+  // Kalman filter's hull) crossing the truth's edge can return any area; the overlap is bounded
+  // by both areas.
+  const double a = std::clamp(std::abs(bg::area(inter)), 0.0, std::min(s.truth_area, s.hull_area));
   s.iou = a / (s.truth_area + s.hull_area - a);
   s.coverage = a / s.truth_area;
   s.excess_area = std::max(0.0, s.hull_area - a);

@@ -58,6 +58,20 @@ TEST(ShapeMetrics, DegenerateHullScoresZero) {
   EXPECT_THROW(ev::ScoreHull({{0, 0}, {1, 0}}, Rect(0, 0, 1, 1)), std::invalid_argument);
 }
 
+TEST(ShapeMetrics, SliverHullAcrossTheTruthEdgeHasIouInUnitRange) {
+  // Found in pedestrian-crossing Monte-Carlo (kf hull of three nearly collinear returns): Boost
+  // returned an intersection area of ~0.2 m^2 for a 1.7e-13 m^2 hull, an IoU of 1.5e12.
+  const st::Polygon hull = {{46.561517328292602, -3.0999980511284249},
+                             {46.459743033582733, -3.2755694930133048},
+                             {46.510630180939089, -3.1877837720716893}};
+  const st::Polygon truth = {{46.55, -3.1}, {47.05, -3.1}, {47.05, -2.6}, {46.55, -2.6}};
+  const ev::HullScore s = ev::ScoreHull(truth, hull);
+  EXPECT_GE(s.iou, 0.0);
+  EXPECT_LT(s.iou, 1e-9);
+  EXPECT_LE(s.coverage, 1e-9);
+  EXPECT_GE(s.excess_area, 0.0);
+}
+
 TEST(ShapeMetrics, ConvexHullOfPointsIsCcw) {
   const st::Polygon h = ev::ConvexHull({{0, 0}, {2, 0}, {1, 0.5}, {2, 2}, {0, 2}, {1, 1}});
   ASSERT_EQ(h.size(), 4u);
