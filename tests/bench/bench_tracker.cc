@@ -8,12 +8,17 @@
 //   BM_GridTrackerTenObjects        10 tracks x N = 500 at 25 Hz: counter realtime_factor (> 1 = real time)
 //   BM_MeanPointKalmanUpdate/<0 kf | 1 ekf>/<points>, BM_BoxTrackerUpdate/<points>
 //
+// Every grid benchmark measures windows of 25 updates (1 s of scans) on a freshly initialized
+// track after 4 warm-up scans (neither timed), so the figures do not depend on how many
+// iterations Google Benchmark runs (see kWindow).
+//
 // Times: `real_time` is wall clock, `cpu_time` the benchmark thread's CPU time (the honest
 // single-thread figure on a loaded machine; for *Parallel only real_time counts).
 //
 // Counters: memory_MB (bytes held by the track, shared tiles once), tiles, resamples,
-// speedup_vs_deep_copy (BM_GridTrackerUpdate only: the same updates from the same state
-// replayed with deep copies in the same run, time ratio deep / shared).
+// speedup_vs_deep_copy (BM_GridTrackerUpdate only: one fresh track each with shared and with
+// deep maps, same scans and seed, up to a window of updates alternating between the two,
+// ratio of thread CPU time deep / shared).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -151,9 +156,11 @@ void RunGrid(benchmark::State& state, bool share, int threads, bool ratio) {
   if (ratio) {
     // One window each, same scans and seed, shared and deep maps alternating update by update:
     // only the map copying differs. Thread CPU time (the machine may be shared).
+    // As many updates as were timed, up to a window (a smoke run stays short).
     GridRun a(Options(state, true, threads), points, 99), b(Options(state, false, threads), points, 99);
     double shared_s = 0, deep_s = 0;
-    for (int i = 0; i < kWindow; ++i) {
+    const int k = static_cast<int>(std::clamp<int64_t>(updates, 1, kWindow));
+    for (int i = 0; i < k; ++i) {
       a.t += kPeriod;
       b.t += kPeriod;
       const auto pa = a.scans.At(a.t), pb = b.scans.At(b.t);

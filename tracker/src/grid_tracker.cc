@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -102,19 +103,56 @@ struct Particle {
   int offset_head = 0;      ///< next slot in the window
 };
 
+/// Cells above the offset threshold never fall back (hits only add), so marking a cell that is
+/// above it again is harmless: the bounding box only grows to include it.
+void MarkOffsetCell(Particle& q, int cx, int cy) {
+  if (!q.bb_valid) {
+    q.bb_valid = true;
+    q.bb_x0 = q.bb_x1 = cx;
+    q.bb_y0 = q.bb_y1 = cy;
+    return;
+  }
+  q.bb_x0 = std::min(q.bb_x0, cx);
+  q.bb_x1 = std::max(q.bb_x1, cx);
+  q.bb_y0 = std::min(q.bb_y0, cy);
+  q.bb_y1 = std::max(q.bb_y1, cy);
+}
+
+/// Largest window (cells) of the aggregated update: 12 bytes of per-thread scratch per cell.
+constexpr std::size_t kMaxAggregateCells = std::size_t{1} << 18;
+
 struct PreparedPoint {
   double x = 0.0, y = 0.0;            ///< vehicle frame of the track time
   const KernelEntry* entries = nullptr;  ///< kernel set of this hit (HitKernelBank)
   const int* start = nullptr;         ///< entry range of sub-cell bin b: [start[b], start[b+1])
   const float* prior = nullptr;       ///< O(z) of the unknown map per bin
   int reach = 0;                      ///< max |dx|, |dy| of the set
+  /// The set's entries as window slot offsets (dy << agg_shift) + dx, parallel to `entries`
+  /// (see GridTrackerImpl::agg_shift).
+  const struct AggregateEntry* agg = nullptr;
 };
 
-struct TileBox {
-  int tx0 = std::numeric_limits<int>::max(), ty0 = tx0;
-  int tx1 = std::numeric_limits<int>::min(), ty1 = tx1;
-  bool Empty() const { return tx0 > tx1; }
+struct AggregateEntry {
+  int32_t slot;       ///< dy * 2^agg_shift + dx
+  int32_t increment;  ///< KernelEntry::increment
+  float weight;       ///< KernelEntry::weight
 };
+
+/// Range of the cells (inclusive) the kernels of a scan's hits reach, for one particle.
+struct HitBox {
+  int x0 = std::numeric_limits<int>::max(), y0 = x0;
+  int x1 = std::numeric_limits<int>::min(), y1 = x1;
+  bool Empty() const { return x0 > x1; }
+};
+
+/// Per-thread scratch of the aggregated weigh + insert (see WeighAndInsert): one slot per cell
+/// of the particle's HitBox; a slot is live for the current particle iff stamp == generation.
+struct AggregateCell {
+  float weight;       ///< sum of the kernel weights P(m_j | z, X) of every hit covering the cell
+  int32_t increment;  ///< sum of their log-odds increments
+  uint32_t stamp;
+};
+
 
 struct HitCell {
   // |ix|, |iy| < max_grid_extent / cell_size <= 30000 (validated), so int16 holds them.
@@ -170,6 +208,12 @@ class GridTrackerImpl {
 
   std::vector<PreparedPoint> prepared;
   std::vector<int> kernel_ids;
+  /// Aggregated update (WeighAndInsert): the per-particle window is 2^agg_shift cells square,
+  /// enough for any particle's HitBox this update (-1: too large, per-hit passes instead).
+  int agg_shift = -1;
+  std::vector<AggregateEntry> agg_entries;  ///< every kernel set used this update, as slots
+  std::vector<int> agg_base;                ///< kernel set id -> first entry in agg_entries
+  std::size_t agg_max_touches = 0;          ///< bound on the kernel entries of one particle
   std::vector<Particle> next;  ///< resampling buffer, kept to reuse its tile tables
   std::vector<Vec2> next_hist;
 
@@ -180,7 +224,10 @@ class GridTrackerImpl {
   /// Cell and sub-cell bin of every prepared point for particle q (Eq. 13: grid fixed to the
   /// anchor, rotated by Psi); bin = -1 for hits beyond max_grid_extent. Returns the range of
   /// tiles the kernels of the used hits reach (empty if none is used).
-  TileBox ComputeHits(const Particle& q, HitCell* hits) const;
+  HitBox ComputeHits(const Particle& q, HitCell* hits) const;
+  /// Makes every tile a used hit's kernel reaches writable (copy-on-write) and returns a raw
+  /// pointer table over q.map's table (nullptr where nothing is written).
+  GridTile* const* WritableTiles(LogOddsGrid& m, const HitCell* hits) const;
   /// Weighs particle q against its map (if `weigh`; Eq. 18-21) and then inserts the scan into
   /// it (Eq. 17, 24), in one pass while its tiles are in cache. Inserting before resampling is
   /// what the resampled children would do anyway: a child of q inserts q's hits (same pose)
@@ -190,6 +237,8 @@ class GridTrackerImpl {
   double WeighAndInsert(Particle& q, Vec2* hist, bool weigh, const LogOddsGrid* ahead) const;
   double LogLikelihood(const LogOddsGrid& m, const HitCell* hits) const;
   void Insert(Particle& q, const HitCell* hits, Vec2* hist) const;
+  /// Eq. (24) after an insertion: the offset measurement from the bounding box and its average.
+  void UpdateOffset(Particle& q, Vec2* hist) const;
   void Initialize(const Vec2& mean, const std::vector<ScanPoint>& points,
                   const std::vector<Vec2>& pts);
   double MeanYaw(Vec2* velocity) const;
@@ -330,16 +379,52 @@ void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
     prepared.push_back(pp);
   }
   // Pointers only after every Lookup: building a set may move the others' storage handles.
+  double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+  int max_reach = 0;
   for (std::size_t k = 0; k < prepared.size(); ++k) {
     const int id = kernel_ids[k];
     prepared[k].entries = kernels.Entries(id);
     prepared[k].start = kernels.Starts(id);
     prepared[k].prior = kernels.Priors(id);
     prepared[k].reach = kernels.Reach(id);
+    max_reach = std::max(max_reach, prepared[k].reach);
+    x0 = std::min(x0, prepared[k].x);
+    x1 = std::max(x1, prepared[k].x);
+    y0 = std::min(y0, prepared[k].y);
+    y1 = std::max(y1, prepared[k].y);
   }
+  // Window of the aggregated update: the hits of any particle span at most the diagonal of the
+  // points' bounding box along either grid axis (rotation and translation do not widen it).
+  agg_shift = -1;
+  agg_entries.clear();
+  if (prepared.empty()) return;
+  const double diag = std::hypot(x1 - x0, y1 - y0) / opt.cell_size;
+  // + the kernels' reach, rounding, and up to 15 cells for starting the window at a tile corner.
+  const double side = std::ceil(diag) + 2.0 * max_reach + 3.0 + (kTileSize - 1);
+  int shift = kTileShift;
+  while (shift < 10 && static_cast<double>(1 << shift) < side) ++shift;
+  if (static_cast<double>(1 << shift) < side || (std::size_t{1} << (2 * shift)) > kMaxAggregateCells)
+    return;
+  agg_shift = shift;
+  agg_base.assign(kernels.NumSets(), -1);
+  agg_max_touches = 0;
+  for (int id : kernel_ids) {
+    const int* st = kernels.Starts(id);
+    int most = 0;
+    for (int bin = 0; bin < HitKernelBank::kSubcellBins * HitKernelBank::kSubcellBins; ++bin)
+      most = std::max(most, st[bin + 1] - st[bin]);
+    agg_max_touches += static_cast<std::size_t>(most);  // per point: its largest bin
+    if (agg_base[id] >= 0) continue;
+    agg_base[id] = static_cast<int>(agg_entries.size());
+    const KernelEntry* b = kernels.Entries(id);
+    const KernelEntry* e = b + st[HitKernelBank::kSubcellBins * HitKernelBank::kSubcellBins];
+    for (const KernelEntry* k = b; k != e; ++k)
+      agg_entries.push_back(AggregateEntry{k->dy * (1 << shift) + k->dx, k->increment, k->weight});
+  }
+  for (std::size_t k = 0; k < prepared.size(); ++k) prepared[k].agg = agg_entries.data() + agg_base[kernel_ids[k]];
 }
 
-TileBox GridTrackerImpl::ComputeHits(const Particle& q, HitCell* hits) const {
+HitBox GridTrackerImpl::ComputeHits(const Particle& q, HitCell* hits) const {
   const double inv_cs = 1.0 / opt.cell_size;
   const double c = std::cos(q.s.yaw) * inv_cs, s = std::sin(q.s.yaw) * inv_cs;
   const double ax = q.s.x, ay = q.s.y, lim = max_cells;
@@ -362,35 +447,147 @@ TileBox GridTrackerImpl::ComputeHits(const Particle& q, HitCell* hits) const {
     y0 = std::min(y0, h.iy - r);
     y1 = std::max(y1, h.iy + r);
   }
-  TileBox box;
-  if (x0 > x1) return box;
-  box.tx0 = x0 >> kTileShift;
-  box.tx1 = x1 >> kTileShift;
-  box.ty0 = y0 >> kTileShift;
-  box.ty1 = y1 >> kTileShift;
+  HitBox box;
+  box.x0 = x0;
+  box.x1 = x1;
+  box.y0 = y0;
+  box.y1 = y1;
   return box;
+}
+
+GridTile* const* GridTrackerImpl::WritableTiles(LogOddsGrid& m, const HitCell* hits) const {
+  const std::size_t n = prepared.size();
+  const int ntx = m.tiles_x(), tx_lo = m.tile_x0(), ty_lo = m.tile_y0();
+  const std::size_t slots = static_cast<std::size_t>(ntx) * m.tiles_y();
+  thread_local std::vector<uint8_t> touched;
+  thread_local std::vector<GridTile*> raw;
+  touched.assign(slots, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const HitCell& h = hits[i];
+    if (h.bin < 0) continue;
+    const int r = prepared[i].reach;
+    const int a = ((h.ix - r) >> kTileShift) - tx_lo, b = ((h.ix + r) >> kTileShift) - tx_lo;
+    const int c = ((h.iy - r) >> kTileShift) - ty_lo, d = ((h.iy + r) >> kTileShift) - ty_lo;
+    if (b - a <= 1 && d - c <= 1) {  // the usual case: at most 2 x 2 tiles
+      uint8_t* rc = touched.data() + static_cast<std::size_t>(c) * ntx;
+      uint8_t* rd = touched.data() + static_cast<std::size_t>(d) * ntx;
+      rc[a] = rc[b] = rd[a] = rd[b] = 1;
+      continue;
+    }
+    for (int ty = c; ty <= d; ++ty)
+      for (int tx = a; tx <= b; ++tx) touched[static_cast<std::size_t>(ty) * ntx + tx] = 1;
+  }
+  raw.assign(slots, nullptr);
+  for (std::size_t k = 0; k < slots; ++k)
+    if (touched[k])
+      raw[k] = m.MutableTile(tx_lo + static_cast<int>(k % ntx), ty_lo + static_cast<int>(k / ntx));
+  return raw.data();
 }
 
 double GridTrackerImpl::WeighAndInsert(Particle& q, Vec2* hist, bool weigh,
                                        const LogOddsGrid* ahead) const {
   thread_local std::vector<HitCell> hits;
   hits.resize(prepared.size());
-  const TileBox box = ComputeHits(q, hits.data());
+  const HitBox box = ComputeHits(q, hits.data());
   if (box.Empty()) return 0.0;  // no usable hit: nothing to weigh or insert
-  // The table then covers every kernel, so neither pass needs bounds checks per cell.
-  q.map.Reserve(box.tx0, box.ty0, box.tx1, box.ty1);
+  // The table then covers every kernel, so no pass needs bounds checks per cell.
+  const int tx0 = box.x0 >> kTileShift, tx1 = box.x1 >> kTileShift;
+  const int ty0 = box.y0 >> kTileShift, ty1 = box.y1 >> kTileShift;
+  q.map.Reserve(tx0, ty0, tx1, ty1);
   if (ahead) {
-    for (int ty = box.ty0; ty <= box.ty1; ++ty)
-      for (int tx = box.tx0; tx <= box.tx1; ++tx) {
+    for (int ty = ty0; ty <= ty1; ++ty)
+      for (int tx = tx0; tx <= tx1; ++tx) {
         const GridTile* t = ahead->TileAt(tx, ty);
         if (!t || t == LogOddsGrid::ZeroTile().get()) continue;
         const char* p = reinterpret_cast<const char*>(t);
         for (std::size_t off = 0; off < sizeof(GridTile); off += 64) __builtin_prefetch(p + off);
       }
   }
-  const double ll = weigh ? LogLikelihood(q.map, hits.data()) : 0.0;
-  Insert(q, hits.data(), hist);
-  return ll;
+  // The window starts at a tile corner, so a slot's low 4 bits in x and y are its in-tile cell.
+  const int S = agg_shift;
+  const int wx0 = box.x0 & ~(kTileSize - 1), wy0 = box.y0 & ~(kTileSize - 1);
+  if (S < 0 || box.x1 - wx0 >= (1 << S) || box.y1 - wy0 >= (1 << S)) {
+    // Hits spread over a huge area (stray points far from the object): per-hit passes.
+    const double ll = weigh ? LogLikelihood(q.map, hits.data()) : 0.0;
+    Insert(q, hits.data(), hist);
+    return ll;
+  }
+
+  // Aggregated update. Eq. (17) adds each hit's increments to its kernel cells and Eq. (21)
+  // weighs every hit against the map before the scan is inserted, so both only need, per cell,
+  // the sums over all hits covering it:
+  //   sum_i O(z_i) = sum_i sum_j w_ij P(m_j) = sum_j (sum_i w_ij) P(m_j),
+  //   L_j <- clamp(L_j + sum_i inc_ij, lo, hi).
+  // Neighbouring hits share most kernel cells (points a few cm apart, cells 5-20 cm), so each
+  // cell is read and written once instead of once per covering hit. The clamp of the sum equals
+  // the clamp applied hit by hit while increments are >= 0 (as now); with negative increments
+  // (free space) it is the order-independent reading of Eq. (17).
+  thread_local std::vector<AggregateCell> window;
+  thread_local std::vector<int32_t> list;  // window slots in first-touch order
+  thread_local uint32_t generation = 0;
+  const std::size_t area = std::size_t{1} << (2 * S);
+  if (window.size() < area) window.resize(area, AggregateCell{0.f, 0, 0});
+  if (++generation == 0) {  // wrapped: clear every stamp once
+    for (AggregateCell& c : window) c.stamp = 0;
+    generation = 1;
+  }
+  const uint32_t gen = generation;
+  const std::size_t n = prepared.size();
+  if (list.size() < agg_max_touches) list.resize(agg_max_touches);
+  int32_t* out = list.data();
+  std::size_t used = 0;
+  double prior = 0.0;
+  AggregateCell* win = window.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const HitCell& h = hits[i];
+    if (h.bin < 0) continue;
+    const PreparedPoint& pp = prepared[i];
+    const int kb = pp.start[h.bin], ke = pp.start[h.bin + 1];
+    prior += pp.prior[h.bin];
+    const int32_t base = ((h.iy - wy0) << S) + (h.ix - wx0);
+    for (const AggregateEntry *k = pp.agg + kb, *e = pp.agg + ke; k != e; ++k) {
+      const int32_t slot = base + k->slot;
+      AggregateCell& c = win[slot];
+      // Branch-free (first touches are unpredictable): live = all ones if the slot already
+      // belongs to this particle, else its stale sums are masked to 0 / 0.f.
+      const uint32_t live = 0u - static_cast<uint32_t>(c.stamp == gen);
+      uint32_t wbits;
+      std::memcpy(&wbits, &c.weight, sizeof wbits);
+      wbits &= live;
+      float w;
+      std::memcpy(&w, &wbits, sizeof w);
+      c.weight = w + k->weight;
+      c.increment = static_cast<int32_t>(static_cast<uint32_t>(c.increment) & live) + k->increment;
+      c.stamp = gen;
+      out[used] = slot;
+      used += ~live & 1u;
+    }
+  }
+  LogOddsGrid& m = q.map;
+  // Writable tiles over the window (2^(S-4) per row), made so on first write (copy on write).
+  const int TS = S - kTileShift;
+  thread_local std::vector<GridTile*> wtiles;
+  wtiles.assign(std::size_t{1} << (2 * TS), nullptr);
+  const float* lut = prob_lut.data() - lo;  // P(m) by raw log-odds
+  const int thr = offset_raw, top = hi, bottom = lo;
+  const int32_t mask = (1 << S) - 1;
+  double sum_o = 0.0;
+  for (std::size_t u = 0; u < used; ++u) {
+    const int32_t slot = list[u];
+    const AggregateCell& c = win[slot];
+    const int lx = slot & mask, ly = slot >> S;
+    GridTile*& t = wtiles[((ly >> kTileShift) << TS) | (lx >> kTileShift)];
+    if (!t) t = m.MutableTile((wx0 + lx) >> kTileShift, (wy0 + ly) >> kTileShift);
+    int16_t& cell = t->cells[((ly & (kTileSize - 1)) << kTileShift) | (lx & (kTileSize - 1))];
+    const int old = cell;
+    sum_o += c.weight * lut[old];  // Eq. (21), the map before this scan
+    const int v = std::clamp(old + c.increment, bottom, top);  // Eq. (17), clamped
+    cell = static_cast<int16_t>(v);
+    if (v >= thr && old < thr) MarkOffsetCell(q, wx0 + lx, wy0 + ly);  // entered the offset's box
+  }
+  UpdateOffset(q, hist);
+  // log p(Z | X, S) = sum_i alpha O(z_i) (Eq. 18, 19), up to the particle-independent prior.
+  return weigh ? opt.alpha * (sum_o - prior) : 0.0;
 }
 
 double GridTrackerImpl::LogLikelihood(const LogOddsGrid& m, const HitCell* hits) const {
@@ -436,39 +633,11 @@ void GridTrackerImpl::Insert(Particle& q, const HitCell* hits, Vec2* hist) const
   LogOddsGrid& m = q.map;
   // The tiles this scan writes are made writable once (copy-on-write); the table covers them.
   const int ntx = m.tiles_x(), tx_lo = m.tile_x0(), ty_lo = m.tile_y0();
-  const std::size_t slots = static_cast<std::size_t>(ntx) * m.tiles_y();
-  thread_local std::vector<uint8_t> touched;
-  thread_local std::vector<GridTile*> raw;
-  touched.assign(slots, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const HitCell& h = hits[i];
-    if (h.bin < 0) continue;
-    const int r = prepared[i].reach;
-    for (int ty = (h.iy - r) >> kTileShift; ty <= (h.iy + r) >> kTileShift; ++ty)
-      for (int tx = (h.ix - r) >> kTileShift; tx <= (h.ix + r) >> kTileShift; ++tx)
-        touched[static_cast<std::size_t>(ty - ty_lo) * ntx + (tx - tx_lo)] = 1;
-  }
-  raw.assign(slots, nullptr);
-  for (std::size_t k = 0; k < slots; ++k)
-    if (touched[k])
-      raw[k] = m.MutableTile(tx_lo + static_cast<int>(k % ntx), ty_lo + static_cast<int>(k / ntx));
+  GridTile* const* raw = WritableTiles(m, hits);
   const int w = ntx;
   const int bias = -(ty_lo * w + tx_lo);
   const int thr = offset_raw, top = hi, bottom = lo;
-  // Cells above the offset threshold never fall back (hits only add), so marking a cell that
-  // is above it again is harmless: the bounding box only grows to include it.
-  auto mark = [&q](int cx, int cy) {
-    if (!q.bb_valid) {
-      q.bb_valid = true;
-      q.bb_x0 = q.bb_x1 = cx;
-      q.bb_y0 = q.bb_y1 = cy;
-      return;
-    }
-    q.bb_x0 = std::min(q.bb_x0, cx);
-    q.bb_x1 = std::max(q.bb_x1, cx);
-    q.bb_y0 = std::min(q.bb_y0, cy);
-    q.bb_y1 = std::max(q.bb_y1, cy);
-  };
+  auto mark = [&q](int cx, int cy) { MarkOffsetCell(q, cx, cy); };
   for (std::size_t i = 0; i < n; ++i) {
     const HitCell& h = hits[i];
     if (h.bin < 0) continue;
@@ -514,6 +683,10 @@ void GridTrackerImpl::Insert(Particle& q, const HitCell* hits, Vec2* hist) const
       if (!inside && v >= thr && old < thr) mark(cx, cy);  // entered the offset's bounding box
     }
   }
+  UpdateOffset(q, hist);
+}
+
+void GridTrackerImpl::UpdateOffset(Particle& q, Vec2* hist) const {
   // Offset C (Sec. IV-B2): the center of the bounding box of the cells above the threshold is
   // the measurement; C is the moving average of the last L of them (Eq. 24).
   if (!q.bb_valid) return;
