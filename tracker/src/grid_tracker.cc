@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -146,11 +145,11 @@ struct HitBox {
 };
 
 /// Per-thread scratch of the aggregated weigh + insert (see WeighAndInsert): one slot per cell
-/// of the particle's HitBox; a slot is live for the current particle iff stamp == generation.
+/// of the window. All zero between particles: the pass that consumes a slot clears it.
 struct AggregateCell {
   float weight;       ///< sum of the kernel weights P(m_j | z, X) of every hit covering the cell
   int32_t increment;  ///< sum of their log-odds increments
-  uint32_t stamp;
+  uint32_t listed;    ///< 1 once the slot is in the touched list
 };
 
 
@@ -522,16 +521,10 @@ double GridTrackerImpl::WeighAndInsert(Particle& q, Vec2* hist, bool weigh,
   // cell is read and written once instead of once per covering hit. The clamp of the sum equals
   // the clamp applied hit by hit while increments are >= 0 (as now); with negative increments
   // (free space) it is the order-independent reading of Eq. (17).
-  thread_local std::vector<AggregateCell> window;
+  thread_local std::vector<AggregateCell> window;  // all zero between particles
   thread_local std::vector<int32_t> list;  // window slots in first-touch order
-  thread_local uint32_t generation = 0;
   const std::size_t area = std::size_t{1} << (2 * S);
   if (window.size() < area) window.resize(area, AggregateCell{0.f, 0, 0});
-  if (++generation == 0) {  // wrapped: clear every stamp once
-    for (AggregateCell& c : window) c.stamp = 0;
-    generation = 1;
-  }
-  const uint32_t gen = generation;
   const std::size_t n = prepared.size();
   if (list.size() < agg_max_touches) list.resize(agg_max_touches);
   int32_t* out = list.data();
@@ -548,19 +541,12 @@ double GridTrackerImpl::WeighAndInsert(Particle& q, Vec2* hist, bool weigh,
     for (const AggregateEntry *k = pp.agg + kb, *e = pp.agg + ke; k != e; ++k) {
       const int32_t slot = base + k->slot;
       AggregateCell& c = win[slot];
-      // Branch-free (first touches are unpredictable): live = all ones if the slot already
-      // belongs to this particle, else its stale sums are masked to 0 / 0.f.
-      const uint32_t live = 0u - static_cast<uint32_t>(c.stamp == gen);
-      uint32_t wbits;
-      std::memcpy(&wbits, &c.weight, sizeof wbits);
-      wbits &= live;
-      float w;
-      std::memcpy(&w, &wbits, sizeof w);
-      c.weight = w + k->weight;
-      c.increment = static_cast<int32_t>(static_cast<uint32_t>(c.increment) & live) + k->increment;
-      c.stamp = gen;
+      const uint32_t first = c.listed ^ 1u;  // branch-free: first touches are unpredictable
+      c.listed = 1;
+      c.weight += k->weight;
+      c.increment += k->increment;
       out[used] = slot;
-      used += ~live & 1u;
+      used += first;
     }
   }
   LogOddsGrid& m = q.map;
@@ -574,7 +560,8 @@ double GridTrackerImpl::WeighAndInsert(Particle& q, Vec2* hist, bool weigh,
   double sum_o = 0.0;
   for (std::size_t u = 0; u < used; ++u) {
     const int32_t slot = list[u];
-    const AggregateCell& c = win[slot];
+    const AggregateCell c = win[slot];
+    win[slot] = AggregateCell{0.f, 0, 0};  // ready for the next particle
     const int lx = slot & mask, ly = slot >> S;
     GridTile*& t = wtiles[((ly >> kTileShift) << TS) | (lx >> kTileShift)];
     if (!t) t = m.MutableTile((wx0 + lx) >> kTileShift, (wy0 + ly) >> kTileShift);
