@@ -348,3 +348,46 @@ TEST(GridTracker, TimeReversalAndLongGaps) {
   EXPECT_TRUE(t.IsInitialized());
   EXPECT_LT(std::abs(t.Estimate().speed), 1.5);
 }
+
+// The aggregated update (kernels of all hits summed per cell, each cell weighed and written
+// once) against the per-hit passes it replaces. A point 100 m away is dropped by every particle
+// (beyond max_grid_extent) but stretches the points' bounding box so far that the update falls
+// back to the per-hit passes; both must give the same filter up to float summation order.
+TEST(GridTracker, AggregatedUpdateMatchesPerHitPasses) {
+  const toy::Scene scene = CurveScene();
+  st::GridTrackerOptions o;
+  o.num_particles = 60;
+  o.cell_size = 0.2;
+  st::GridTracker aggregated(o, 5, 0), per_hit(o, 5, 0);
+  std::mt19937_64 rng(3);
+  const double period = 0.08;
+  for (int k = 0; k < 10; ++k) {
+    const double t0 = k * period;
+    const auto points = scene.Sweep(t0, rng);
+    ASSERT_FALSE(points.empty());
+    const double t = t0 + scene.sweep_time;
+    auto with_stray = points;
+    if (k >= 2) {  // after the two-step initialization (the first steps use the points' mean)
+      st::ScanPoint far = points.front();
+      far.p_vehicle = st::Vec2(0.0, 100.0);
+      far.range = 100.0;
+      with_stray.push_back(far);
+    }
+    aggregated.Predict(t, scene.Ego(t - period, t));
+    per_hit.Predict(t, scene.Ego(t - period, t));
+    aggregated.Update(points);
+    per_hit.Update(with_stray);
+  }
+  const st::TrackEstimate a = aggregated.Estimate(), b = per_hit.Estimate();
+  ASSERT_TRUE(a.initialized && b.initialized);
+  EXPECT_EQ(aggregated.ResampleCount(), per_hit.ResampleCount());
+  EXPECT_NEAR((a.reference - b.reference).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(a.yaw, b.yaw, 1e-6);
+  EXPECT_NEAR(a.speed, b.speed, 1e-6);
+  ASSERT_EQ(a.grid.probability.size(), b.grid.probability.size());
+  ASSERT_FALSE(a.grid.probability.empty());
+  for (std::size_t i = 0; i < a.grid.probability.size(); ++i)
+    ASSERT_NEAR(a.grid.probability[i], b.grid.probability[i], 1e-6) << "cell " << i;
+  // Not trivially equal: the two runs did take different code paths (float sums differ).
+  EXPECT_NE(a.covariance, b.covariance);
+}
