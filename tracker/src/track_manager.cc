@@ -598,9 +598,11 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
     if (!drop) {
       // Older tracks come first (id order): a younger one sitting on an older one is a duplicate.
       for (const Impl::Track& older : kept) {
-        // A confirmed static track next to a moving one is another object (a parked car the
-        // moving one passes closely and whose hull grew over it), not a duplicate.
-        if (t.confirmed && older.confirmed && t.moving != older.moving) continue;
+        // A younger confirmed static track inside an older moving one's hull is another object
+        // (a parked car the moving one passes closely, whose hull grew over it), not a
+        // duplicate. (A younger moving track on an older static one is one: a parked car that
+        // starts and got a second track.)
+        if (t.confirmed && older.confirmed && !t.moving && older.moving) continue;
         const bool inside = PolygonDistance(t.estimate.reference, older.estimate.hull) == 0.0;
         if (inside || (t.estimate.reference - older.estimate.reference).norm() < mg.duplicate_distance) {
           drop = true;
