@@ -27,8 +27,13 @@ TEST(LShape, RecoversRotatedRectangleFromTwoVisibleSides) {
       const Vec2 a = c[e], b = c[(e + 1) % 4];
       const Vec2 normal(b.y() - a.y(), a.x() - b.x());  // outward for CCW
       if (normal.dot(-0.5 * (a + b)) <= 0.0) continue;
-      for (int i = 0; i <= 30; ++i)
-        pts.push_back(a + (b - a) * (i / 30.0) + Vec2(noise(rng), noise(rng)));
+      for (int i = 0; i <= 30; ++i) {
+        // Drawn in a fixed order (the order of function arguments is unspecified: GCC and
+        // clang differ), y first as GCC did.
+        const double ny = noise(rng);
+        const double nx = noise(rng);
+        pts.push_back(a + (b - a) * (i / 30.0) + Vec2(nx, ny));
+      }
     }
     const LShapeFit fit = FitLShape(pts, BoxTrackerOptions{});
     ASSERT_TRUE(fit.valid);
