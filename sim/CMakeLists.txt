@@ -9,6 +9,8 @@ target_link_libraries(shapetrack_sim
   PRIVATE box2d::box2d yaml-cpp Boost::boost nlohmann_json::nlohmann_json)
 shapetrack_warnings(shapetrack_sim)
 # Boost.Geometry's union_ trips a known GCC 12 false positive (rescale_policy.hpp 'factor').
-set_source_files_properties(src/polygon.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")  # the flag is GCC's; clang warns it is unknown
+  set_source_files_properties(src/polygon.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
 # Boost 1.74's geometry pulls a deprecated detail header that prints a #pragma message.
 target_compile_definitions(shapetrack_sim PRIVATE BOOST_ALLOW_DEPRECATED_HEADERS)

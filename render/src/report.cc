@@ -297,7 +297,8 @@ std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
 
   // Over time, per tracked object.
   std::vector<std::string> objects;
-  for (const auto& [id, obj] : rec.objects) {
+  for (const auto& entry : rec.objects) {
+    const std::string& id = entry.first;  // named, not a structured binding: lambdas capture it (C++17)
     if (id == "ego") continue;
     const bool tracked = std::any_of(rec.tracks.begin(), rec.tracks.end(), [&](const TrackRecord& t) { return t.object == id; });
     if (tracked) objects.push_back(id);
@@ -439,7 +440,10 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
               "<th>p5</th><th>p95</th><th>CI low</th><th>CI high</th><th>n</th></tr>\n";
       for (const auto& [pair, ms] : paired.items()) {
         if (!ms.is_object()) continue;
-        for (const auto& [m, s] : ms.items()) {
+        for (const auto& item : ms.items()) {
+          // Named variables, not structured bindings: the lambda below captures s (C++17).
+          const std::string m = item.key();
+          const json& s = item.value();
           if (!s.is_object()) continue;
           auto g = [&](const char* k) { return s.contains(k) ? Metric(ReadDouble(s[k])) : std::string(); };
           const double lo = s.contains("ci95_low") ? ReadDouble(s["ci95_low"]) : std::nan("");
