@@ -159,6 +159,13 @@ struct HitCell {
   int16_t bin = -1;  ///< sub-cell bin by * 4 + bx; -1 = not used
 };
 
+/// True if the kernel of reach r around hit h lies entirely in tile (tx, ty) of h: then the
+/// kernel's precomputed in-tile offsets address its cells directly.
+inline bool KernelInOneTile(const HitCell& h, int r, int tx, int ty) {
+  return ((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
+         ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty;
+}
+
 }  // namespace
 
 class GridTrackerImpl {
@@ -596,8 +603,7 @@ double GridTrackerImpl::LogLikelihood(const LogOddsGrid& m, const HitCell* hits)
     float o = 0.f;
     const int r = pp.reach;
     const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
-    if (((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
-        ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty) {
+    if (KernelInOneTile(h, r, tx, ty)) {
       // The whole kernel lies in one tile: precomputed in-tile offsets.
       const int16_t* cells = table[ty * ntx + tx + bias].get()->cells.data() +
                              (((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1)));
@@ -636,8 +642,7 @@ void GridTrackerImpl::Insert(Particle& q, const HitCell* hits, Vec2* hist) const
     const bool inside = q.bb_valid && h.ix - r >= q.bb_x0 && h.ix + r <= q.bb_x1 &&
                         h.iy - r >= q.bb_y0 && h.iy + r <= q.bb_y1;
     const int tx = h.ix >> kTileShift, ty = h.iy >> kTileShift;
-    if (((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
-        ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty) {
+    if (KernelInOneTile(h, r, tx, ty)) {
       // The whole kernel lies in one tile: precomputed in-tile offsets.
       const int base = ((h.iy & (kTileSize - 1)) << kTileShift) | (h.ix & (kTileSize - 1));
       int16_t* cells = raw[ty * w + tx + bias]->cells.data() + base;
