@@ -7,10 +7,13 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include "shapetrack/tracker/box_tracker.h"
 #include "shapetrack/tracker/ctrv.h"
+#include "shapetrack/tracker/shape_map.h"
 #include "shapetrack/tracker/hull.h"
 #include "shapetrack/tracker/occupancy_grid.h"
 #include "shapetrack/tracker/particle_filter.h"
+#include "shapetrack/tracker/random.h"
 #include "thread_pool.h"
 
 namespace shapetrack::tracker {
@@ -53,6 +56,29 @@ std::string GridTrackerOptions::Validate() const {
         "must be in [0, 0.5] rad");
   Check(e, Finite(kernel_sigmas) && kernel_sigmas > 0.0 && kernel_sigmas <= 5.0, "kernel_sigmas",
         "must be in (0, 5]");
+  Check(e, InOpen(free_probability, 0.0, 0.5), "free_probability", "must be in (0, 0.5)");
+  Check(e, Finite(free_margin) && free_margin >= 0.0 && free_margin <= 100.0, "free_margin",
+        "must be in [0, 100] m");
+  Check(e, Finite(free_length) && free_length >= 0.0 && free_length <= 100.0, "free_length",
+        "must be in [0, 100] m");
+  Check(e, max_likelihood_points >= 0 && max_likelihood_points <= 1000000, "max_likelihood_points",
+        "must be in [0, 1000000]");
+  Check(e, Finite(lateral_jerk_sigma) && lateral_jerk_sigma >= 0.0, "lateral_jerk_sigma",
+        "must be finite and >= 0");
+  Check(e, Finite(pivot_fraction) && pivot_fraction >= 0.0 && pivot_fraction <= 0.5,
+        "pivot_fraction", "must be in [0, 0.5]");
+  Check(e, Finite(init_window) && init_window >= 0.0 && init_window <= 10.0, "init_window",
+        "must be in [0, 10] s");
+  Check(e, Finite(init_min_speed) && init_min_speed >= 0.0, "init_min_speed",
+        "must be finite and >= 0");
+  Check(e, Finite(insert_sigmas) && insert_sigmas >= 0.0 && insert_sigmas <= 5.0, "insert_sigmas",
+        "must be in [0, 5]");
+  if (!shared_map && insert_sigmas != kernel_sigmas)
+    Check(e, false, "insert_sigmas", "differs from kernel_sigmas: needs shared_map");
+  if (per_scan_updates && !shared_map)
+    Check(e, false, "per_scan_updates", "needs shared_map");
+  if (free_space && !shared_map)
+    Check(e, false, "free_space", "needs shared_map (free space is traced once per scan, not per particle)");
   for (std::size_t i = 0; i < vehicle_T_sensor.size(); ++i) {
     const Pose2& p = vehicle_T_sensor[i];
     Check(e, Finite(p.x) && Finite(p.y) && Finite(p.yaw),
@@ -100,6 +126,7 @@ struct Particle {
   int bb_x0 = 0, bb_y0 = 0, bb_x1 = 0, bb_y1 = 0;  ///< inclusive cell range
   int offset_count = 0;     ///< measurements in the moving-average window so far (<= L)
   int offset_head = 0;      ///< next slot in the window
+  double length = 0.0;      ///< m, length of the offset's bounding box (for the pivot point)
 };
 
 /// Cells above the offset threshold never fall back (hits only add), so marking a cell that is
@@ -122,6 +149,8 @@ constexpr std::size_t kMaxAggregateCells = std::size_t{1} << 18;
 
 struct PreparedPoint {
   double x = 0.0, y = 0.0;            ///< vehicle frame of the track time
+  double ox = 0.0, oy = 0.0;          ///< the scanner that measured it, same frame
+  double range = 0.0;                 ///< m, for the across-ray sigma
   const KernelEntry* entries = nullptr;  ///< kernel set of this hit (HitKernelBank)
   const int* start = nullptr;         ///< entry range of sub-cell bin b: [start[b], start[b+1])
   const float* prior = nullptr;       ///< O(z) of the unknown map per bin
@@ -172,7 +201,7 @@ class GridTrackerImpl {
  public:
   GridTrackerImpl(const GridTrackerOptions& o, uint64_t seed, int track_id)
       : opt(o), seed(seed), track_id(track_id),
-        kernels(HitKernelOptions{o.cell_size, o.range_sigma, o.kernel_sigmas, o.hit_probability}),
+        kernels(KernelOptionsOf(o)),
         pool(o.num_threads == 1 ? 1 : o.num_threads) {
     lo = static_cast<int16_t>(std::lround(o.log_odds_min * kLogOddsScale));
     hi = static_cast<int16_t>(std::lround(o.log_odds_max * kLogOddsScale));
@@ -222,6 +251,22 @@ class GridTrackerImpl {
   std::size_t agg_max_touches = 0;          ///< bound on the kernel entries of one particle
   std::vector<Particle> next;  ///< resampling buffer, kept to reuse its tile tables
   std::vector<Vec2> next_hist;
+  bool last_resampled = false;
+
+  // --- shared_map: one map per track, updated at the weighted-mean pose ---
+  std::unique_ptr<ShapeMap> shared;
+  Pose2 shared_pose;  ///< vehicle_T_anchor of the last insertion, current vehicle frame
+  std::vector<Vec2> shared_hist;  ///< offset measurements (Eq. 24) of the shared map
+  int shared_head = 0, shared_count = 0;
+
+  // --- init_window: scans kept until the initialization, current vehicle frame ---
+  struct BufferedScan {
+    double time = 0.0;
+    Vec2 mean = Vec2::Zero();
+    std::vector<Vec2> points, origins;
+    std::vector<double> ranges;
+  };
+  std::vector<BufferedScan> init_scans;
 
  private:
   std::vector<Vec2> CompensatePoints(const std::vector<ScanPoint>& points);
@@ -247,6 +292,30 @@ class GridTrackerImpl {
   void UpdateOffset(Particle& q, Vec2* hist) const;
   void Initialize(const Vec2& mean, const std::vector<ScanPoint>& points,
                   const std::vector<Vec2>& pts);
+  /// init_window: the straight-line fit of the kept scans, particles around it, and the kept
+  /// scans inserted at the fitted poses (delayed insertion).
+  void InitializeFromWindow();
+  /// The scan as it is kept for a delayed insertion (points, scanners, ranges; current frame).
+  BufferedScan Buffer(const std::vector<ScanPoint>& points, const std::vector<Vec2>& pts,
+                      const Vec2& mean) const;
+  /// shared_map: weigh every particle against the one map, resample, insert at the mean pose.
+  void UpdateShared();
+  /// Weighted mean anchor and circular mean yaw of the particles.
+  Pose2 MeanAnchorPose() const;
+  /// Rays of the prepared points in the map frame of `vehicle_T_anchor`.
+  std::vector<MapRay> RaysInMap(const Pose2& vehicle_T_anchor) const;
+  /// shared_map: Eq. (24) from the shared map, copied to every particle.
+  void UpdateSharedOffset();
+  /// log p(Z | X, S) of particle q against the shared map (bounds-checked reads).
+  double SharedLogLikelihood(const Particle& q, HitCell* hits) const;
+  /// Systematic resampling of the particles (maps shared by copy-on-write) when ESS is low.
+  void ResampleIfNeeded(const std::vector<double>& w);
+  /// The points' weight per hit (Eq. 18 tempered by max_likelihood_points).
+  double PointWeight() const {
+    const int n = static_cast<int>(prepared.size());
+    if (opt.max_likelihood_points <= 0 || n <= opt.max_likelihood_points) return 1.0;
+    return static_cast<double>(opt.max_likelihood_points) / n;
+  }
   double MeanYaw(Vec2* velocity) const;
   int Best() const;
   /// WeighAndInsert over all particles; logw[i] = log w_i + log-likelihood if `weigh`.
@@ -291,6 +360,8 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
     particles.clear();
     offset_hist.clear();
     next.clear();
+    init_scans.clear();
+    shared.reset();
     last_points.clear();
     num_points = 0;
     last_ess = 0.0;
@@ -311,12 +382,17 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
     ForParticles(static_cast<int>(particles.size()), [&](int i) {
       Particle& q = particles[i];
       StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(i)));
+      double yaw_sigma = opt.yaw_accel_sigma;
+      if (opt.lateral_jerk_sigma > 0.0)  // a fast car cannot swerve as fast as a slow one
+        yaw_sigma = std::min(yaw_sigma, opt.lateral_jerk_sigma / std::max(std::abs(q.s.speed), 0.1));
       const double a = opt.accel_sigma * rng.Gaussian();
-      const double b = opt.yaw_accel_sigma * rng.Gaussian();
-      // CTRV on the center of gravity (Eq. 2-12), process noise on acceleration and yaw
-      // acceleration, then the anchor by inverting Eq. (2).
+      const double b = yaw_sigma * rng.Gaussian();
+      // CTRV on the center of gravity (Eq. 2-12) -- or on the pivot point behind it on the long
+      // axis (pivot_fraction) --, process noise on acceleration and yaw acceleration, then the
+      // anchor by inverting Eq. (2).
+      const Vec2 pivot = q.offset - Vec2(opt.pivot_fraction * q.length, 0.0);
       CtrvState c = q.s;
-      const Vec2 cog = CenterOfGravity(q.s.Position(), q.s.yaw, q.offset);
+      const Vec2 cog = CenterOfGravity(q.s.Position(), q.s.yaw, pivot);
       c.x = cog.x();
       c.y = cog.y();
       CtrvState n = PredictCtrv(c, dt);
@@ -325,7 +401,7 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
       n.yaw += h * b;
       n.speed += adt * a;
       n.yaw_rate += adt * b;
-      const Vec2 anchor = AnchorFromCenter(n.Position(), n.yaw, q.offset);
+      const Vec2 anchor = AnchorFromCenter(n.Position(), n.yaw, pivot);
       n.x = anchor.x();
       n.y = anchor.y();
       // Into the vehicle frame of time t (Sec. IV-A), as CompensateEgo(n, old_T_new).
@@ -335,9 +411,17 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
       n.yaw = WrapAngle(n.yaw + new_T_old.yaw);
       q.s = n;
     });
+    if (shared) {
+      shared_pose = new_T_old * shared_pose;
+    }
   } else if (stage == 1) {
     first_mean = new_T_old * first_mean;
     for (Vec2& p : last_points) p = new_T_old * p;
+    for (BufferedScan& b : init_scans) {
+      b.mean = new_T_old * b.mean;
+      for (Vec2& p : b.points) p = new_T_old * p;
+      for (Vec2& p : b.origins) p = new_T_old * p;
+    }
   }
   time = t;
   last_ego = ego;
@@ -378,9 +462,15 @@ void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
     PreparedPoint pp;
     // The object moved on while the mirror swept: carry the point along with the track's mean
     // velocity over ground to the track time (the ego motion is already compensated).
-    const Vec2 q = p + velocity * (time - sp.time);
+    const Vec2 shift = velocity * (time - sp.time);
+    const Vec2 q = p + shift;
     pp.x = q.x();
     pp.y = q.y();
+    // The scanner at the point's time, moved like the point (the ray keeps its direction).
+    const Vec2 o = CompensatePoint(sensor, sp.time, time, last_ego) + shift;
+    pp.ox = o.x();
+    pp.oy = o.y();
+    pp.range = range;
     kernel_ids.push_back(kernels.Lookup(ray_angle - yaw_ref, range * opt.bearing_sigma));
     prepared.push_back(pp);
   }
@@ -684,6 +774,7 @@ void GridTrackerImpl::UpdateOffset(Particle& q, Vec2* hist) const {
   if (!q.bb_valid) return;
   const Vec2 meas(0.5 * (q.bb_x0 + q.bb_x1 + 1) * opt.cell_size,
                   0.5 * (q.bb_y0 + q.bb_y1 + 1) * opt.cell_size);
+  q.length = (q.bb_x1 - q.bb_x0 + 1) * opt.cell_size;
   q.offset = PushMovingAverage(hist, opt.offset_window, &q.offset_head, &q.offset_count, meas);
 }
 
@@ -711,9 +802,213 @@ void GridTrackerImpl::Initialize(const Vec2& mean, const std::vector<ScanPoint>&
     q.log_weight = -std::log(static_cast<double>(n));
   }
   PreparePoints(points, pts, yaw0, Vec2::Zero());
-  WeighAndInsertAll(false, nullptr);
+  if (opt.shared_map) {
+    shared = std::make_unique<ShapeMap>(opt);
+    shared_hist.assign(static_cast<std::size_t>(opt.offset_window), Vec2::Zero());
+    shared_head = shared_count = 0;
+    shared->Insert(RaysInMap(Pose2{mean.x(), mean.y(), yaw0}));
+    UpdateSharedOffset();
+  } else {
+    WeighAndInsertAll(false, nullptr);
+  }
   last_ess = n;
+  last_resampled = false;
   stage = 2;
+}
+
+GridTrackerImpl::BufferedScan GridTrackerImpl::Buffer(const std::vector<ScanPoint>& points,
+                                                      const std::vector<Vec2>& pts,
+                                                      const Vec2& mean) const {
+  BufferedScan b;
+  b.time = time;
+  b.mean = mean;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (!pts[k].allFinite()) continue;
+    const ScanPoint& sp = points[k];
+    Vec2 sensor = Vec2::Zero();
+    if (sp.sensor >= 0 && static_cast<std::size_t>(sp.sensor) < opt.vehicle_T_sensor.size())
+      sensor = opt.vehicle_T_sensor[sp.sensor].Translation();
+    b.points.push_back(pts[k]);
+    b.origins.push_back(CompensatePoint(sensor, sp.time, time, last_ego));
+    b.ranges.push_back(sp.range > 0.0 && std::isfinite(sp.range) ? sp.range : (pts[k] - sensor).norm());
+  }
+  return b;
+}
+
+void GridTrackerImpl::InitializeFromWindow() {
+  // init_window: v0 and Psi0 from a least-squares straight line through the mean points of the
+  // kept scans (a longer baseline than the paper's two scans: at 300 m a 40 ms baseline gives
+  // v0 errors of metres per second), and the kept scans inserted at the fitted poses.
+  const int k = static_cast<int>(init_scans.size());
+  double tm = 0.0;
+  Vec2 mm = Vec2::Zero();
+  for (const BufferedScan& b : init_scans) {
+    tm += b.time;
+    mm += b.mean;
+  }
+  tm /= k;
+  mm /= k;
+  double stt = 0.0;
+  Vec2 stm = Vec2::Zero();
+  for (const BufferedScan& b : init_scans) {
+    stt += (b.time - tm) * (b.time - tm);
+    stm += (b.time - tm) * (b.mean - mm);
+  }
+  const Vec2 vel = stt > 0.0 ? Vec2(stm / stt) : Vec2(Vec2::Zero());
+  double res = 0.0;
+  for (const BufferedScan& b : init_scans) res += (b.mean - (mm + vel * (b.time - tm))).squaredNorm();
+  // Standard error of each velocity component from the residuals (2 parameters per axis).
+  const double sigma_pos = k > 2 ? std::sqrt(res / (2.0 * (k - 2))) : 0.0;
+  const double sigma_v = stt > 0.0 ? sigma_pos / std::sqrt(stt) : opt.init_speed_sigma;
+  const double v0 = vel.norm();
+  double yaw0 = std::atan2(vel.y(), vel.x());
+  if (v0 < opt.init_min_speed) {
+    // Too slow for the motion to tell the heading: the long axis of the last scan's rectangle,
+    // turned to the side of the (small) motion.
+    BoxTrackerOptions fit_options;
+    const LShapeFit fit = FitLShape(init_scans.back().points, fit_options);
+    if (fit.valid) {
+      double axis = fit.box.length >= fit.box.width ? fit.box.yaw : fit.box.yaw + 0.5 * M_PI;
+      if (v0 > 0.0 && std::cos(axis - yaw0) < 0.0) axis += M_PI;
+      yaw0 = WrapAngle(axis);
+    }
+  }
+  const double t_now = init_scans.back().time;
+  const Vec2 anchor = mm + vel * (t_now - tm);
+  const double speed_sigma = std::clamp(2.0 * sigma_v, 0.1, std::max(0.1, opt.init_speed_sigma));
+  const double yaw_sigma =
+      std::clamp(2.0 * sigma_v / std::max(v0, 1.0), 0.01, std::max(0.01, opt.init_yaw_sigma));
+  const int n = opt.num_particles;
+  particles.assign(n, Particle());
+  offset_hist.assign(static_cast<std::size_t>(n) * opt.offset_window, Vec2::Zero());
+  const uint64_t s0 = DeriveSeed(seed, "grid-init");
+  for (int i = 0; i < n; ++i) {
+    StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(i)));
+    Particle& q = particles[i];
+    q.s.x = anchor.x() + opt.init_position_sigma * rng.Gaussian();
+    q.s.y = anchor.y() + opt.init_position_sigma * rng.Gaussian();
+    q.s.yaw = WrapAngle(yaw0 + yaw_sigma * rng.Gaussian());
+    q.s.speed = v0 + speed_sigma * rng.Gaussian();
+    q.s.yaw_rate = opt.init_yaw_rate_sigma * rng.Gaussian();
+    q.log_weight = -std::log(static_cast<double>(n));
+  }
+  // Delayed insertion: every kept scan at the pose the fit gives for its time.
+  auto map = std::make_unique<ShapeMap>(opt, opt.share_maps);
+  for (const BufferedScan& b : init_scans) {
+    const Vec2 a = anchor - vel * (t_now - b.time);
+    const Pose2 anchor_T_vehicle = Pose2{a.x(), a.y(), yaw0}.Inverse();
+    std::vector<MapRay> rays(b.points.size());
+    for (std::size_t j = 0; j < b.points.size(); ++j)
+      rays[j] = MapRay{anchor_T_vehicle * b.points[j], anchor_T_vehicle * b.origins[j], b.ranges[j]};
+    map->Insert(rays);
+  }
+  init_scans.clear();
+  last_ess = n;
+  last_resampled = false;
+  stage = 2;
+  if (opt.shared_map) {
+    shared = std::move(map);
+    shared_hist.assign(static_cast<std::size_t>(opt.offset_window), Vec2::Zero());
+    shared_head = shared_count = 0;
+    UpdateSharedOffset();
+    return;
+  }
+  // Every particle starts from the same map (copy-on-write tiles): its anchor frame is the map's.
+  int x0, y0, x1, y1;
+  const bool any = CellBoundsAbove(map->grid(), offset_raw, &x0, &y0, &x1, &y1);
+  for (int i = 0; i < n; ++i) {
+    Particle& q = particles[i];
+    q.map = map->grid();
+    if (!any) continue;
+    q.bb_valid = true;
+    q.bb_x0 = x0;
+    q.bb_y0 = y0;
+    q.bb_x1 = x1;
+    q.bb_y1 = y1;
+    UpdateOffset(q, &offset_hist[static_cast<std::size_t>(i) * opt.offset_window]);
+  }
+}
+
+Pose2 GridTrackerImpl::MeanAnchorPose() const {
+  std::vector<double> l(particles.size());
+  for (std::size_t i = 0; i < l.size(); ++i) l[i] = particles[i].log_weight;
+  const std::vector<double> w = NormalizeLogWeights(l);
+  Vec2 anchor = Vec2::Zero();
+  double sc = 0.0, ss = 0.0;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    anchor += w[i] * particles[i].s.Position();
+    sc += w[i] * std::cos(particles[i].s.yaw);
+    ss += w[i] * std::sin(particles[i].s.yaw);
+  }
+  return Pose2{anchor.x(), anchor.y(), std::atan2(ss, sc)};
+}
+
+std::vector<MapRay> GridTrackerImpl::RaysInMap(const Pose2& vehicle_T_anchor) const {
+  const Pose2 anchor_T_vehicle = vehicle_T_anchor.Inverse();
+  std::vector<MapRay> rays(prepared.size());
+  for (std::size_t k = 0; k < prepared.size(); ++k) {
+    const PreparedPoint& pp = prepared[k];
+    rays[k] = MapRay{anchor_T_vehicle * Vec2(pp.x, pp.y), anchor_T_vehicle * Vec2(pp.ox, pp.oy),
+                     pp.range};
+  }
+  return rays;
+}
+
+void GridTrackerImpl::UpdateSharedOffset() {
+  // Offset C (Sec. IV-B2, Eq. 24) of the shared map: the centre of the bounding box of its cells
+  // above offset_threshold, recomputed from the map each time (with free space a cell can fall
+  // back below the threshold, so one stray cell does not move the reference point for good).
+  int x0, y0, x1, y1;
+  if (!CellBoundsAbove(shared->grid(), offset_raw, &x0, &y0, &x1, &y1)) return;
+  const double cs = opt.cell_size;
+  const Vec2 meas(0.5 * (x0 + x1 + 1) * cs, 0.5 * (y0 + y1 + 1) * cs);
+  const Vec2 c = PushMovingAverage(shared_hist.data(), opt.offset_window, &shared_head,
+                                   &shared_count, meas);
+  const double length = (x1 - x0 + 1) * cs;
+  for (Particle& q : particles) {
+    q.offset = c;
+    q.length = length;
+  }
+}
+
+double GridTrackerImpl::SharedLogLikelihood(const Particle& q, HitCell* hits) const {
+  const HitBox box = ComputeHits(q, hits);
+  if (box.Empty()) return 0.0;
+  const LogOddsGrid& m = shared->grid();
+  const float* lut = prob_lut.data() - lo;  // P(m) by raw log-odds
+  double sum_o = 0.0;
+  const std::size_t n = prepared.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const HitCell& h = hits[i];
+    if (h.bin < 0) continue;
+    const PreparedPoint& pp = prepared[i];
+    float o = 0.f;
+    for (const KernelEntry *k = pp.entries + pp.start[h.bin], *e = pp.entries + pp.start[h.bin + 1];
+         k != e; ++k)
+      o += k->weight * lut[m.Get(h.ix + k->dx, h.iy + k->dy)];  // Eq. (21)
+    sum_o += o - pp.prior[h.bin];
+  }
+  return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
+}
+
+void GridTrackerImpl::UpdateShared() {
+  const int n = static_cast<int>(particles.size());
+  const double pw = PointWeight();
+  std::vector<double> logw(n);
+  ForParticles(n, [&](int i) {
+    thread_local std::vector<HitCell> hits;
+    hits.resize(prepared.size());
+    Particle& q = particles[i];
+    const double ll = pw * SharedLogLikelihood(q, hits.data());  // Eq. (23)
+    q.last_log_likelihood = ll;
+    logw[i] = q.log_weight + ll;
+  });
+  const std::vector<double> w = NormalizeLogWeights(logw);
+  last_ess = EffectiveSampleSize(w);
+  ResampleIfNeeded(w);
+  // Insert the scan once, at the pose the particles agree on now, and re-measure the offset.
+  shared->Insert(RaysInMap(MeanAnchorPose()));
+  UpdateSharedOffset();
 }
 
 double GridTrackerImpl::MeanYaw(Vec2* velocity) const {
@@ -745,6 +1040,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
     has_time = true;
     time = tmax;
   }
+  last_resampled = false;
   const std::vector<Vec2> pts = CompensatePoints(points);
   Vec2 mean = Vec2::Zero();
   int count = 0;
@@ -760,6 +1056,20 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   if (count == 0) return;  // missed detection: prediction only
   mean /= count;
 
+  if (opt.init_window > 0.0 && stage < 2) {
+    // Delayed initialization: keep the scans until the window is long enough for the fit.
+    if (stage == 0) {
+      init_scans.clear();
+      first_mean = mean;
+      first_time = time;
+      stage = 1;
+    }
+    if (!init_scans.empty() && time - init_scans.back().time < opt.min_init_dt) init_scans.pop_back();
+    init_scans.push_back(Buffer(points, pts, mean));
+    last_points = std::move(finite);
+    if (time - first_time >= opt.init_window - 1e-9 && init_scans.size() >= 3) InitializeFromWindow();
+    return;
+  }
   if (stage == 0 || (stage == 1 && time - first_time < opt.min_init_dt)) {
     first_mean = mean;  // first step: the anchor is the mean of the points (Sec. V)
     first_time = time;
@@ -774,18 +1084,32 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   }
 
   const int n = static_cast<int>(particles.size());
-  const int L = opt.offset_window;
   Vec2 velocity;
   const double yaw_ref = MeanYaw(&velocity);
   PreparePoints(points, pts, yaw_ref, velocity);
+  if (opt.shared_map) {
+    UpdateShared();
+    return;
+  }
 
   // Weigh each particle against its map before inserting the scan (Sec. V), Eq. (23), and
   // insert it right away (see WeighAndInsert: resampled children would insert the same hits).
   std::vector<double> logw(n);
   WeighAndInsertAll(true, logw.data());
+  const double pw = PointWeight();
+  if (pw != 1.0)
+    for (int i = 0; i < n; ++i) {
+      particles[i].last_log_likelihood *= pw;
+      logw[i] = particles[i].log_weight + particles[i].last_log_likelihood;
+    }
   const std::vector<double> w = NormalizeLogWeights(logw);
   last_ess = EffectiveSampleSize(w);
+  ResampleIfNeeded(w);
+}
 
+void GridTrackerImpl::ResampleIfNeeded(const std::vector<double>& w) {
+  const int n = static_cast<int>(particles.size());
+  const int L = opt.offset_window;
   if (!(last_ess < opt.resample_threshold * n)) {
     for (int i = 0; i < n; ++i) particles[i].log_weight = std::log(w[i]);  // carried over
     return;
@@ -793,6 +1117,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   StreamRng rng(StreamSeed(seed ^ kResampleSalt, step, 0));
   const std::vector<int> ancestors = SystematicResample(w, rng.Uniform());
   ++resample_count;
+  last_resampled = true;
   // Children of one ancestor are identical until the next prediction: they share its tiles.
   std::vector<int> run_start;
   for (int k = 0; k < n; ++k)
@@ -894,63 +1219,32 @@ TrackEstimate GridTrackerImpl::Estimate() const {
   e.covariance = cov;
   e.effective_sample_size = last_ess;
 
-  // Shape of the best particle, placed at the mean anchor pose.
-  const Particle& best = particles[Best()];
-  const LogOddsGrid& m = best.map;
-  const double cs = opt.cell_size;
-  const Pose2 vehicle_T_anchor{anchor.x(), anchor.y(), e.yaw};
-  int x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = std::numeric_limits<int>::min(), y1 = x1;
-  for (int tj = 0; tj < m.tiles_y(); ++tj) {
-    for (int ti = 0; ti < m.tiles_x(); ++ti) {
-      const int tx = m.tile_x0() + ti, ty = m.tile_y0() + tj;
-      const GridTile* t = m.TileAt(tx, ty);
-      if (!t) continue;
-      for (int k = 0; k < kTileCells; ++k) {
-        if (t->cells[k] == 0) continue;
-        const int ix = tx * kTileSize + (k & (kTileSize - 1)), iy = ty * kTileSize + (k >> kTileShift);
-        x0 = std::min(x0, ix);
-        x1 = std::max(x1, ix);
-        y0 = std::min(y0, iy);
-        y1 = std::max(y1, iy);
-      }
-    }
-  }
-  e.has_grid = true;
-  e.grid.cell_size = cs;
-  if (x0 > x1) {
-    e.grid.vehicle_T_grid = vehicle_T_anchor;
-    e.box.center = e.reference;
-    e.box.yaw = e.yaw;
-    return e;
-  }
-  e.grid.vehicle_T_grid = vehicle_T_anchor * Pose2{x0 * cs, y0 * cs, 0.0};
-  e.grid.width = x1 - x0 + 1;
-  e.grid.height = y1 - y0 + 1;
-  e.grid.probability.resize(static_cast<std::size_t>(e.grid.width) * e.grid.height);
-  int hx0 = std::numeric_limits<int>::max(), hy0 = hx0, hx1 = std::numeric_limits<int>::min(),
-      hy1 = hx1;
-  for (int iy = y0; iy <= y1; ++iy) {
-    for (int ix = x0; ix <= x1; ++ix) {
-      const int16_t v = m.Get(ix, iy);
-      e.grid.probability[static_cast<std::size_t>(iy - y0) * e.grid.width + (ix - x0)] =
-          prob_lut[v - lo];
-      if (v < hull_raw) continue;
-      hx0 = std::min(hx0, ix);
-      hx1 = std::max(hx1, ix);
-      hy0 = std::min(hy0, iy);
-      hy1 = std::max(hy1, iy);
-    }
-  }
-  // Convex hull of the cells above the hull threshold (Sec. V).
-  e.hull = HullOfCells(m, hull_raw, cs, vehicle_T_anchor, x0, y0, x1, y1);
-  e.box.yaw = WrapAngle(e.yaw);
-  if (hx0 <= hx1) {
-    e.box.center = vehicle_T_anchor * Vec2(0.5 * (hx0 + hx1 + 1) * cs, 0.5 * (hy0 + hy1 + 1) * cs);
-    e.box.length = (hx1 - hx0 + 1) * cs;
-    e.box.width = (hy1 - hy0 + 1) * cs;
+  e.resampled = last_resampled;
+  // The shape: the shared map at the mean anchor pose it was updated at, or the best particle's
+  // map at that particle's own pose (the pose its map was built with).
+  Pose2 vehicle_T_map;
+  const LogOddsGrid* m = nullptr;
+  if (shared) {
+    vehicle_T_map = Pose2{anchor.x(), anchor.y(), e.yaw};
+    m = &shared->grid();
   } else {
-    e.box.center = e.reference;
+    const Particle& best = particles[Best()];
+    vehicle_T_map = Pose2{best.s.x, best.s.y, best.s.yaw};
+    m = &best.map;
   }
+  MapShape shape = ExtractShape(*m, opt.cell_size, hull_raw, vehicle_T_map);
+  e.has_grid = true;
+  e.grid = std::move(shape.grid);
+  e.hull = std::move(shape.hull);
+  e.box = shape.box;
+  if (!shape.has_cells) {
+    e.box = OrientedBox{};
+    e.box.center = e.reference;
+    e.box.yaw = WrapAngle(e.yaw);
+  }
+  // Velocity of the reference point: the pivot's (v along Psi) plus omega x (reference - pivot).
+  const double lever = opt.pivot_fraction * (shared ? particles.front().length : particles[Best()].length);
+  e.velocity += e.yaw_rate * lever * Vec2(-std::sin(e.yaw), std::cos(e.yaw));
   return e;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "shapetrack/tracker/hull.h"
 
@@ -160,6 +161,8 @@ void HitKernelBank::Build(Set& set, double ray_angle, double sigma_t) const {
         }
       }
       double sum = 0.0;
+      const std::size_t first = set.entries.size();
+      double gsum = 0.0;
       for (int dy = -ry, k = 0; dy <= ry; ++dy) {
         for (int dx = -rx; dx <= rx; ++dx, ++k) {
           const double rel = d2[k] - dmin;
@@ -173,9 +176,16 @@ void HitKernelBank::Build(Set& set, double ray_angle, double sigma_t) const {
           e.increment = RawLogOdds(p_isn);            // its log-odds, Eq. (17)
           e.weight = static_cast<float>(p_isn);       // P(m_j | z, X) of Eq. (21)
           sum += p_isn;
+          gsum += g;
+          if (options_.normalize_weights) e.weight = static_cast<float>(g);  // normalized below
           set.entries.push_back(e);
           set.reach = std::max({set.reach, std::abs(dx), std::abs(dy)});
         }
+      }
+      if (options_.normalize_weights) {
+        for (std::size_t j = first; j < set.entries.size(); ++j)
+          set.entries[j].weight = static_cast<float>(set.entries[j].weight / gsum);
+        sum = 1.0;  // O(z) of the unknown map is 0.5
       }
       set.prior[by * Q + bx] = static_cast<float>(0.5 * sum);
     }
@@ -208,6 +218,28 @@ Polygon HullOfCells(const LogOddsGrid& grid, int16_t threshold_raw, double cell_
         corners.push_back(frame_T_grid * Vec2(ix * cell_size, jy * cell_size));
   }
   return ConvexHull(std::move(corners));
+}
+
+bool CellBoundsAbove(const LogOddsGrid& m, int16_t threshold_raw, int* x0, int* y0, int* x1,
+                     int* y1) {
+  *x0 = *y0 = std::numeric_limits<int>::max();
+  *x1 = *y1 = std::numeric_limits<int>::min();
+  for (int tj = 0; tj < m.tiles_y(); ++tj) {
+    for (int ti = 0; ti < m.tiles_x(); ++ti) {
+      const int tx = m.tile_x0() + ti, ty = m.tile_y0() + tj;
+      const GridTile* t = m.TileAt(tx, ty);
+      if (!t || t == LogOddsGrid::ZeroTile().get()) continue;
+      for (int k = 0; k < kTileCells; ++k) {
+        if (t->cells[k] < threshold_raw) continue;
+        const int ix = tx * kTileSize + (k & (kTileSize - 1)), iy = ty * kTileSize + (k >> kTileShift);
+        *x0 = std::min(*x0, ix);
+        *x1 = std::max(*x1, ix);
+        *y0 = std::min(*y0, iy);
+        *y1 = std::max(*y1, iy);
+      }
+    }
+  }
+  return *x0 <= *x1;
 }
 
 Vec2 PushMovingAverage(Vec2* window, int L, int* head, int* count, const Vec2& measurement) {

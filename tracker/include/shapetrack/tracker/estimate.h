@@ -42,6 +42,7 @@ struct TrackEstimate {
   /// Covariance of [x, y, yaw, v, omega] of the reference point (angles with circular stats).
   Eigen::Matrix<double, 5, 5> covariance = Eigen::Matrix<double, 5, 5>::Zero();
   double effective_sample_size = 0.0;  ///< particle filters only; 0 otherwise
+  bool resampled = false;  ///< particle filters: the last update resampled
   int num_points = 0;      ///< points associated in the last update
   bool has_grid = false;
   GridShape grid;          ///< grid tracker only

@@ -32,6 +32,10 @@ struct GridTrackerOptions {
   // --- particle filter (Sec. IV-D, Eq. 22-23) ---
   int num_particles = 100;          ///< particles per track
   double resample_threshold = 0.5;  ///< resample when ESS < threshold * num_particles (0..1]
+  /// false: every particle carries its own map (the paper's Rao-Blackwellization, Eq. 22);
+  /// true: one map per track, weighed by every particle and updated once per scan at the
+  /// weighted-mean pose (docs/tracker.md).
+  bool shared_map = false;
   // --- shape grid (Sec. IV-B1, Eq. 13-17) ---
   double cell_size = 0.2;           ///< m, grid cell edge length
   double max_grid_extent = 40.0;    ///< m; hits farther than this from the anchor are dropped
@@ -42,11 +46,33 @@ struct GridTrackerOptions {
   double range_sigma = 0.1;         ///< m, 1-sigma range noise (LD-MRS)
   double bearing_sigma = 0.0022;    ///< rad, 1-sigma bearing noise (~0.125 deg)
   double kernel_sigmas = 2.0;       ///< a hit covers the cells within this Mahalanobis radius
+  /// Mahalanobis radius of the cells a hit adds evidence to (Eq. 17); kernel_sigmas is then only
+  /// the radius over which it is weighed (Eq. 21). 0 = only the cell nearest the hit: the map
+  /// counts hits, and the noise is accounted for once, when weighing. The paper has one
+  /// ellipse for both (insert_sigmas = kernel_sigmas; other values need shared_map).
+  double insert_sigmas = 2.0;
+  /// How the rays of one scan update a cell (Eq. 17). false: every ray adds its evidence (the
+  /// paper's update per measurement; with free space, each ray also adds a miss to every cell
+  /// it crossed). true: each cell takes at most one update per scan, a hit before a miss
+  /// (cartographer's probability grids), so the evidence of a scan does not grow with the
+  /// number of layers and beams that reach one cell. true needs shared_map.
+  bool per_scan_updates = false;
+  // --- negative evidence along the ray (the paper's future work, Sec. IV-C; off = the paper) ---
+  bool free_space = false;          ///< cells a ray crossed before its hit become more free
+  double free_probability = 0.4;    ///< inverse sensor model P(m | z) of a crossed cell, (0, 0.5)
+  double free_margin = 0.3;         ///< m before the hit that get no free space (range noise)
+  double free_length = 2.0;         ///< m of ray before the margin that get free space
   /// Mount pose of scanner `i` (ScanPoint::sensor) in the vehicle frame, for the ray direction
   /// of the ellipse. Sensors not listed are assumed at the vehicle origin.
   std::vector<Pose2> vehicle_T_sensor;
   // --- likelihood (Eq. 18-21) ---
   double alpha = 0.03;              ///< p(z|X,S) = exp(alpha * O(z)) (Eq. 19)
+  /// Divide each hit's kernel weights by their sum, so O(z) of Eq. (21) is the map's occupancy
+  /// around z in [0, 1] whatever the cell size and range (alpha is then per point).
+  bool normalize_likelihood = false;
+  /// Scans with more hits than this weigh as this many (alpha * this / n per hit): the hits of
+  /// one scan are not independent (Eq. 18 assumes they are). 0 = every hit counts fully.
+  int max_likelihood_points = 0;
   // --- offset C (Sec. IV-B2, Eq. 24) ---
   int offset_window = 10;           ///< L, moving-average length of the offset
   double offset_threshold = 0.8;    ///< cells with P(m) above this span the offset's bounding box
@@ -55,12 +81,26 @@ struct GridTrackerOptions {
   // --- process noise of the CTRV model (Sec. IV-A) ---
   double accel_sigma = 1.0;         ///< m/s^2, white acceleration noise
   double yaw_accel_sigma = 1.0;     ///< rad/s^2, white yaw acceleration noise
+  /// m/s^3; > 0 caps the yaw acceleration noise at lateral_jerk_sigma / v, so a fast car cannot
+  /// swerve faster than a slow one (0 = the constant yaw_accel_sigma).
+  double lateral_jerk_sigma = 0.0;
+  /// Where the CTRV motion (Eq. 2-12) is applied, on the object's long axis: the centre of
+  /// gravity moved back by this fraction of the occupied box length (0 = the centre of gravity,
+  /// as the paper; about 0.28 puts it on a car's rear axle, which turns without slip).
+  double pivot_fraction = 0.0;
   // --- two-step initialization (Sec. V): Gaussian prior around the anchor, v0, Psi0 ---
   double init_position_sigma = 0.1; ///< m, spread of the anchor around the mean point
   double init_yaw_sigma = 0.3;      ///< rad, spread of Psi around Psi0
   double init_speed_sigma = 1.5;    ///< m/s, spread of v around v0
   double init_yaw_rate_sigma = 0.2; ///< rad/s, spread of omega around 0
   double min_init_dt = 1e-3;        ///< s; a second scan closer in time re-does the first step
+  /// s; 0 = the paper's two-step initialization (two consecutive scans). > 0: the scans of this
+  /// long a window are kept, v0 and Psi0 come from a straight-line fit of their mean points, and
+  /// they are inserted into the map at the fitted poses (delayed insertion).
+  double init_window = 0.0;
+  /// m/s; with init_window > 0, a fitted speed below this takes Psi0 from the points' rectangle
+  /// (the long axis of an L-shape fit) instead of the motion direction.
+  double init_min_speed = 1.0;
   /// s; a Predict further ahead than this drops the track state and starts the two-step
   /// initialization again (predicting a car seconds ahead at its old speed helps nobody).
   double max_gap = 3.0;

@@ -170,6 +170,9 @@ struct HitKernelOptions {
   double range_sigma = 0.1;
   double kernel_sigmas = 2.0;
   double hit_probability = 0.7;
+  /// Weights of Eq. (21): false = P(m_j | z) itself (the paper); true = the ellipse's Gaussian
+  /// g_j divided by its sum over the kernel, so O(z) is a weighted mean occupancy in [0, 1].
+  bool normalize_weights = false;
 };
 
 /// Precomputed kernels (lookup tables) of the inverse sensor model. A hit's uncertainty is a
@@ -262,6 +265,10 @@ double CoveredOccupancy(const LogOddsGrid& grid, const HitKernelBank& bank, int 
 /// visited for corners. Cells are searched in [x0, x1] x [y0, y1] (inclusive).
 Polygon HullOfCells(const LogOddsGrid& grid, int16_t threshold_raw, double cell_size,
                     const Pose2& frame_T_grid, int x0, int y0, int x1, int y1);
+
+/// Inclusive cell range of the cells whose raw log-odds are >= `threshold_raw`; false if none.
+bool CellBoundsAbove(const LogOddsGrid& grid, int16_t threshold_raw, int* x0, int* y0, int* x1,
+                     int* y1);
 
 /// Moving average of the offset measurements (Eq. 24) over a caller-owned window of L slots:
 /// stores `measurement` at *head, advances head and count (count <= L) and returns the mean of
