@@ -42,12 +42,28 @@ MetricMap TrajectoryMetrics(const std::vector<StepSample>& samples, bool with_ti
     max_lat = std::max(max_lat, lat);
     anchors_by_track[s.track].push_back(s.world_T_object.Inverse() * s.anchor);
   }
+  // Leaving: the updates with points in the last kLeavingWindow s the object was seen (while
+  // its visible outline shrinks at the FOV border: Fig. 5, Fig. 8 after ~16 s).
+  double last_seen = -std::numeric_limits<double>::infinity();
+  for (const StepSample& s : samples)
+    if (s.initialized && s.num_points > 0) last_seen = std::max(last_seen, s.time);
+  double leave_max = 0.0, leave_lat = 0.0;
+  int leave_n = 0;
+  for (const StepSample& s : samples) {
+    if (!s.initialized || s.num_points == 0 || s.time < last_seen - kLeavingWindow) continue;
+    leave_max = std::max(leave_max, std::abs(s.speed - TrueSpeed(s)));
+    leave_lat += LateralVelocityErrorTowardEgo(s);
+    ++leave_n;
+  }
   MetricMap m;
   m["samples"] = n;
+  m["leaving_speed_error_max"] = leave_n > 0 ? leave_max : nan;
+  m["leaving_lateral_velocity_mean"] = leave_n > 0 ? leave_lat / leave_n : nan;
   if (n == 0) {
     for (const char* k : {"position_rmse", "velocity_rmse", "speed_rmse", "heading_rmse",
                           "yaw_rate_rmse", "lateral_velocity_mean", "lateral_velocity_max",
-                          "anchor_drift_std", "anchor_drift_max"})
+                          "anchor_drift_std", "anchor_drift_max", "anchor_drift_long_std",
+                          "anchor_drift_lat_std"})
       m[k] = nan;
   } else {
     m["position_rmse"] = std::sqrt(se_pos / n);
@@ -57,20 +73,24 @@ MetricMap TrajectoryMetrics(const std::vector<StepSample>& samples, bool with_ti
     m["yaw_rate_rmse"] = std::sqrt(se_rate / n);
     m["lateral_velocity_mean"] = sum_lat / n;
     m["lateral_velocity_max"] = max_lat;
-    double sq = 0, dmax = 0;
+    double sq = 0, sq_long = 0, sq_lat = 0, dmax = 0;
     int count = 0;
     for (const auto& [track, anchors] : anchors_by_track) {
       Vec2 mean = Vec2::Zero();
       for (const Vec2& a : anchors) mean += a;
       mean /= static_cast<double>(anchors.size());
       for (const Vec2& a : anchors) {
-        const double d = (a - mean).norm();
-        sq += d * d;
-        dmax = std::max(dmax, d);
+        const Vec2 d = a - mean;  // true object frame: x along the object, y across it
+        sq += d.squaredNorm();
+        sq_long += d.x() * d.x();
+        sq_lat += d.y() * d.y();
+        dmax = std::max(dmax, d.norm());
         ++count;
       }
     }
     m["anchor_drift_std"] = std::sqrt(sq / count);
+    m["anchor_drift_long_std"] = std::sqrt(sq_long / count);
+    m["anchor_drift_lat_std"] = std::sqrt(sq_lat / count);
     m["anchor_drift_max"] = dmax;
   }
   if (with_timing) {

@@ -21,6 +21,7 @@
 #include "shapetrack/tracker/gospa.h"
 #include "shapetrack/tracker/io.h"
 #include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/shape_map.h"
 
 namespace shapetrack::eval {
 using tracker::Pose2;
@@ -79,6 +80,19 @@ Vec2 CogVelocity(const sim::TruthState& t) {
   return t.velocity + t.yaw_rate * Vec2(-r.y(), r.x());
 }
 
+tracker::OrientedBox WorldBox(const Pose2& world_T_frame, tracker::OrientedBox box) {
+  box.center = world_T_frame * box.center;
+  box.yaw = tracker::WrapAngle(world_T_frame.yaw + box.yaw);
+  return box;
+}
+
+double Mean(const std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return sum / static_cast<double>(v.size());
+}
+
 tracker::Polygon Transform(const Pose2& a_T_b, const tracker::Polygon& polygon_b) {
   tracker::Polygon out;
   out.reserve(polygon_b.size());
@@ -95,6 +109,7 @@ struct PairState {
   int tracks_created = 0;
   std::vector<ScoredSample> samples;
   std::vector<double> hull_iou_all;
+  std::vector<double> box_iou_all;
   // Last estimate that had points (its shape is the final shape).
   bool has_final = false;
   tracker::TrackEstimate final_estimate;
@@ -103,6 +118,20 @@ struct PairState {
   // Pipeline: the track chosen for this object in the previous scan, and ID switches.
   int chosen_track = -1;
   int id_switches = 0;
+};
+
+// The mapping ceiling of one target (docs/accuracy.md): a shadow map built from the target's
+// returns (truth labels) inserted at the TRUE object pose with the grid tracker's own inverse
+// sensor model. What its shapes reach is what the map model allows with perfect poses.
+struct ShadowMap {
+  std::unique_ptr<tracker::ShapeMap> map;
+  std::vector<Vec2> seen;      // true hit points in the object frame (1 cm lattice, deduplicated)
+  std::set<std::pair<long long, long long>> seen_keys;
+  double iou_sum = 0.0;
+  int iou_scans = 0;
+  bool has_last = false;
+  tracker::MapShape last;      // shapes after the last scan with returns, object frame
+  double last_time = 0.0;      // mid-sweep time of that scan
 };
 
 struct SceneAccum {
@@ -129,6 +158,8 @@ class Runner {
                                 options.pipeline_options, sim_.Sensors(), TrackerSeed(k));
       track_labels_.resize(options.trackers.size());
     }
+    shadow_.resize(targets_.size());
+    for (ShadowMap& m : shadow_) m.map = std::make_unique<tracker::ShapeMap>(options.tracker_options.grid);
     writing_ = !options.out_dir.empty();
     if (writing_) recorder_ = std::make_unique<sim::SimulationRecorder>(sim_, spec_);
   }
@@ -141,6 +172,7 @@ class Runner {
       ++scans;
       if (recorder_) recorder_->Add(frame);
       Visibility(frame);
+      Shadow(frame);
       if (options_.association == "oracle")
         Oracle(frame);
       else
@@ -232,6 +264,43 @@ class Runner {
         if (st.misses >= options_.max_misses) st.tracker.reset();
       }
       AccumulateGospa(k, estimates, mid);
+    }
+  }
+
+  // The shadow maps: each target's returns of this sweep at the true poses of their own times.
+  void Shadow(const sim::SimFrame& frame) {
+    std::map<std::string, std::size_t> index;
+    for (std::size_t i = 0; i < targets_.size(); ++i) index[targets_[i]] = i;
+    std::vector<std::vector<tracker::MapRay>> rays(targets_.size());
+    const std::vector<tracker::SensorInfo> sensors = sim_.Sensors();
+    for (std::size_t s = 0; s < frame.scans.size(); ++s)
+      for (std::size_t j = 0; j < frame.scans[s].points.size(); ++j) {
+        const auto it = index.find(frame.point_truth[s][j].label);
+        if (it == index.end()) continue;
+        const tracker::ScanPoint& p = frame.scans[s].points[j];
+        const Pose2 world_T_vehicle = sim_.TruthAt("ego", p.time).world_T_object;
+        const Pose2 object_T_world = sim_.TruthAt(it->first, p.time).world_T_object.Inverse();
+        const Pose2 object_T_vehicle = object_T_world * world_T_vehicle;
+        Vec2 mount = Vec2::Zero();
+        for (const tracker::SensorInfo& si : sensors)
+          if (si.id == p.sensor) mount = si.vehicle_T_sensor.Translation();
+        rays[it->second].push_back(tracker::MapRay{object_T_vehicle * p.p_vehicle,
+                                                   object_T_vehicle * mount, p.range});
+        ShadowMap& sh = shadow_[it->second];
+        const Vec2 seen = object_T_world * frame.point_truth[s][j].true_world;
+        if (sh.seen_keys.emplace(std::llround(seen.x() * 100.0), std::llround(seen.y() * 100.0)).second)
+          sh.seen.push_back(seen);
+      }
+    for (std::size_t o = 0; o < targets_.size(); ++o) {
+      if (rays[o].empty()) continue;
+      ShadowMap& sh = shadow_[o];
+      sh.map->Insert(rays[o]);
+      sh.last = sh.map->Extract(Pose2{});
+      sh.has_last = true;
+      sh.last_time = 0.5 * (frame.start_time + frame.end_time);
+      const tracker::Polygon& truth = sim_.Objects()[object_index_.at(targets_[o])].polygon;
+      sh.iou_sum += sh.last.hull.size() >= 3 ? ScoreHull(truth, sh.last.hull).iou : 0.0;
+      ++sh.iou_scans;
     }
   }
 
@@ -357,6 +426,9 @@ class Runner {
                              Transform(world_T_vehicle, est.hull)).iou;
       st.hull_iou_all.push_back(s.hull_iou);
     }
+    if (est.box.length > 0.0 && est.box.width > 0.0)
+      st.box_iou_all.push_back(BoxIou(WorldBox(truth.world_T_object, AxisBox(info.polygon)),
+                                      WorldBox(world_T_vehicle, est.box)));
     if (num_points > 0) {
       st.has_final = true;
       st.final_estimate = est;
@@ -386,17 +458,16 @@ class Runner {
         r.metrics = TrajectoryMetrics(steps, options_.timing);
         r.metrics["track_losses"] = std::max(0, st.tracks_created - 1);
         if (options_.association == "pipeline") r.metrics["id_switches"] = st.id_switches;
-        double mean_iou = nan;
-        if (!st.hull_iou_all.empty()) {
-          double sum = 0;
-          for (double v : st.hull_iou_all) sum += v;
-          mean_iou = sum / static_cast<double>(st.hull_iou_all.size());
-        }
-        r.metrics["hull_iou_mean"] = mean_iou;
+        r.metrics["hull_iou_mean"] = Mean(st.hull_iou_all);
+        r.metrics["box_iou_mean"] = Mean(st.box_iou_all);
         r.metrics["hull_iou"] = r.metrics["hull_coverage"] = r.metrics["hull_excess_area"] = nan;
-        r.metrics["cell_precision"] = r.metrics["cell_recall"] = nan;
+        r.metrics["box_iou"] = nan;
+        r.metrics["cell_precision"] = r.metrics["cell_recall"] = r.metrics["cell_recall_seen"] = nan;
+        const sim::ObjectInfo& info = sim_.Objects()[object_index_.at(targets_[o])];
+        CellScoreOptions copt;
+        copt.occupied_threshold = options_.tracker_options.grid.hull_threshold;
+        const ShadowMap& sh = shadow_[o];
         if (st.has_final) {
-          const sim::ObjectInfo& info = sim_.Objects()[object_index_.at(targets_[o])];
           const tracker::Polygon truth_world = Transform(st.final_world_T_object, info.polygon);
           if (st.final_estimate.hull.size() >= 3) {
             const HullScore h =
@@ -405,14 +476,32 @@ class Runner {
             r.metrics["hull_coverage"] = h.coverage;
             r.metrics["hull_excess_area"] = h.excess_area;
           }
+          if (st.final_estimate.box.length > 0.0 && st.final_estimate.box.width > 0.0)
+            r.metrics["box_iou"] =
+                BoxIou(WorldBox(st.final_world_T_object, AxisBox(info.polygon)),
+                       WorldBox(st.final_world_T_vehicle, st.final_estimate.box));
           if (st.final_estimate.has_grid && st.final_estimate.grid.cell_size > 0.0) {
-            CellScoreOptions copt;
-            copt.occupied_threshold = options_.tracker_options.grid.hull_threshold;
             const CellScore c = ScoreGridCells(
                 st.final_estimate.grid, st.final_world_T_vehicle * st.final_estimate.grid.vehicle_T_grid,
-                truth_world, copt);
+                truth_world, copt, Transform(st.final_world_T_object, sh.seen));
             r.metrics["cell_precision"] = c.precision;
             r.metrics["cell_recall"] = c.recall;
+            r.metrics["cell_recall_seen"] = c.recall_seen;
+          }
+        }
+        // The mapping ceiling of this target (the same for every tracker).
+        r.metrics["map_ceiling_iou"] = r.metrics["map_ceiling_box_iou"] = nan;
+        r.metrics["map_ceiling_cell_precision"] = r.metrics["map_ceiling_cell_recall_seen"] = nan;
+        r.metrics["map_ceiling_iou_mean"] = sh.iou_scans > 0 ? sh.iou_sum / sh.iou_scans : nan;
+        if (sh.has_last) {
+          r.metrics["map_ceiling_iou"] =
+              sh.last.hull.size() >= 3 ? ScoreHull(info.polygon, sh.last.hull).iou : 0.0;
+          r.metrics["map_ceiling_box_iou"] = sh.last.has_cells ? BoxIou(AxisBox(info.polygon), sh.last.box) : 0.0;
+          if (sh.last.grid.width > 0) {
+            const CellScore c = ScoreGridCells(sh.last.grid, sh.last.grid.vehicle_T_grid, info.polygon,
+                                               copt, sh.seen);
+            r.metrics["map_ceiling_cell_precision"] = c.precision;
+            r.metrics["map_ceiling_cell_recall_seen"] = c.recall_seen;
           }
         }
         if (options_.keep_samples) r.samples = std::move(st.samples);
@@ -443,7 +532,29 @@ class Runner {
     recorder_->Write(dir);
     tracker::WriteFileAtomic(dir + "/run.json", RunJson(result));
     writer_.Write(dir);
+    if (options_.write_grids) tracker::WriteFileAtomic(dir + "/ceiling.jsonl", CeilingJsonl());
     tracker::WriteFileAtomic(dir + "/metrics.json", MetricsJson(result));
+  }
+
+  // The final shadow map of every target (the mapping ceiling), world frame at its last scan.
+  std::string CeilingJsonl() const {
+    std::string out;
+    for (std::size_t o = 0; o < targets_.size(); ++o) {
+      const ShadowMap& sh = shadow_[o];
+      if (!sh.has_last || sh.last.grid.width == 0) continue;
+      const Pose2 world_T_grid =
+          sim_.TruthAt(targets_[o], sh.last_time).world_T_object * sh.last.grid.vehicle_T_grid;
+      nlohmann::ordered_json j;
+      j["time"] = sh.last_time;
+      j["object"] = targets_[o];
+      j["cell_size"] = sh.last.grid.cell_size;
+      j["width"] = sh.last.grid.width;
+      j["height"] = sh.last.grid.height;
+      j["world_T_grid"] = {world_T_grid.x, world_T_grid.y, world_T_grid.yaw};
+      j["p"] = EncodeGridHex(sh.last.grid);
+      out += j.dump() + "\n";
+    }
+    return out;
   }
 
   std::string RunJson(const RunResult& result) const {
@@ -478,6 +589,7 @@ class Runner {
   std::vector<std::string> targets_;  // tracked objects: moving, not the ego
   std::map<std::string, std::size_t> object_index_;
   std::vector<std::vector<PairState>> pairs_;  // [tracker kind][target]
+  std::vector<ShadowMap> shadow_;              // [target]
   std::vector<SceneAccum> scene_;
   std::vector<int> next_track_id_;
   std::vector<tracker::Pipeline> pipelines_;

@@ -77,8 +77,35 @@ void CellScoreOptions::Validate() const {
   if (tolerance_cells < 0) throw std::invalid_argument("CellScoreOptions.tolerance_cells must be >= 0");
 }
 
+Polygon BoxPolygon(const tracker::OrientedBox& b) {
+  const Vec2 ax(std::cos(b.yaw), std::sin(b.yaw)), ay(-ax.y(), ax.x());
+  const Vec2 hx = 0.5 * b.length * ax, hy = 0.5 * b.width * ay;
+  return {b.center - hx - hy, b.center + hx - hy, b.center + hx + hy, b.center - hx + hy};
+}
+
+tracker::OrientedBox AxisBox(const Polygon& polygon) {
+  tracker::OrientedBox b;
+  if (polygon.empty()) return b;
+  Vec2 lo = polygon.front(), hi = polygon.front();
+  for (const Vec2& p : polygon) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  b.center = 0.5 * (lo + hi);
+  b.length = hi.x() - lo.x();
+  b.width = hi.y() - lo.y();
+  return b;
+}
+
+double BoxIou(const tracker::OrientedBox& truth_box, const tracker::OrientedBox& box) {
+  if (!(truth_box.length > 0.0 && truth_box.width > 0.0 && box.length > 0.0 && box.width > 0.0))
+    return 0.0;
+  return ScoreHull(BoxPolygon(truth_box), BoxPolygon(box)).iou;
+}
+
 CellScore ScoreGridCells(const tracker::GridShape& grid, const tracker::Pose2& frame_T_grid,
-                         const Polygon& truth, const CellScoreOptions& options) {
+                         const Polygon& truth, const CellScoreOptions& options,
+                         const std::vector<Vec2>& seen_points) {
   options.Validate();
   if (!(grid.cell_size > 0.0) || grid.width < 0 || grid.height < 0 ||
       grid.probability.size() != static_cast<std::size_t>(grid.width) * grid.height)
@@ -143,17 +170,30 @@ CellScore ScoreGridCells(const tracker::GridShape& grid, const tracker::Pose2& f
       }
     return false;
   };
-  int hits = 0, recalled = 0;
+  std::vector<char> seen(static_cast<std::size_t>(nx) * ny, 0);
+  for (const Vec2& p : seen_points) {
+    const Vec2 g = grid_T_frame * p / c;
+    const int ix = static_cast<int>(std::floor(g.x())), iy = static_cast<int>(std::floor(g.y()));
+    if (ix >= x0 && ix < x0 + nx && iy >= y0 && iy < y0 + ny) seen[at(ix, iy)] = 1;
+  }
+  int hits = 0, recalled = 0, recalled_seen = 0;
   for (int iy = y0; iy < y0 + ny; ++iy)
     for (int ix = x0; ix < x0 + nx; ++ix) {
       if (occupied[at(ix, iy)] && any_near(object, ix, iy)) ++hits;
       if (outline[at(ix, iy)]) {
         ++s.outline;
-        if (any_near(occupied, ix, iy)) ++recalled;
+        const bool near = any_near(occupied, ix, iy);
+        if (near) ++recalled;
+        if (any_near(seen, ix, iy)) {
+          ++s.outline_seen;
+          if (near) ++recalled_seen;
+        }
       }
     }
   s.precision = s.occupied > 0 ? static_cast<double>(hits) / s.occupied : std::nan("");
   s.recall = s.outline > 0 ? static_cast<double>(recalled) / s.outline : std::nan("");
+  s.recall_seen =
+      s.outline_seen > 0 ? static_cast<double>(recalled_seen) / s.outline_seen : std::nan("");
   return s;
 }
 

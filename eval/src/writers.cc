@@ -11,7 +11,7 @@ namespace shapetrack::eval {
 using tracker::FormatFixed;
 
 const char* TrackWriter::kTracksHeader =
-    "time,tracker,track,object,x,y,yaw,v,yaw_rate,vx,vy,anchor_x,anchor_y\n";
+    "time,tracker,track,object,x,y,yaw,v,yaw_rate,vx,vy,anchor_x,anchor_y,ess,resampled\n";
 const char* TrackWriter::kShapesHeader = "time,tracker,track,vertex,x,y\n";
 
 void TrackWriter::AddEstimate(const std::string& tracker, const std::string& object,
@@ -27,7 +27,8 @@ void TrackWriter::AddEstimate(const std::string& tracker, const std::string& obj
              FormatFixed(tracker::WrapAngle(world_T_vehicle.yaw + est.yaw), 6) + "," +
              FormatFixed(est.speed, 4) + "," + FormatFixed(est.yaw_rate, 6) + "," +
              FormatFixed(vel.x(), 4) + "," + FormatFixed(vel.y(), 4) + "," +
-             FormatFixed(anchor.x(), 4) + "," + FormatFixed(anchor.y(), 4) + "\n";
+             FormatFixed(anchor.x(), 4) + "," + FormatFixed(anchor.y(), 4) + "," +
+             FormatFixed(est.effective_sample_size, 2) + "," + (est.resampled ? "1" : "0") + "\n";
   for (std::size_t i = 0; i < est.hull.size(); ++i) {
     const tracker::Vec2 p = world_T_vehicle * est.hull[i];
     shapes_ += head + "," + std::to_string(i) + "," + FormatFixed(p.x(), 4) + "," +

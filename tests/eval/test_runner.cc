@@ -137,8 +137,9 @@ TEST(Runner, RunFolderFilesFollowTheContract) {
   // tracks.csv rows are world frame: close to the truth cog at the same time (kf, mean point).
   const auto tracks = shapetrack::tracker::CsvTable::Read(
       (d / "tracks.csv").string(),
-      {"time", "tracker", "track", "object", "x", "y", "yaw", "v", "yaw_rate", "vx", "vy", "anchor_x", "anchor_y"});
-  EXPECT_EQ(tracks.header().size(), 13u);
+      {"time", "tracker", "track", "object", "x", "y", "yaw", "v", "yaw_rate", "vx", "vy", "anchor_x",
+       "anchor_y", "ess", "resampled"});
+  EXPECT_EQ(tracks.header().size(), 15u);
   ASSERT_GT(tracks.rows(), 40u);
   std::set<std::string> objects;
   for (std::size_t i = 0; i < tracks.rows(); ++i) objects.insert(tracks.Field(i, "object"));

@@ -42,12 +42,19 @@ double TrueSpeed(const StepSample& s);
 /// paper's "apparent motion toward the ego vehicle", Sec. VI-B).
 double LateralVelocityErrorTowardEgo(const StepSample& s);
 
+/// Length of the "leaving" window, s: the updates with points in the last this many seconds an
+/// object was seen (Fig. 8: the car leaving the field of view).
+inline constexpr double kLeavingWindow = 0.5;
+
 /// Metrics over the initialized samples (time order):
 ///   position_rmse (reference vs truth cog), velocity_rmse (vector), speed_rmse, heading_rmse
 ///   (wrapped), yaw_rate_rmse, lateral_velocity_mean (signed, + toward the ego),
 ///   lateral_velocity_max (largest value toward the ego, 0 if never toward it), anchor_drift_std (RMS distance of the anchor,
 ///   expressed in the true object frame, from its per-track mean), anchor_drift_max (largest such
-///   distance), samples. Values are NaN when there is no initialized sample.
+///   distance), anchor_drift_long_std / anchor_drift_lat_std (the RMS of its components along
+///   and across the true object), leaving_speed_error_max and leaving_lateral_velocity_mean (max
+///   |speed error| and mean lateral velocity error toward the ego over the leaving window),
+///   samples. Values are NaN when there is no initialized sample.
 /// With `with_timing`, also update_ms_mean and update_ms_p99 over all samples.
 MetricMap TrajectoryMetrics(const std::vector<StepSample>& samples, bool with_timing);
 

@@ -37,13 +37,29 @@ struct CellScore {
   double recall = 0.0;     ///< truth outline cells with an occupied cell within tolerance / outline
   int occupied = 0;        ///< occupied cell count
   int outline = 0;         ///< cells the truth outline passes through
+  /// Recall over the seen outline cells only: those with a seen point (a true hit point of some
+  /// scan) in a cell within tolerance; NaN if none was seen or no seen points were given.
+  double recall_seen = 0.0;
+  int outline_seen = 0;    ///< seen outline cells
 };
 
 /// Scores an occupancy grid against the truth rasterized on the grid's own lattice.
 /// `frame_T_grid` is the pose of cell (0,0)'s lower-left corner in the frame of `truth`.
 /// Outline cells are the lattice cells whose square meets the truth boundary (also outside the
 /// grid's extent: those can never be recalled). Precision is NaN when no cell is occupied.
+/// `seen_points` (frame of `truth`): the true hit points of the object's returns, for recall_seen.
 CellScore ScoreGridCells(const tracker::GridShape& grid, const tracker::Pose2& frame_T_grid,
-                         const tracker::Polygon& truth, const CellScoreOptions& options = {});
+                         const tracker::Polygon& truth, const CellScoreOptions& options = {},
+                         const std::vector<tracker::Vec2>& seen_points = {});
+
+/// The four corners of `box`, counter-clockwise.
+tracker::Polygon BoxPolygon(const tracker::OrientedBox& box);
+
+/// The bounding box of a polygon along its own frame's x axis (the truth's box in the object
+/// frame: what a box fitted to the whole object would be).
+tracker::OrientedBox AxisBox(const tracker::Polygon& polygon);
+
+/// IoU of `box` with `truth_box` (both in one frame); 0 if either has no area.
+double BoxIou(const tracker::OrientedBox& truth_box, const tracker::OrientedBox& box);
 
 }  // namespace shapetrack::eval
