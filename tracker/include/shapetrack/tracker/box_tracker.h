@@ -28,6 +28,8 @@
 
 namespace shapetrack::tracker {
 
+class OptionVisitor;  // option_fields.h
+
 struct BoxTrackerOptions {
   // --- L-shape fitting (Zhang et al. 2017) ---
   double fit_angle_step = 0.0175;  ///< rad, heading search step (1 deg)
@@ -59,6 +61,7 @@ struct BoxTrackerOptions {
   std::vector<Vec2> sensor_origins;
 
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 /// Result of one rectangle fit.

@@ -17,6 +17,8 @@
 
 namespace shapetrack::tracker {
 
+class OptionVisitor;  // option_fields.h
+
 struct DbscanOptions {
   double radial_eps = 1.0;          ///< m, radial semi-axis at range 0
   double radial_eps_per_m = 0.005;  ///< m per m of range added to the radial semi-axis
@@ -26,6 +28,7 @@ struct DbscanOptions {
 
   /// Empty if valid, else "field: message; ...".
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 
   double RadialEps(double range) const { return radial_eps + radial_eps_per_m * range; }
   double TangentialEps(double range) const;

@@ -25,6 +25,8 @@
 
 namespace shapetrack::tracker {
 
+class OptionVisitor;  // option_fields.h
+
 /// Every parameter of the grid tracker. Defaults are the paper's values where it gives them
 /// (100 particles, 0.2 m cells of Scenario 2, alpha = 0.03 within 0.01..0.05, L = 10) and
 /// otherwise values that track cars, cyclists and pedestrians seen by an LD-MRS at 12.5-25 Hz.
@@ -73,6 +75,7 @@ struct GridTrackerOptions {
 
   /// Empty if valid, else "field: message; field: message".
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 class GridTrackerImpl;

@@ -15,6 +15,8 @@
 
 namespace shapetrack::tracker {
 
+class OptionVisitor;  // option_fields.h
+
 struct KalmanOptions {
   double measurement_sigma = 0.3;   ///< m, 1-sigma noise of the mean point per axis
   double accel_sigma = 2.0;         ///< m/s^2, white acceleration noise (both models)
@@ -28,6 +30,7 @@ struct KalmanOptions {
 
   /// Empty if valid, else "field: message; field: message".
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 class MeanPointKalman : public ObjectTracker {

@@ -22,6 +22,8 @@
 
 namespace shapetrack::tracker {
 
+class OptionVisitor;  // option_fields.h
+
 struct PipelineOptions {
   SegmentationOptions segmentation;     ///< ground removal, polar DBSCAN
   GatingOptions gating;                 ///< shape gating of the association
@@ -30,6 +32,7 @@ struct PipelineOptions {
 
   /// Every member's problems with its key path ("gating.max_distance: ..."); empty if valid.
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 struct PipelineTrack {

@@ -16,11 +16,14 @@
 
 namespace shapetrack::tracker {
 
+class OptionVisitor;  // option_fields.h
+
 struct GroundOptions {
   bool enabled = true;
   double max_height = 0.2;  ///< m; returns computed below this height are ground
 
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 /// Height above flat ground of the return `p` as its scanner's geometry says (layer elevation,
@@ -43,6 +46,7 @@ struct SegmentationOptions {
   int min_segment_points = 2;  ///< smaller clusters (and DBSCAN noise) are dropped as clutter
 
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 struct SegmentationResult {

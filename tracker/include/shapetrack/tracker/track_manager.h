@@ -40,6 +40,8 @@
 
 namespace shapetrack::tracker {
 
+class OptionVisitor;  // option_fields.h
+
 struct GatingOptions {
   double base_distance = 0.6;        ///< m, gate of a well-known track (point-to-shape distance)
   double sigma_factor = 3.0;         ///< gate += this * sqrt(largest position variance)
@@ -60,6 +62,7 @@ struct GatingOptions {
   double shape_memory_time = 1.0;
 
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 struct TrackManagementOptions {
@@ -80,6 +83,7 @@ struct TrackManagementOptions {
   double duplicate_distance = 0.5;
 
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 struct MotionClassOptions {
@@ -114,6 +118,7 @@ struct MotionClassOptions {
   double registration_ratio = 0.8;
 
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 /// Creates the tracker of a new track.

@@ -9,6 +9,8 @@
 
 namespace shapetrack::tracker {
 
+class OptionVisitor;  // option_fields.h
+
 struct TrackerOptions {
   GridTrackerOptions grid;
   KalmanOptions kalman;
@@ -16,6 +18,7 @@ struct TrackerOptions {
 
   /// Every member's Validate() with its key prefixed ("grid.alpha: ..."); empty if valid.
   std::string Validate() const;
+  void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
 }  // namespace shapetrack::tracker
