@@ -21,6 +21,7 @@
 
 #include "shapetrack/sim/polygon.h"
 #include "shapetrack/sim/simulation.h"
+#include "text_check.h"
 #include "shapetrack/tracker/random.h"
 
 namespace shapetrack::sim {
@@ -71,47 +72,6 @@ class Loader {
 };
 
 constexpr double kMaxSpeed = 200.0;  // m/s, bound of every speed in a scenario
-
-// Location (1-based line and column) and description of the first NUL byte or invalid UTF-8
-// sequence in `text`; empty message if the text is clean.
-struct TextProblem { int line = 0, column = 0; std::string message; };
-TextProblem FindBadText(const std::string& text) {
-  TextProblem p;
-  int line = 1, col = 1;
-  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
-  const std::size_t n = text.size();
-  for (std::size_t i = 0; i < n;) {
-    const unsigned char c = b[i];
-    std::size_t len = 0;
-    if (c == 0) {
-      p = {line, col, "the file contains a NUL byte (binary data, not a YAML text file)"};
-      return p;
-    }
-    if (c < 0x80) len = 1;
-    else if (c >= 0xC2 && c <= 0xDF) len = 2;
-    else if (c >= 0xE0 && c <= 0xEF) len = 3;
-    else if (c >= 0xF0 && c <= 0xF4) len = 4;
-    bool good = len > 0 && i + len <= n;
-    for (std::size_t k = 1; good && k < len; ++k) good = (b[i + k] & 0xC0) == 0x80;
-    if (good && len == 3) {
-      if (c == 0xE0 && b[i + 1] < 0xA0) good = false;  // overlong
-      if (c == 0xED && b[i + 1] >= 0xA0) good = false;  // surrogate
-    }
-    if (good && len == 4) {
-      if (c == 0xF0 && b[i + 1] < 0x90) good = false;
-      if (c == 0xF4 && b[i + 1] >= 0x90) good = false;
-    }
-    if (!good) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(c));
-      p = {line, col, std::string("the file is not valid UTF-8 (bad byte ") + hex + ")"};
-      return p;
-    }
-    if (c == '\n') { ++line; col = 1; } else { ++col; }
-    i += len;
-  }
-  return p;
-}
 
 bool IsNonFiniteText(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -1076,7 +1036,7 @@ LoadResult LoadScenarioString(const std::string& yaml, const std::string& name) 
   LoadResult result;
   Loader L(name);
   YAML::Node root;
-  if (const TextProblem bad = FindBadText(yaml); !bad.message.empty()) {
+  if (const internal::TextProblem bad = internal::FindBadText(yaml); !bad.message.empty()) {
     result.errors.push_back(Diagnostic{name, bad.line, bad.column, "", bad.message});
     return result;
   }
