@@ -4,9 +4,11 @@ file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(shapetrack_eval STATIC ${EVAL_SOURCES})
 add_library(shapetrack::eval ALIAS shapetrack_eval)
 target_include_directories(shapetrack_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# OpenSSL (libssl-dev): SHA-256 of scenario files and batch identities (mc.json, run files).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(shapetrack_eval
   PUBLIC shapetrack::tracker nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE Boost::headers)
+  PRIVATE Boost::headers OpenSSL::Crypto)
 if(TARGET shapetrack_sim)
   target_link_libraries(shapetrack_eval PUBLIC shapetrack::sim)
 endif()

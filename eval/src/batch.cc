@@ -6,11 +6,14 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <openssl/evp.h>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "batch_files.h"
 #include "shapetrack/eval/montecarlo.h"
+#include "shapetrack/eval/options_json.h"
 #include "shapetrack/eval/statistics.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/tracker/io.h"
@@ -90,6 +93,7 @@ std::string RunRecordJson(const RunRecord& r) {
   ordered_json j;
   j["run"] = r.run;
   j["seed"] = r.seed;
+  j["batch"] = r.batch;
   j["status"] = r.status;
   j["error"] = r.error;
   ordered_json m = ordered_json::object();
@@ -108,6 +112,7 @@ RunRecord ParseRunRecord(const std::string& text, const std::string& path) {
   RunRecord r;
   r.run = Get<int>(j, "run", path);
   r.seed = Get<uint64_t>(j, "seed", path);
+  if (j.contains("batch")) r.batch = Get<std::string>(j, "batch", path);  // absent: older version
   r.status = Get<std::string>(j, "status", path);
   if (r.status != "ok" && r.status != "error")
     throw tracker::InputError(path, 0, "status: '" + r.status + "' is not ok or error");
@@ -149,9 +154,115 @@ RunRecord MakeRunRecord(int run, uint64_t seed, const RunResult& result) {
   return r;
 }
 
-bool BatchInfo::SameBatch(const BatchInfo& o) const {
-  return scenario == o.scenario && seed == o.seed && runs == o.runs && trackers == o.trackers &&
-         association == o.association;
+std::string Sha256Hex(std::string_view bytes) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  if (EVP_Digest(bytes.data(), bytes.size(), md, &len, EVP_sha256(), nullptr) != 1)
+    throw std::runtime_error("SHA-256 failed (OpenSSL EVP_Digest)");
+  static const char* kHex = "0123456789abcdef";
+  std::string out;
+  for (unsigned int i = 0; i < len; ++i) {
+    out += kHex[md[i] >> 4];
+    out += kHex[md[i] & 15];
+  }
+  return out;
+}
+
+namespace {
+
+// The fields that determine the runs, in mc.json order.
+ordered_json IdentityFields(const BatchInfo& b) {
+  ordered_json j;
+  j["scenario"] = b.scenario;
+  j["scenario_sha256"] = b.scenario_sha256;
+  j["seed"] = b.seed;
+  j["runs"] = b.runs;
+  j["trackers"] = b.trackers;
+  j["association"] = b.association;
+  j["max_misses"] = b.max_misses;
+  j["gospa_c"] = b.gospa_c;
+  j["gospa_p"] = b.gospa_p;
+  j["preset"] = b.preset;
+  j["tracker_options"] = b.tracker_options;
+  return j;
+}
+
+// "/grid/num_particles" -> "grid.num_particles"
+std::string DottedPointer(const std::string& pointer) {
+  std::string s = pointer.empty() ? pointer : pointer.substr(1);
+  std::replace(s.begin(), s.end(), '/', '.');
+  return s;
+}
+
+std::string Shown(const std::string& field, const std::string& json_text) {
+  // Hashes are long: the first 12 digits name one well enough in a message.
+  if (field == "scenario_sha256" && json_text.size() > 14) return json_text.substr(0, 13) + "...\"";
+  return json_text;
+}
+
+std::string ShortId(const std::string& id) { return id.size() > 12 ? id.substr(0, 12) + "..." : id; }
+
+}  // namespace
+
+std::string BatchInfo::IdentityJson() const {
+  return json::parse(IdentityFields(*this).dump()).dump();  // json: sorted keys
+}
+
+std::string BatchInfo::BatchId() const { return Sha256Hex(IdentityJson()); }
+
+bool BatchInfo::SameBatch(const BatchInfo& o) const { return DiffBatches(*this, o).empty(); }
+
+std::vector<BatchDifference> DiffBatches(const BatchInfo& a, const BatchInfo& b) {
+  std::vector<BatchDifference> out;
+  const ordered_json ja = IdentityFields(a), jb = IdentityFields(b);
+  for (auto it = ja.begin(); it != ja.end(); ++it) {
+    const ordered_json& vb = jb.at(it.key());
+    if (it.key() != "tracker_options") {
+      if (*it != vb) out.push_back({it.key(), it->dump(), vb.dump()});
+      continue;
+    }
+    const ordered_json fa = it->flatten(), fb = vb.flatten();
+    for (auto f = fa.begin(); f != fa.end(); ++f) {
+      const std::string name = "tracker_options." + DottedPointer(f.key());
+      if (!fb.contains(f.key())) out.push_back({name, f->dump(), "absent"});
+      else if (*f != fb.at(f.key())) out.push_back({name, f->dump(), fb.at(f.key()).dump()});
+    }
+    for (auto f = fb.begin(); f != fb.end(); ++f)
+      if (!fa.contains(f.key())) out.push_back({"tracker_options." + DottedPointer(f.key()), "absent", f->dump()});
+  }
+  return out;
+}
+
+std::string DescribeDifferences(const std::vector<BatchDifference>& diffs, const std::string& a_name,
+                                const std::string& b_name) {
+  std::string out;
+  for (const BatchDifference& d : diffs) {
+    if (!out.empty()) out += "; ";
+    out += d.field + ": " + Shown(d.field, d.a) + " in " + a_name + ", " + Shown(d.field, d.b) + " in " + b_name;
+    if (d.field == "scenario_sha256") out += " (the scenario file was edited)";
+  }
+  return out;
+}
+
+BatchInfo MakeBatchInfo(const MonteCarloOptions& options, const std::string& scenario_name,
+                        const std::string& scenario_bytes) {
+  BatchInfo info;
+  info.scenario = scenario_name;
+  info.scenario_file = options.run.scenario_path;
+  info.scenario_sha256 = Sha256Hex(scenario_bytes);
+  info.seed = options.seed;
+  info.runs = options.runs;
+  info.trackers = options.run.trackers;
+  info.association = options.run.association;
+  info.max_misses = options.run.max_misses;
+  info.gospa_c = options.run.gospa_c;
+  info.gospa_p = options.run.gospa_p;
+  info.preset = options.run.preset;
+  info.tracker_options =
+      OptionsToJson(options.run.tracker_options, options.run.pipeline_options, /*identity_only=*/true);
+  info.shard_index = options.shard_index;
+  info.shard_count = options.shard_count;
+  return info;
 }
 
 std::string BatchInfoJson(const BatchInfo& info) {
@@ -164,12 +275,23 @@ std::string BatchInfoJson(const BatchInfo& info) {
   j["association"] = info.association;
   j["shard_index"] = info.shard_index;
   j["shard_count"] = info.shard_count;
+  j["scenario_sha256"] = info.scenario_sha256;
+  j["max_misses"] = info.max_misses;
+  j["gospa_c"] = info.gospa_c;
+  j["gospa_p"] = info.gospa_p;
+  j["preset"] = info.preset;
+  j["tracker_options"] = info.tracker_options;
+  j["batch_id"] = info.BatchId();
   return j.dump(2) + "\n";
 }
 
 BatchInfo ParseBatchInfo(const std::string& text, const std::string& path) {
   const json j = ParseJson(text, path);
   if (!j.is_object()) throw tracker::InputError(path, 0, "expected a JSON object");
+  if (!j.contains("batch_id"))
+    throw tracker::InputError(path, 0,
+                              "no batch_id: written by an older shapetrack, whose batches did not record "
+                              "their tracker options and scenario hash; start a new --out folder");
   BatchInfo b;
   b.scenario = Get<std::string>(j, "scenario", path);
   b.scenario_file = Get<std::string>(j, "scenario_file", path);
@@ -179,6 +301,21 @@ BatchInfo ParseBatchInfo(const std::string& text, const std::string& path) {
   b.association = Get<std::string>(j, "association", path);
   b.shard_index = Get<int>(j, "shard_index", path);
   b.shard_count = Get<int>(j, "shard_count", path);
+  b.scenario_sha256 = Get<std::string>(j, "scenario_sha256", path);
+  b.max_misses = Get<int>(j, "max_misses", path);
+  b.gospa_c = Get<double>(j, "gospa_c", path);
+  b.gospa_p = Get<double>(j, "gospa_p", path);
+  b.preset = Get<std::string>(j, "preset", path);
+  // Registry order, as written (json would sort the keys).
+  const ordered_json oj = ordered_json::parse(text);
+  if (!oj.contains("tracker_options") || !oj.at("tracker_options").is_object())
+    throw tracker::InputError(path, 0, "tracker_options: expected an object");
+  b.tracker_options = oj.at("tracker_options");
+  const std::string stored = Get<std::string>(j, "batch_id", path);
+  if (stored != b.BatchId())
+    throw tracker::InputError(path, 0,
+                              "batch_id " + ShortId(stored) + " does not match the file's contents (" +
+                                  ShortId(b.BatchId()) + "): mc.json was edited by hand");
   return b;
 }
 
@@ -275,11 +412,12 @@ std::string SummaryJson(const BatchInfo& info, const std::vector<RunRecord>& rec
   return j.dump(2) + "\n";
 }
 
-std::vector<RunRecord> ReadRunRecords(const std::string& dir) {
-  std::vector<RunRecord> records;
-  const fs::path runs = fs::path(dir) / "runs";
-  if (!fs::is_directory(runs)) return records;
+namespace {
+
+std::vector<std::string> RunFiles(const std::string& dir) {
   std::vector<std::string> files;
+  const fs::path runs = fs::path(dir) / "runs";
+  if (!fs::is_directory(runs)) return files;
   for (const auto& e : fs::directory_iterator(runs)) {
     const std::string name = e.path().filename().string();
     // run-NNNNNN.json exactly; temporaries of an interrupted write are ignored.
@@ -287,11 +425,47 @@ std::vector<RunRecord> ReadRunRecords(const std::string& dir) {
       files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());
-  for (const std::string& f : files) {
-    RunRecord r = ParseRunRecord(ReadFile(f), f);
-    if (fs::path(f).filename().string() != RunFileName(r.run))
-      throw tracker::InputError(f, 0, "holds run " + std::to_string(r.run));
-    records.push_back(std::move(r));
+  return files;
+}
+
+RunRecord ReadRunFile(const std::string& f) {
+  RunRecord r = ParseRunRecord(ReadFile(f), f);
+  if (fs::path(f).filename().string() != RunFileName(r.run))
+    throw tracker::InputError(f, 0, "holds run " + std::to_string(r.run));
+  return r;
+}
+
+}  // namespace
+
+std::vector<RunRecord> ReadRunRecords(const std::string& dir) {
+  std::vector<RunRecord> records;
+  for (const std::string& f : RunFiles(dir)) records.push_back(ReadRunFile(f));
+  return records;
+}
+
+std::vector<RunRecord> ReadRunRecords(const std::string& dir, const std::string& batch_id) {
+  std::vector<RunRecord> records;
+  std::vector<std::string> problems;
+  for (const std::string& f : RunFiles(dir)) {
+    try {
+      RunRecord r = ReadRunFile(f);
+      if (r.batch.empty())
+        problems.push_back(f + ": has no batch id (written by an older shapetrack)");
+      else if (r.batch != batch_id)
+        problems.push_back(f + ": belongs to another batch (batch " + ShortId(r.batch) + ", this folder's is " +
+                           ShortId(batch_id) + ")");
+      else
+        records.push_back(std::move(r));
+    } catch (const tracker::InputError& e) {
+      problems.push_back(std::string(e.what()) + " (corrupt run file)");
+    }
+  }
+  if (!problems.empty()) {
+    std::string msg = std::to_string(problems.size()) + " run file" + (problems.size() == 1 ? " is" : "s are") +
+                      " corrupt or from another batch; move " + (problems.size() == 1 ? "it" : "them") +
+                      " away (or delete to re-run) and try again:";
+    for (const std::string& p : problems) msg += "\n  " + p;
+    throw tracker::InputError(dir + "/runs", 0, msg);
   }
   return records;
 }
@@ -314,9 +488,11 @@ void MergeMonteCarlo(const std::vector<std::string>& dirs, const std::string& ou
       throw tracker::InputError(path, 0, "not a Monte-Carlo folder (no mc.json)");
     const BatchInfo b = ParseBatchInfo(ReadFile(path), path);
     if (info && !info->SameBatch(b))
-      throw tracker::InputError(path, 0, "not a shard of the same batch as " + dirs.front());
+      throw tracker::InputError(path, 0,
+                                "not a shard of the same batch as " + dirs.front() + ": " +
+                                    DescribeDifferences(DiffBatches(*info, b), dirs.front(), d));
     if (!info) info = b;
-    for (RunRecord& r : ReadRunRecords(d)) {
+    for (RunRecord& r : ReadRunRecords(d, b.BatchId())) {
       const std::string text = RunRecordJson(r);
       if (texts.count(r.run) && texts.at(r.run) != text)
         throw tracker::InputError(d + "/runs/" + RunFileName(r.run), 0,

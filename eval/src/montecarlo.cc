@@ -108,31 +108,30 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
   if (!run_fn)
     run_fn = [](const sim::ScenarioSpec& s, const RunOptions& o, int) { return RunScenarioSpec(s, o); };
 
-  BatchInfo info;
-  info.scenario = spec.name;
-  info.scenario_file = options.run.scenario_path;
-  info.seed = options.seed;
-  info.runs = options.runs;
-  info.trackers = options.run.trackers;
-  info.association = options.run.association;
-  info.shard_index = options.shard_index;
-  info.shard_count = options.shard_count;
+  // The identity hashes the scenario file's bytes: an edited scenario (its perturbations too)
+  // is a different batch.
+  const BatchInfo info = MakeBatchInfo(options, spec.name, ReadFile(options.run.scenario_path));
+  const std::string batch_id = info.BatchId();
 
   const std::string dir = options.out_dir;
   fs::create_directories(fs::path(dir) / "runs");
   const std::string info_path = dir + "/mc.json";
   if (fs::exists(info_path)) {
     const BatchInfo old = ParseBatchInfo(ReadFile(info_path), info_path);
-    if (!old.SameBatch(info) || old.shard_index != info.shard_index ||
-        old.shard_count != info.shard_count)
+    std::vector<BatchDifference> diffs = DiffBatches(old, info);
+    if (old.shard_index != info.shard_index || old.shard_count != info.shard_count)
+      diffs.push_back({"shard", std::to_string(old.shard_index) + "/" + std::to_string(old.shard_count),
+                       std::to_string(info.shard_index) + "/" + std::to_string(info.shard_count)});
+    if (!diffs.empty())
       throw tracker::InputError(info_path, 0,
-                                "the folder holds a different batch (scenario, seed, runs, trackers, "
-                                "association or shard differ); use a new --out folder");
+                                "the folder holds a different batch: " +
+                                    DescribeDifferences(diffs, "the folder", "this command") +
+                                    "; use a new --out folder, or the folder's own settings to resume it");
   }
   tracker::WriteFileAtomic(info_path, BatchInfoJson(info));
 
   std::set<int> done;
-  for (const RunRecord& r : ReadRunRecords(dir)) {
+  for (const RunRecord& r : ReadRunRecords(dir, batch_id)) {
     if (r.run >= options.runs || r.run % options.shard_count != options.shard_index)
       throw tracker::InputError(dir + "/runs/" + RunFileName(r.run), 0,
                                 "run is not part of this batch or shard");
@@ -168,10 +167,12 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
         const sim::ScenarioSpec perturbed =
             sim::ApplyPerturbations(spec, tracker::DeriveSeed(seed, "perturbation"));
         record = MakeRunRecord(i, seed, run_fn(perturbed, ro, i));
+        record.batch = batch_id;
       } catch (const std::exception& e) {
         record = RunRecord{};
         record.run = i;
         record.seed = seed;
+        record.batch = batch_id;
         record.status = "error";
         record.error = e.what();
         for (const std::string& t : options.run.trackers) record.metrics[t];
@@ -193,7 +194,7 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
   for (std::thread& t : threads) t.join();
   if (!io_error.empty()) throw std::runtime_error(io_error);
 
-  const std::vector<RunRecord> records = ReadRunRecords(dir);
+  const std::vector<RunRecord> records = ReadRunRecords(dir, batch_id);
   WriteBatchOutputs(dir, info, records);
   MonteCarloSummary s;
   s.planned = planned;

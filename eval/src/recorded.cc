@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shapetrack/eval/options_json.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/sim/simulation.h"
@@ -204,6 +205,8 @@ TrackRecordedResult TrackRecorded(const TrackRecordedOptions& options) {
   j["scan_period"] = log.sweeps.size() > 1 ? log.sweeps[1].end_time - log.sweeps[0].end_time : 0.0;
   j["scans"] = result.sweeps;
   j["sensors"] = SensorsToJson(sensors);
+  j["preset"] = options.preset;
+  j["tracker_options"] = OptionsToJson(options.tracker_options, options.pipeline_options);
   tracker::WriteFileAtomic(options.out_dir + "/run.json", j.dump(2) + "\n");
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

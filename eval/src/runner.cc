@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shapetrack/eval/options_json.h"
 #include "shapetrack/eval/shape_metrics.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/recorder.h"
@@ -469,6 +470,8 @@ class Runner {
       if (o.is_static) statics.push_back(o.id);
     if (!statics.empty()) j["statics"] = statics;
     j["targets"] = targets_;
+    j["preset"] = options_.preset;
+    j["tracker_options"] = OptionsToJson(options_.tracker_options, options_.pipeline_options);
     return j.dump(2) + "\n";
   }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -49,11 +50,20 @@ fs::path TempDir(const std::string& name) {
 void Persist(const fs::path& dir, const ev::BatchInfo& info, const std::vector<ev::RunRecord>& rs) {
   fs::create_directories(dir / "runs");
   shapetrack::tracker::WriteFileAtomic((dir / "mc.json").string(), ev::BatchInfoJson(info));
-  for (const auto& r : rs) {
+  for (ev::RunRecord r : rs) {
+    r.batch = info.BatchId();  // as RunMonteCarlo stamps every run file
     char name[32];
     std::snprintf(name, sizeof(name), "run-%06d.json", r.run);
     shapetrack::tracker::WriteFileAtomic((dir / "runs" / name).string(), ev::RunRecordJson(r));
   }
+}
+std::string MergeError(const std::vector<std::string>& dirs, const fs::path& out) {
+  try {
+    ev::MergeMonteCarlo(dirs, out.string());
+  } catch (const shapetrack::tracker::InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 }  // namespace
 
@@ -170,4 +180,143 @@ TEST(MonteCarloRecords, ReadIgnoresTemporariesOfAnInterruptedWrite) {
   const auto rs = ev::ReadRunRecords(d.string());
   ASSERT_EQ(rs.size(), 1u);
   EXPECT_EQ(rs[0].run, 0);
+}
+
+TEST(MonteCarloIdentity, Sha256OfKnownVectors) {
+  EXPECT_EQ(ev::Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(ev::Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+TEST(MonteCarloIdentity, OptionsAndScenarioBytesAreTheIdentityThreadsAreNot) {
+  ev::MonteCarloOptions o;
+  o.run.scenario_path = "a/unit.yaml";
+  o.runs = 4;
+  const ev::BatchInfo base = ev::MakeBatchInfo(o, "unit", "name: unit\n");
+  EXPECT_EQ(base.BatchId().size(), 64u);
+  EXPECT_EQ(base.tracker_options["grid"]["num_particles"], 100);
+  EXPECT_FALSE(base.tracker_options["grid"].contains("num_threads"));
+  EXPECT_FALSE(base.tracker_options["grid"].contains("share_maps"));
+  EXPECT_TRUE(base.tracker_options["pipeline"]["gating"].contains("max_distance"));
+
+  ev::MonteCarloOptions threads = o;
+  threads.run.tracker_options.grid.num_threads = 4;
+  threads.run.tracker_options.grid.share_maps = false;
+  threads.run.scenario_path = "b/moved.yaml";  // a moved file is the same batch
+  threads.shard_count = 2;                     // so is another shard
+  EXPECT_EQ(ev::MakeBatchInfo(threads, "unit", "name: unit\n").BatchId(), base.BatchId());
+
+  ev::MonteCarloOptions particles = o;
+  particles.run.tracker_options.grid.num_particles = 50;
+  const ev::BatchInfo p = ev::MakeBatchInfo(particles, "unit", "name: unit\n");
+  EXPECT_NE(p.BatchId(), base.BatchId());
+  const auto diffs = ev::DiffBatches(base, p);
+  ASSERT_EQ(diffs.size(), 1u);
+  EXPECT_EQ(diffs[0].field, "tracker_options.grid.num_particles");
+  EXPECT_EQ(diffs[0].a, "100");
+  EXPECT_EQ(diffs[0].b, "50");
+  EXPECT_EQ(ev::DescribeDifferences(diffs, "the folder", "this command"),
+            "tracker_options.grid.num_particles: 100 in the folder, 50 in this command");
+
+  const ev::BatchInfo edited = ev::MakeBatchInfo(o, "unit", "name: unit\nduration: 3\n");
+  ASSERT_EQ(ev::DiffBatches(base, edited).size(), 1u);
+  EXPECT_EQ(ev::DiffBatches(base, edited)[0].field, "scenario_sha256");
+  EXPECT_NE(ev::DescribeDifferences(ev::DiffBatches(base, edited), "x", "y").find("the scenario file was edited"),
+            std::string::npos);
+
+  ev::MonteCarloOptions misses = o;
+  misses.run.max_misses = 3;
+  misses.run.preset = "paper";
+  misses.run.pipeline_options.motion.min_beams = 5;
+  std::vector<std::string> fields;
+  for (const auto& d : ev::DiffBatches(base, ev::MakeBatchInfo(misses, "unit", "name: unit\n"))) fields.push_back(d.field);
+  EXPECT_EQ(fields, (std::vector<std::string>{"max_misses", "preset", "tracker_options.pipeline.motion.min_beams"}));
+}
+
+TEST(MonteCarloIdentity, BatchInfoRoundTripsAndRefusesEditedOrOldFiles) {
+  ev::MonteCarloOptions o;
+  o.run.scenario_path = "unit.yaml";
+  o.run.tracker_options.grid.alpha = 0.047;
+  const ev::BatchInfo info = ev::MakeBatchInfo(o, "unit", "bytes");
+  const std::string text = ev::BatchInfoJson(info);
+  const ev::BatchInfo back = ev::ParseBatchInfo(text, "mc.json");
+  EXPECT_TRUE(back.SameBatch(info));
+  EXPECT_EQ(back.BatchId(), info.BatchId());
+  EXPECT_EQ(ev::BatchInfoJson(back), text) << "registry order and number formats survive";
+
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(text);
+  j["tracker_options"]["grid"]["alpha"] = 0.05;
+  try {
+    ev::ParseBatchInfo(j.dump(2), "X/mc.json");
+    FAIL() << "an edited mc.json was accepted";
+  } catch (const shapetrack::tracker::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("X/mc.json: batch_id"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("edited by hand"), std::string::npos) << e.what();
+  }
+  j = nlohmann::ordered_json::parse(text);
+  j.erase("batch_id");
+  try {
+    ev::ParseBatchInfo(j.dump(2), "old/mc.json");
+    FAIL() << "an mc.json without identity was accepted";
+  } catch (const shapetrack::tracker::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("older shapetrack"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MonteCarloIdentity, MergeRefusesShardsOfOtherBatchesNamingWhatDiffers) {
+  const fs::path a = TempDir("mc-id-a"), out = TempDir("mc-id-out");
+  ev::BatchInfo s0 = Info(4), s1 = Info(4);
+  s0.shard_count = s1.shard_count = 2;
+  s1.shard_index = 1;
+  Persist(a, s0, {Record(0, 0.1, 1), Record(2, 0.2, 1)});
+  auto shard1 = [&](const std::string& name, const std::function<void(ev::BatchInfo&)>& change) {
+    const fs::path b = TempDir(name);
+    ev::BatchInfo info = s1;
+    change(info);
+    Persist(b, info, {Record(1, 0.1, 1), Record(3, 0.2, 1)});
+    return b.string();
+  };
+  EXPECT_EQ(MergeError({a.string(), shard1("mc-id-same", [](ev::BatchInfo&) {})}, out), "");
+  const std::string opts = MergeError(
+      {a.string(), shard1("mc-id-opts", [](ev::BatchInfo& b) { b.tracker_options["grid"]["alpha"] = 0.05; })}, out);
+  EXPECT_NE(opts.find("not a shard of the same batch"), std::string::npos) << opts;
+  EXPECT_NE(opts.find("tracker_options.grid.alpha"), std::string::npos) << opts;
+  const std::string scen =
+      MergeError({a.string(), shard1("mc-id-scen", [](ev::BatchInfo& b) { b.scenario_sha256 = "ff"; })}, out);
+  EXPECT_NE(scen.find("scenario_sha256"), std::string::npos) << scen;
+  const std::string seed = MergeError({a.string(), shard1("mc-id-seed", [](ev::BatchInfo& b) { b.seed = 9; })}, out);
+  EXPECT_NE(seed.find("seed: 7 in"), std::string::npos) << seed;
+  const std::string trk =
+      MergeError({a.string(), shard1("mc-id-trk", [](ev::BatchInfo& b) { b.trackers = {"grid"}; })}, out);
+  EXPECT_NE(trk.find("trackers: [\"grid\",\"kf\"] in"), std::string::npos) << trk;
+}
+
+TEST(MonteCarloIdentity, ForeignAndCorruptRunFilesAreNamed) {
+  const fs::path a = TempDir("mc-foreign-a"), out = TempDir("mc-foreign-out");
+  Persist(a, Info(3), {Record(0, 0.1, 1), Record(1, 0.2, 1), Record(2, 0.3, 1)});
+  EXPECT_EQ(ev::ReadRunRecords(a.string(), Info(3).BatchId()).size(), 3u);
+  // run 1 from another batch (seed 8), run 2 cut short.
+  ev::BatchInfo other = Info(3);
+  other.seed = 8;
+  ev::RunRecord foreign = Record(1, 0.2, 1);
+  foreign.batch = other.BatchId();
+  shapetrack::tracker::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::RunRecordJson(foreign));
+  const std::string good = Slurp((a / "runs" / "run-000002.json").string());
+  shapetrack::tracker::WriteFileAtomic((a / "runs" / "run-000002.json").string(), good.substr(0, good.size() / 2));
+  try {
+    ev::ReadRunRecords(a.string(), Info(3).BatchId());
+    FAIL() << "foreign and corrupt run files were counted";
+  } catch (const shapetrack::tracker::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("2 run files are corrupt or from another batch"), std::string::npos) << what;
+    EXPECT_NE(what.find((a / "runs" / "run-000001.json").string() + ": belongs to another batch"), std::string::npos) << what;
+    EXPECT_NE(what.find((a / "runs" / "run-000002.json").string() + ": invalid JSON"), std::string::npos) << what;
+  }
+  const std::string merged = MergeError({a.string()}, out);
+  EXPECT_NE(merged.find("run-000001.json: belongs to another batch"), std::string::npos) << merged;
+  // A run file without a batch id (an older version) is not counted either.
+  ev::RunRecord old = Record(1, 0.2, 1);
+  shapetrack::tracker::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::RunRecordJson(old));
+  shapetrack::tracker::WriteFileAtomic((a / "runs" / "run-000002.json").string(), good);
+  const std::string older = MergeError({a.string()}, out);
+  EXPECT_NE(older.find("run-000001.json: has no batch id"), std::string::npos) << older;
 }

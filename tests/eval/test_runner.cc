@@ -273,7 +273,9 @@ TEST(MonteCarlo, OneRunReRunAloneGivesTheSameNumbers) {
   ev::RunOptions o = Options();
   o.seed = records[2].seed;
   o.perturb = true;
-  const ev::RunRecord alone = ev::MakeRunRecord(2, o.seed, ev::RunScenario(o));
+  ev::RunRecord alone = ev::MakeRunRecord(2, o.seed, ev::RunScenario(o));
+  EXPECT_EQ(records[2].batch.size(), 64u);
+  alone.batch = records[2].batch;  // the batch id is the folder's, not the run's
   EXPECT_EQ(ev::RunRecordJson(alone), ev::RunRecordJson(records[2]));
   // Perturbations differ between runs: so do the numbers.
   EXPECT_NE(records[1].metrics.at("kf").at("car").at("speed_rmse"),
@@ -310,4 +312,18 @@ TEST(MonteCarlo, ResumeSkipsFinishedRunsAndFailuresAreRecorded) {
   ev::MonteCarloOptions other = Mc(dir.string(), 1);
   other.seed = 12;
   EXPECT_THROW(ev::RunMonteCarlo(other), shapetrack::tracker::InputError);
+  // So is the same batch with other tracker options, naming the option; threads are not identity.
+  ev::MonteCarloOptions particles = Mc(dir.string(), 1);
+  particles.run.tracker_options.grid.num_particles = 7;
+  try {
+    ev::RunMonteCarlo(particles, flaky);
+    ADD_FAILURE() << "a batch with other options resumed";
+  } catch (const shapetrack::tracker::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tracker_options.grid.num_particles: "), std::string::npos) << e.what();
+  }
+  ev::MonteCarloOptions threads = Mc(dir.string(), 1);
+  threads.run.tracker_options.grid.num_threads = 2;
+  calls = 0;
+  EXPECT_EQ(ev::RunMonteCarlo(threads, flaky).skipped, 4);
+  EXPECT_EQ(calls.load(), 0);
 }

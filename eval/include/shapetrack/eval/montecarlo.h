@@ -11,8 +11,10 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "shapetrack/eval/metrics.h"
@@ -28,6 +30,8 @@ uint64_t MonteCarloRunSeed(uint64_t batch_seed, int index);
 struct RunRecord {
   int run = 0;
   uint64_t seed = 0;
+  /// BatchInfo::BatchId() of the batch the run belongs to (empty: a file of an older version).
+  std::string batch;
   std::string status = "ok";  ///< "ok" or "error"
   std::string error;          ///< what() of the exception of a failed run
   /// tracker -> object -> metrics; scene-level metrics under the object "_scene".
@@ -40,20 +44,52 @@ RunRecord ParseRunRecord(const std::string& text, const std::string& path);
 /// The record of a finished run (timing metrics dropped: they are not reproducible).
 RunRecord MakeRunRecord(int run, uint64_t seed, const RunResult& result);
 
-/// The identity of a batch (mc.json). Shards of one batch differ only in `shard_index`.
+/// SHA-256 of `bytes` as 64 lowercase hex digits (OpenSSL).
+std::string Sha256Hex(std::string_view bytes);
+
+/// One identity field that differs between two batches: its name ("seed",
+/// "tracker_options.grid.num_particles") and its value in each, as JSON text ("absent" if none).
+struct BatchDifference {
+  std::string field;
+  std::string a;
+  std::string b;
+};
+
+/// The identity of a batch (mc.json). Shards of one batch differ only in `shard_index` and
+/// `shard_count`; the scenario's path is informative too (a moved file is the same batch).
+/// Everything else determines the runs and is part of the identity.
 struct BatchInfo {
   std::string scenario;       ///< scenario name
   std::string scenario_file;
+  std::string scenario_sha256;  ///< of the scenario file's bytes (perturbations included)
   uint64_t seed = 1;
   int runs = 0;               ///< total runs of the batch (all shards)
   std::vector<std::string> trackers;
   std::string association;
+  int max_misses = 10;        ///< RunOptions::max_misses
+  double gospa_c = 3.0;       ///< RunOptions::gospa_c, gospa_p
+  double gospa_p = 2.0;
+  std::string preset = "default";
+  /// OptionsToJson(tracker, pipeline, identity_only = true): the effective options.
+  nlohmann::ordered_json tracker_options = nlohmann::ordered_json::object();
   int shard_index = 0;
   int shard_count = 1;
-  /// True if `other` describes the same batch (everything but the shard and file path).
+
+  /// The identity fields as canonical JSON (sorted keys, no whitespace).
+  std::string IdentityJson() const;
+  /// Sha256Hex(IdentityJson()): mc.json "batch_id", each run file's "batch".
+  std::string BatchId() const;
+  /// True if `other` describes the same batch (DiffBatches is empty).
   bool SameBatch(const BatchInfo& other) const;
 };
+/// The identity fields that differ, in mc.json order (options key by key).
+std::vector<BatchDifference> DiffBatches(const BatchInfo& a, const BatchInfo& b);
+/// "field: A in <a_name>, B in <b_name>; ..." for an error message (scenario hashes shortened).
+std::string DescribeDifferences(const std::vector<BatchDifference>& diffs, const std::string& a_name,
+                                const std::string& b_name);
 std::string BatchInfoJson(const BatchInfo& info);
+/// Throws tracker::InputError(path, 0, ...) for malformed files, an mc.json of an older version
+/// (no batch_id) and one whose batch_id does not match its contents (edited by hand).
 BatchInfo ParseBatchInfo(const std::string& text, const std::string& path);
 
 /// runs.csv: run,seed,tracker,object,status,error,<metrics...>; one row per run x tracker x
@@ -66,6 +102,10 @@ std::string SummaryJson(const BatchInfo& info, const std::vector<RunRecord>& rec
 
 /// Reads every DIR/runs/run-*.json (sorted by run). Throws tracker::InputError on bad files.
 std::vector<RunRecord> ReadRunRecords(const std::string& dir);
+/// The same, and every file must belong to the batch `batch_id`. Throws tracker::InputError
+/// naming every run file that is corrupt or from another batch (one a line), so none is
+/// silently counted.
+std::vector<RunRecord> ReadRunRecords(const std::string& dir, const std::string& batch_id);
 /// Writes runs.csv and summary.json into `dir` from `records` (sorted by run).
 void WriteBatchOutputs(const std::string& dir, const BatchInfo& info,
                        const std::vector<RunRecord>& records);
@@ -81,6 +121,11 @@ struct MonteCarloOptions {
   bool progress = true;  ///< progress on stderr (bar with ETA on a terminal, lines otherwise)
   void Validate() const;
 };
+
+/// The identity of the batch `options` describes, for the scenario `scenario_name` whose file
+/// holds `scenario_bytes`.
+BatchInfo MakeBatchInfo(const MonteCarloOptions& options, const std::string& scenario_name,
+                        const std::string& scenario_bytes);
 
 struct MonteCarloSummary {
   int planned = 0;   ///< runs of this shard

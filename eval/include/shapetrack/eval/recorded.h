@@ -49,6 +49,7 @@ struct TrackRecordedOptions {
   std::vector<std::string> trackers{"grid"};
   tracker::TrackerOptions tracker_options;
   tracker::PipelineOptions pipeline_options;
+  std::string preset = "default";  ///< run.json "preset"
   uint64_t seed = 1;  ///< tracker k uses DeriveSeed(seed, "tracker", k)
   bool write_grids = true;
   void Validate() const;  ///< throws std::invalid_argument

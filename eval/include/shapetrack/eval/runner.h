@@ -30,6 +30,9 @@ struct RunOptions {
   std::string out_dir;                 ///< empty: write nothing
   tracker::TrackerOptions tracker_options;
   tracker::PipelineOptions pipeline_options;
+  /// Name of the preset the options started from (run.json "preset", mc.json); informative,
+  /// the options themselves are what runs.
+  std::string preset = "default";
   /// Apply the scenario's Monte-Carlo perturbations drawn from DeriveSeed(seed, "perturbation")
   /// (what `shapetrack mc` does for each run), so one MC run can be re-run alone.
   bool perturb = false;
