@@ -16,15 +16,14 @@ namespace {
 
 struct TrackArgs {
   std::string scans, ego, sensors, out;
-  std::string trackers = "grid";
   uint64_t seed = 1;
-  int particles = -1;
-  double cell_size = -1.0;
   bool no_grids = false;
+  TrackerArgs trackers;  ///< --trackers (default grid) and every tracker option, as run and mc
 };
 
 void AddTrack(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<TrackArgs>();
+  args->trackers.trackers = "grid";
   CLI::App* cmd = app.add_subcommand(
       "track", "Track recorded scans (no truth) with the segmentation + association pipeline");
   cmd->add_option("--scans", args->scans, "scans.csv (time,sensor,layer,azimuth,range,x,y,...)")->required();
@@ -33,10 +32,9 @@ void AddTrack(CLI::App& app, int& exit_code) {
                   "sensor mounts as JSON (run.json or {\"sensors\": [...]}); default: run.json or "
                   "scenario.yaml next to the scans");
   cmd->add_option("--out", args->out, "output folder")->required();
-  cmd->add_option("--trackers", args->trackers, "comma-separated trackers")->capture_default_str();
+  cmd->add_option("--trackers", args->trackers.trackers, "comma-separated trackers")->capture_default_str();
   cmd->add_option("--seed", args->seed, "tracker seed")->capture_default_str();
-  cmd->add_option("--particles", args->particles, "grid tracker: particles per track");
-  cmd->add_option("--cell-size", args->cell_size, "grid tracker: cell edge length in m");
+  AddTrackerOptionArgs(*cmd, args->trackers);
   cmd->add_flag("--no-grids", args->no_grids, "do not write grids.jsonl");
   cmd->callback([args, &exit_code]() {
     eval::TrackRecordedOptions o;
@@ -44,11 +42,13 @@ void AddTrack(CLI::App& app, int& exit_code) {
     o.ego_path = args->ego;
     o.sensors_path = args->sensors;
     o.out_dir = args->out;
-    o.trackers = SplitList(args->trackers);
+    o.trackers = SplitList(args->trackers.trackers);
     o.seed = args->seed;
     o.write_grids = !args->no_grids;
-    if (args->particles >= 0) o.tracker_options.grid.num_particles = args->particles;
-    if (args->cell_size >= 0) o.tracker_options.grid.cell_size = args->cell_size;
+    const sim::TrackerConfig config = ResolveTrackerOptions(args->trackers);
+    o.tracker_options = config.tracker;
+    o.pipeline_options = config.pipeline;
+    o.preset = config.preset;
     try {
       o.Validate();
     } catch (const std::invalid_argument& e) {

@@ -41,6 +41,7 @@ void AddVideo(CLI::App& app, int& exit_code) {
   cmd->add_option("--keep-run", args->keep, "with SCENARIO: keep the run folder here instead of a temporary one");
   cmd->add_option("--preset", args->preset, "x264 preset (ultrafast ... veryslow)")->capture_default_str();
   cmd->add_option("--crf", args->crf, "x264 quality, 0-51, lower is better")->capture_default_str();
+  args->trackers.preset_flag = "--tracker-preset";  // --preset is x264's here
   AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/true);
   cmd->callback([args, &exit_code]() {
     if (args->scenario.empty() == args->run_dir.empty())

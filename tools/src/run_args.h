@@ -1,5 +1,7 @@
-// Command-line options shared by `run`, `mc` and `track`: tracker selection and the tracker
-// parameters most often varied (the rest keep their documented defaults).
+// Command-line options shared by `run`, `mc` and `track`: tracker selection and every tracker
+// option (--preset, --tracker-config, --set, and the legacy --particles, --cell-size,
+// --grid-threads). Order of application: struct defaults -> preset -> config file -> legacy
+// flags -> each --set in order; then Validate() (docs/tracker.md, "Options from outside").
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "shapetrack/eval/runner.h"
+#include "shapetrack/sim/tracker_config.h"
 #include "shapetrack/tracker/factory.h"
 
 namespace shapetrack::tools {
@@ -22,7 +25,21 @@ struct TrackerArgs {
   double cell_size = -1.0;
   int grid_threads = -1;
   int max_misses = -1;
+  bool particles_given = false, cell_size_given = false, grid_threads_given = false;
+  std::string tracker_config;     ///< --tracker-config FILE.yaml
+  std::string preset;             ///< --preset NAME ("" = not given)
+  /// The flag's name: `video` has an x264 --preset of its own and uses --tracker-preset.
+  std::string preset_flag = "--preset";
+  std::vector<std::string> sets;  ///< --set key.path=value, in command-line order
 };
+
+/// --preset (named a.preset_flag), --tracker-config, --set, --particles, --cell-size,
+/// --grid-threads.
+void AddTrackerOptionArgs(CLI::App& cmd, TrackerArgs& a);
+
+/// The effective tracker and pipeline options of the arguments. Throws BadInput listing every
+/// problem (config file, flags, --set, Validate()), one a line, each with its location.
+sim::TrackerConfig ResolveTrackerOptions(const TrackerArgs& a);
 
 inline std::vector<std::string> SplitList(const std::string& s) {
   std::vector<std::string> out;
@@ -45,9 +62,7 @@ inline void AddTrackerArgs(CLI::App& cmd, TrackerArgs& a, bool with_perturb) {
   if (with_perturb)
     cmd.add_flag("--perturb", a.perturb,
                  "apply the scenario's Monte-Carlo perturbations drawn from the seed (as mc does)");
-  cmd.add_option("--particles", a.particles, "grid tracker: particles per track (default 100)");
-  cmd.add_option("--cell-size", a.cell_size, "grid tracker: cell edge length in m (default 0.2)");
-  cmd.add_option("--grid-threads", a.grid_threads, "grid tracker: threads per track (0 = all cores)");
+  AddTrackerOptionArgs(cmd, a);
   cmd.add_option("--max-misses", a.max_misses,
                  "oracle association: drop a track after this many scans without points (default 10)");
 }
@@ -56,9 +71,10 @@ inline void ApplyTrackerArgs(const TrackerArgs& a, eval::RunOptions& o) {
   o.trackers = SplitList(a.trackers);
   o.association = a.association;
   o.perturb = a.perturb;
-  if (a.particles >= 0) o.tracker_options.grid.num_particles = a.particles;
-  if (a.cell_size >= 0) o.tracker_options.grid.cell_size = a.cell_size;
-  if (a.grid_threads >= 0) o.tracker_options.grid.num_threads = a.grid_threads;
+  const sim::TrackerConfig config = ResolveTrackerOptions(a);
+  o.tracker_options = config.tracker;
+  o.pipeline_options = config.pipeline;
+  o.preset = config.preset;
   if (a.max_misses >= 0) o.max_misses = a.max_misses;
 }
 

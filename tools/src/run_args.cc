@@ -1,0 +1,71 @@
+#include "run_args.h"
+
+#include <cstdio>
+
+#include "command.h"
+#include "shapetrack/tracker/option_fields.h"
+
+namespace shapetrack::tools {
+
+void AddTrackerOptionArgs(CLI::App& cmd, TrackerArgs& a) {
+  std::string presets;
+  for (const std::string& n : tracker::PresetNames()) presets += (presets.empty() ? "" : ", ") + n;
+  cmd.add_option(a.preset_flag, a.preset,
+                 "tracker option preset (" + presets + "; default: default); applied first");
+  cmd.add_option("--tracker-config", a.tracker_config,
+                 "YAML file of tracker options (grid:, kalman:, box:, pipeline:, preset:), docs/tracker.md");
+  cmd.add_option("--set", a.sets,
+                 "one tracker option, e.g. --set grid.alpha=0.05 (repeatable; applied last, in order)")
+      ->expected(1)
+      ->allow_extra_args(false)  // `--set a=1 SCENARIO`: SCENARIO is not a second setting
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd.add_option_function<int>(
+      "--particles", [&a](const int& v) { a.particles = v, a.particles_given = true; },
+      "grid tracker: particles per track (= --set grid.num_particles=N; default 100)");
+  cmd.add_option_function<double>(
+      "--cell-size", [&a](const double& v) { a.cell_size = v, a.cell_size_given = true; },
+      "grid tracker: cell edge length in m (= --set grid.cell_size=M; default 0.2)");
+  cmd.add_option_function<int>(
+      "--grid-threads", [&a](const int& v) { a.grid_threads = v, a.grid_threads_given = true; },
+      "grid tracker: threads per track, 0 = all cores (= --set grid.num_threads=T)");
+}
+
+sim::TrackerConfig ResolveTrackerOptions(const TrackerArgs& a) {
+  sim::TrackerConfigLoad load = a.tracker_config.empty()
+                                    ? sim::DefaultTrackerConfig(a.preset.empty() ? "default" : a.preset)
+                                    : sim::LoadTrackerConfigFile(a.tracker_config, a.preset);
+  std::vector<sim::Diagnostic> errors = load.errors;
+  for (sim::Diagnostic& d : errors)
+    if (d.file == "--preset") d.file = a.preset_flag;
+  sim::TrackerConfig& config = load.config;
+  auto set = [&](const std::string& key, const std::string& value, const std::string& source) {
+    if (auto e = sim::SetTrackerOption(config, key, value, source)) errors.push_back(*e);
+  };
+  auto number = [](double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  if (a.particles_given) set("grid.num_particles", std::to_string(a.particles), "--particles " + std::to_string(a.particles));
+  if (a.cell_size_given) set("grid.cell_size", number(a.cell_size), "--cell-size " + number(a.cell_size));
+  if (a.grid_threads_given)
+    set("grid.num_threads", std::to_string(a.grid_threads), "--grid-threads " + std::to_string(a.grid_threads));
+  for (const std::string& s : a.sets) {
+    std::string key, value;
+    if (!sim::SplitSetArgument(s, &key, &value)) {
+      errors.push_back(sim::Diagnostic{"--set " + s, 0, 0, "", "expected key.path=value, e.g. --set grid.alpha=0.05"});
+      continue;
+    }
+    set(key, value, "--set " + s);
+  }
+  const std::vector<sim::Diagnostic> invalid = sim::ValidateTrackerConfig(config);
+  errors.insert(errors.end(), invalid.begin(), invalid.end());
+  if (!errors.empty()) {
+    std::string msg;
+    for (const sim::Diagnostic& d : errors) msg += (msg.empty() ? "" : "\n") + sim::DiagnosticText(d);
+    throw BadInput(msg);
+  }
+  return config;
+}
+
+}  // namespace shapetrack::tools
