@@ -206,7 +206,7 @@ TrackRecordedResult TrackRecorded(const TrackRecordedOptions& options) {
   j["scans"] = result.sweeps;
   j["sensors"] = SensorsToJson(sensors);
   j["preset"] = options.preset;
-  j["tracker_options"] = OptionsToJson(options.tracker_options, options.pipeline_options);
+  j["tracker_options"] = OptionsToJson(options.tracker_options, options.pipeline_options, true);
   tracker::WriteFileAtomic(options.out_dir + "/run.json", j.dump(2) + "\n");
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

@@ -471,7 +471,8 @@ class Runner {
     if (!statics.empty()) j["statics"] = statics;
     j["targets"] = targets_;
     j["preset"] = options_.preset;
-    j["tracker_options"] = OptionsToJson(options_.tracker_options, options_.pipeline_options);
+    // Without the thread/memory settings: a run folder is byte-identical whatever the threads.
+    j["tracker_options"] = OptionsToJson(options_.tracker_options, options_.pipeline_options, true);
     return j.dump(2) + "\n";
   }
 

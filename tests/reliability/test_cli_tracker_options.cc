@@ -70,7 +70,8 @@ TEST(CliTrackerOptions, EffectiveOptionsAreInRunJsonInTheDocumentedOrder) {
   EXPECT_EQ(j["preset"], "default");
   EXPECT_EQ(j["tracker_options"]["grid"]["alpha"], 0.05);
   EXPECT_EQ(j["tracker_options"]["grid"]["num_particles"], 100);
-  EXPECT_EQ(j["tracker_options"]["grid"]["num_threads"], 1) << "run.json lists execution settings too";
+  EXPECT_FALSE(j["tracker_options"]["grid"].contains("num_threads"))
+      << "execution settings would make run.json differ between thread counts";
   EXPECT_EQ(j["tracker_options"]["pipeline"]["gating"]["max_distance"], 3.0);
 
   // preset -> file -> legacy flag -> --set, whatever the order on the command line.
