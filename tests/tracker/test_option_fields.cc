@@ -8,7 +8,9 @@
 
 #include <climits>
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <set>
@@ -316,4 +318,14 @@ TEST(Presets, DefaultIsTheStructDefaultsAndPaperTheLiteralChoices) {
   EXPECT_EQ(st::ApplyPreset(t, p, "papr"), "preset: unknown preset 'papr' (known: default, paper)");
   EXPECT_EQ(t.grid.num_particles, 100) << "a refused preset changed the options";
   EXPECT_THROW(st::PresetSettings("papr"), std::invalid_argument);
+}
+
+TEST(OptionFields, DocsListEveryKey) {
+  std::ifstream in(std::string(SHAPETRACK_SOURCE_DIR) + "/docs/tracker.md");
+  ASSERT_TRUE(in) << "docs/tracker.md";
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const st::OptionField& f : st::ListOptionFields(st::TrackerOptions{}, st::PipelineOptions{}))
+    EXPECT_NE(doc.find("| `" + f.key + "` | " + st::OptionTypeName(f.type) + " | " + f.value + " | "), std::string::npos)
+        << "docs/tracker.md, \"Every key\": no row for " << f.key << " (type " << st::OptionTypeName(f.type)
+        << ", default " << f.value << ")";
 }
