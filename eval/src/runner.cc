@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shapetrack/eval/options_json.h"
 #include "shapetrack/eval/shape_metrics.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/recorder.h"
@@ -580,6 +581,9 @@ class Runner {
       if (o.is_static) statics.push_back(o.id);
     if (!statics.empty()) j["statics"] = statics;
     j["targets"] = targets_;
+    j["preset"] = options_.preset;
+    // Without the thread/memory settings: a run folder is byte-identical whatever the threads.
+    j["tracker_options"] = OptionsToJson(options_.tracker_options, options_.pipeline_options, true);
     return j.dump(2) + "\n";
   }
 
