@@ -73,10 +73,6 @@ std::string GridTrackerOptions::Validate() const {
         "must be finite and >= 0");
   Check(e, Finite(insert_sigmas) && insert_sigmas >= 0.0 && insert_sigmas <= 5.0, "insert_sigmas",
         "must be in [0, 5]");
-  if (!shared_map && insert_sigmas != kernel_sigmas)
-    Check(e, false, "insert_sigmas", "differs from kernel_sigmas: needs shared_map");
-  if (per_scan_updates && !shared_map)
-    Check(e, false, "per_scan_updates", "needs shared_map");
   if (free_space && !shared_map)
     Check(e, false, "free_space", "needs shared_map (free space is traced once per scan, not per particle)");
   for (std::size_t i = 0; i < vehicle_T_sensor.size(); ++i) {

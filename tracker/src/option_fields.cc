@@ -28,6 +28,8 @@ void GridTrackerOptions::VisitFields(OptionVisitor& v) {
   v.Int("num_particles", num_particles, R::Closed(1, 1000000), "particles per track (paper: 100)");
   v.Double("resample_threshold", resample_threshold, R::OpenClosed(0, 1),
            "resample when ESS < threshold * num_particles");
+  v.Bool("shared_map", shared_map,
+         "one map per track, updated at the weighted-mean pose (false: a map per particle, Eq. 22)");
   v.Double("cell_size", cell_size, R::Closed(0.005, 5), "m, grid cell edge (paper: 0.05 Scenario 1, 0.2 Scenario 2)");
   v.Double("max_grid_extent", max_grid_extent, R::OpenClosed(0, 1000),
            "m; hits farther than this from the anchor are dropped (at most 30000 cells)");
@@ -39,7 +41,19 @@ void GridTrackerOptions::VisitFields(OptionVisitor& v) {
   v.Double("range_sigma", range_sigma, R::OpenClosed(0, 10), "m, 1-sigma range noise of the hit ellipse (Fig. 4)");
   v.Double("bearing_sigma", bearing_sigma, R::Closed(0, 0.5), "rad, 1-sigma bearing noise of the hit ellipse");
   v.Double("kernel_sigmas", kernel_sigmas, R::OpenClosed(0, 5), "Mahalanobis radius a hit covers");
+  v.Double("insert_sigmas", insert_sigmas, R::Closed(0, 5),
+           "Mahalanobis radius of the cells a hit adds evidence to (0: the hit's own cell)");
+  v.Bool("per_scan_updates", per_scan_updates,
+         "each cell at most one update per scan, a hit before a miss (false: per ray, Eq. 17)");
+  v.Bool("free_space", free_space, "cells a ray crossed before its hit get negative evidence");
+  v.Double("free_probability", free_probability, R::Open(0, 0.5), "inverse sensor model P(m|z) of a crossed cell");
+  v.Double("free_margin", free_margin, R::Closed(0, 100), "m before the hit that get no free space");
+  v.Double("free_length", free_length, R::Closed(0, 100), "m of ray before the margin that get free space");
   v.Double("alpha", alpha, R::Above(0), "alpha of p(z|X,S) = exp(alpha O(z)) (Eq. 19; paper 0.01..0.05)");
+  v.Bool("normalize_likelihood", normalize_likelihood,
+         "O(z) of Eq. 21 as the kernel-weighted mean occupancy in [0, 1] (alpha per point)");
+  v.Int("max_likelihood_points", max_likelihood_points, R::Closed(0, 1000000),
+        "a scan with more hits weighs as this many (0 = every hit counts fully)");
   v.Int("offset_window", offset_window, R::Closed(1, 1000), "L, moving-average length of the offset (Eq. 24)");
   v.Double("offset_threshold", offset_threshold, R::Open(0.5, 1),
            "P(m) above which cells span the offset's bounding box (Sec. IV-B2)");
@@ -47,12 +61,20 @@ void GridTrackerOptions::VisitFields(OptionVisitor& v) {
            "P(m) above which cells form the hull and box (Sec. V safety margin)");
   v.Double("accel_sigma", accel_sigma, R::AtLeast(0), "m/s^2, white acceleration noise (CTRV)");
   v.Double("yaw_accel_sigma", yaw_accel_sigma, R::AtLeast(0), "rad/s^2, white yaw-acceleration noise (CTRV)");
+  v.Double("lateral_jerk_sigma", lateral_jerk_sigma, R::AtLeast(0),
+           "m/s^3; > 0 caps the yaw-acceleration noise at this / v (0 = constant)");
+  v.Double("pivot_fraction", pivot_fraction, R::Closed(0, 0.5),
+           "CTRV point behind the centre of gravity, as a fraction of the box length (0 = cog)");
   v.Double("init_position_sigma", init_position_sigma, R::AtLeast(0),
            "m, prior spread of the anchor around the mean point (Sec. V)");
   v.Double("init_yaw_sigma", init_yaw_sigma, R::AtLeast(0), "rad, prior spread of Psi around Psi0");
   v.Double("init_speed_sigma", init_speed_sigma, R::AtLeast(0), "m/s, prior spread of v around v0");
   v.Double("init_yaw_rate_sigma", init_yaw_rate_sigma, R::AtLeast(0), "rad/s, prior spread of omega around 0");
   v.Double("min_init_dt", min_init_dt, R::AtLeast(0), "s; a second scan closer in time repeats the first init step");
+  v.Double("init_window", init_window, R::Closed(0, 10),
+           "s; 0 = two-step initialization, > 0 = line fit over this window + delayed insertion");
+  v.Double("init_min_speed", init_min_speed, R::AtLeast(0),
+           "m/s; a slower fitted speed takes Psi0 from the points' rectangle (init_window > 0)");
   v.Double("max_gap", max_gap, R::Above(0), "s; a longer Predict restarts the two-step initialization");
   v.Double("time_tolerance", time_tolerance, R::AtLeast(0),
            "s; a Predict this much into the past keeps the state, more throws");
@@ -199,8 +221,15 @@ const std::vector<Setting>& PaperSettings() {
       {"grid.cell_size", "0.2"},      // Sec. VI-B, Fig. 7: 0.2 m cells (Scenario 1 uses 0.05 m)
       {"grid.alpha", "0.03"},         // Eq. 19: "we use 0.01 < alpha < 0.05"
       {"grid.offset_window", "10"},   // Eq. 24: L (the paper gives no value; 10 is ours)
-      // Sec. V two-step initialization and no free space (Sec. IV-C): the only behaviour the
-      // tracker has today; set the switches here once they exist.
+      {"grid.shared_map", "false"},   // Eq. 22: each particle carries its own map
+      {"grid.init_window", "0"},      // Sec. V: the two-step initialization
+      {"grid.free_space", "false"},   // Sec. IV-C: no free space along the rays
+      {"grid.insert_sigmas", "2"},    // Fig. 4: one ellipse inserts and weighs (= kernel_sigmas)
+      {"grid.per_scan_updates", "false"},  // Eq. 17 per measurement
+      {"grid.normalize_likelihood", "false"},  // Eq. 21 with P(m|z) as the weights
+      {"grid.max_likelihood_points", "0"},     // Eq. 18: every point independent
+      {"grid.pivot_fraction", "0"},   // Sec. IV-A: CTRV at the centre of gravity
+      {"grid.lateral_jerk_sigma", "0"},
   };
   return s;
 }

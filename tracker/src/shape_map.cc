@@ -104,10 +104,20 @@ void TraceCells(const Vec2& a, const Vec2& b, std::vector<std::pair<int, int>>* 
   }
 }
 
+GridTrackerOptions MapModelOf(const GridTrackerOptions& o) {
+  GridTrackerOptions m = o;
+  if (!o.shared_map) {  // per-particle maps: the paper's one ellipse, per ray, no free space
+    m.insert_sigmas = o.kernel_sigmas;
+    m.per_scan_updates = false;
+    m.free_space = false;
+  }
+  return m;
+}
+
 ShapeMap::ShapeMap(const GridTrackerOptions& options, bool share_tiles)
-    : opt_(options), grid_(share_tiles), kernels_([&] {
+    : opt_(MapModelOf(options)), grid_(share_tiles), kernels_([&] {
         HitKernelOptions k = KernelOptionsOf(options);
-        k.kernel_sigmas = options.insert_sigmas;  // the cells a hit adds evidence to (Eq. 17)
+        k.kernel_sigmas = MapModelOf(options).insert_sigmas;  // the cells a hit adds evidence to (Eq. 17)
         return k;
       }()) {
   lo_ = static_cast<int16_t>(std::lround(options.log_odds_min * kLogOddsScale));

@@ -50,14 +50,15 @@ struct GridTrackerOptions {
   double kernel_sigmas = 2.0;       ///< a hit covers the cells within this Mahalanobis radius
   /// Mahalanobis radius of the cells a hit adds evidence to (Eq. 17); kernel_sigmas is then only
   /// the radius over which it is weighed (Eq. 21). 0 = only the cell nearest the hit: the map
-  /// counts hits, and the noise is accounted for once, when weighing. The paper has one
-  /// ellipse for both (insert_sigmas = kernel_sigmas; other values need shared_map).
+  /// counts hits, and the noise is accounted for once, when weighing. Used with shared_map;
+  /// per-particle maps insert with the kernel they weigh with (the paper's one ellipse).
   double insert_sigmas = 2.0;
   /// How the rays of one scan update a cell (Eq. 17). false: every ray adds its evidence (the
   /// paper's update per measurement; with free space, each ray also adds a miss to every cell
   /// it crossed). true: each cell takes at most one update per scan, a hit before a miss
   /// (cartographer's probability grids), so the evidence of a scan does not grow with the
-  /// number of layers and beams that reach one cell. true needs shared_map.
+  /// number of layers and beams that reach one cell. Used with shared_map (per-particle maps
+  /// update per ray).
   bool per_scan_updates = false;
   // --- negative evidence along the ray (the paper's future work, Sec. IV-C; off = the paper) ---
   bool free_space = false;          ///< cells a ray crossed before its hit become more free

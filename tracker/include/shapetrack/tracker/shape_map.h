@@ -24,6 +24,10 @@ namespace shapetrack::tracker {
 /// The inverse sensor model's kernel parameters of the grid tracker's options.
 HitKernelOptions KernelOptionsOf(const GridTrackerOptions& options);
 
+/// The map model the grid tracker uses with these options: with per-particle maps
+/// (shared_map = false) one ellipse inserts and weighs, per ray, without free space.
+GridTrackerOptions MapModelOf(const GridTrackerOptions& options);
+
 /// One return as the map sees it, in the map frame (origin: the anchor; x axis: the yaw), m.
 struct MapRay {
   Vec2 hit = Vec2::Zero();     ///< the measured point
