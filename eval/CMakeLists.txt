@@ -11,3 +11,8 @@ if(TARGET shapetrack_sim)
   target_link_libraries(shapetrack_eval PUBLIC shapetrack::sim)
 endif()
 shapetrack_warnings(shapetrack_eval)
+# Boost 1.74's distance of a linestring to a polygon trips GCC 12's -Wmaybe-uninitialized
+# (disjoint/linear_areal.hpp 'p', filled by point_on_border), as in sim/.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(src/collision.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()

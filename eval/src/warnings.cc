@@ -1,0 +1,201 @@
+#include "shapetrack/eval/warnings.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+
+#include "shapetrack/tracker/io.h"
+
+namespace shapetrack::eval {
+using tracker::FormatFixed;
+
+namespace {
+
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+
+using Episode = std::pair<std::size_t, std::size_t>;  // [begin, end) sample indices
+
+template <typename Flag>
+std::vector<Episode> Episodes(const std::vector<WarningSample>& s, Flag flag) {
+  std::vector<Episode> out;
+  for (std::size_t i = 0; i < s.size();) {
+    if (!flag(s[i])) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < s.size() && flag(s[j])) ++j;
+    out.push_back({i, j});
+    i = j;
+  }
+  return out;
+}
+
+template <typename Flag>
+bool AnyIn(const std::vector<WarningSample>& s, const Episode& e, Flag flag) {
+  for (std::size_t i = e.first; i < e.second; ++i)
+    if (flag(s[i])) return true;
+  return false;
+}
+
+bool Overlap(const Episode& a, const Episode& b) { return a.first < b.second && b.first < a.second; }
+
+// Episodes of `a` that overlap no episode of `b`.
+int Unmatched(const std::vector<Episode>& a, const std::vector<Episode>& b) {
+  int n = 0;
+  for (const Episode& x : a) {
+    bool hit = false;
+    for (const Episode& y : b) hit = hit || Overlap(x, y);
+    n += hit ? 0 : 1;
+  }
+  return n;
+}
+
+// t_c of the first actual episode minus the first `flag` sample in it at or before t_c.
+template <typename Flag>
+double LeadTime(const std::vector<WarningSample>& s, const std::vector<Episode>& actual, Flag flag) {
+  if (actual.empty()) return kNan;
+  const Episode& e = actual.front();
+  const double t_c = s[e.first].time + s[e.first].actual_ttc;
+  for (std::size_t i = e.first; i < e.second && s[i].time <= t_c + 1e-9; ++i)
+    if (flag(s[i])) return t_c - s[i].time;
+  return 0.0;
+}
+
+void ErrorStats(const std::vector<double>& errors, double* mean, double* rmse) {
+  *mean = *rmse = kNan;
+  if (errors.empty()) return;
+  double sum = 0.0, sq = 0.0;
+  for (double e : errors) sum += e, sq += e * e;
+  *mean = sum / static_cast<double>(errors.size());
+  *rmse = std::sqrt(sq / static_cast<double>(errors.size()));
+}
+
+std::string Ttc(double v) { return std::isfinite(v) ? FormatFixed(v, 4) : "nan"; }
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw tracker::InputError(path, 0, "cannot read file");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+MetricMap WarningMetrics(const std::vector<WarningSample>& s, double scan_period) {
+  const auto warn = [](const WarningSample& x) { return x.warn; };
+  const auto ref = [](const WarningSample& x) { return x.reference_warn; };
+  const auto act = [](const WarningSample& x) { return x.actual; };
+  const std::vector<Episode> we = Episodes(s, warn), re = Episodes(s, ref), ae = Episodes(s, act);
+  const double minutes = static_cast<double>(s.size()) * scan_period / 60.0;
+  MetricMap m;
+  m["warn_events"] = static_cast<double>(we.size());
+  m["warn_reference_events"] = static_cast<double>(re.size());
+  m["warn_actual_events"] = static_cast<double>(ae.size());
+  m["warn_false_per_min"] = minutes > 0.0 ? Unmatched(we, re) / minutes : kNan;
+  m["warn_false_per_min_actual"] = minutes > 0.0 ? Unmatched(we, ae) / minutes : kNan;
+  m["warn_missed"] = Unmatched(re, we);
+  m["warn_missed_actual"] = Unmatched(ae, we);
+  m["warn_lead_time"] = LeadTime(s, ae, warn);
+  m["warn_reference_lead_time"] = LeadTime(s, ae, ref);
+  double delay = kNan;
+  if (!re.empty())
+    for (const Episode& w : we)
+      if (Overlap(w, re.front())) {
+        delay = s[w.first].time - s[re.front().first].time;
+        break;
+      }
+  m["warn_delay_reference"] = delay;
+  std::vector<double> e_ref, e_act;
+  for (const WarningSample& x : s) {
+    if (x.warn && x.reference_warn) e_ref.push_back(x.ttc - x.reference_ttc);
+    if (x.warn && x.actual) e_act.push_back(x.ttc - x.actual_ttc);
+  }
+  ErrorStats(e_ref, &m["warn_ttc_error_mean"], &m["warn_ttc_error_rmse"]);
+  ErrorStats(e_act, &m["warn_ttc_error_actual_mean"], &m["warn_ttc_error_actual_rmse"]);
+  return m;
+}
+
+void AddSweepMetrics(const std::vector<WarningSample>& samples, double scan_period,
+                     const std::string& suffix, MetricMap* metrics) {
+  const MetricMap m = WarningMetrics(samples, scan_period);
+  for (const char* name : {"warn_false_per_min", "warn_missed", "warn_false_per_min_actual",
+                           "warn_missed_actual", "warn_lead_time", "warn_delay_reference"})
+    (*metrics)[name + suffix] = m.at(name);
+}
+
+const char* kWarningsHeader =
+    "time,tracker,track,object,warn,ttc,reference_warn,reference_ttc,actual_collision,actual_ttc\n";
+
+std::string WarningRow(const std::string& tracker, const std::string& object, const WarningSample& s) {
+  return FormatFixed(s.time, 6) + "," + tracker::CsvEscape(tracker) + "," +
+         (s.track >= 0 ? std::to_string(s.track) : std::string()) + "," + tracker::CsvEscape(object) +
+         "," + (s.warn ? "1" : "0") + "," + Ttc(s.ttc) + "," + (s.reference_warn ? "1" : "0") + "," +
+         Ttc(s.reference_ttc) + "," + (s.actual ? "1" : "0") + "," + Ttc(s.actual_ttc) + "\n";
+}
+
+std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> ParseWarningsCsv(
+    const std::string& text, const std::string& name) {
+  const tracker::CsvTable t = tracker::CsvTable::Parse(
+      text, name,
+      {"time", "tracker", "track", "object", "warn", "ttc", "reference_warn", "reference_ttc",
+       "actual_collision", "actual_ttc"});
+  std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> out;
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    auto flag = [&](const char* column) {
+      const std::string& f = t.Field(r, column);
+      if (f != "0" && f != "1")
+        throw tracker::InputError(name, t.Line(r), std::string("column '") + column + "': '" + f +
+                                                       "' is not 0 or 1");
+      return f == "1";
+    };
+    WarningSample s;
+    s.time = t.Number(r, "time");
+    if (!std::isfinite(s.time))
+      throw tracker::InputError(name, t.Line(r), "column 'time': not a finite number");
+    s.track = t.Field(r, "track").empty() ? -1 : static_cast<int>(t.Integer(r, "track"));
+    s.warn = flag("warn");
+    s.ttc = t.Number(r, "ttc");
+    s.reference_warn = flag("reference_warn");
+    s.reference_ttc = t.Number(r, "reference_ttc");
+    s.actual = flag("actual_collision");
+    s.actual_ttc = t.Number(r, "actual_ttc");
+    auto need_ttc = [&](const char* column, bool flagged, double ttc) {
+      if (flagged && !(std::isfinite(ttc) && ttc >= 0.0))
+        throw tracker::InputError(name, t.Line(r), std::string("column '") + column +
+                                                       "': a warning needs a finite ttc >= 0");
+    };
+    need_ttc("ttc", s.warn, s.ttc);
+    need_ttc("reference_ttc", s.reference_warn, s.reference_ttc);
+    need_ttc("actual_ttc", s.actual, s.actual_ttc);
+    auto& timeline = out[{t.Field(r, "tracker"), t.Field(r, "object")}];
+    if (!timeline.empty() && s.time < timeline.back().time)
+      throw tracker::InputError(name, t.Line(r), "time goes back for tracker '" + t.Field(r, "tracker") +
+                                                     "' and object '" + t.Field(r, "object") + "'");
+    timeline.push_back(s);
+  }
+  return out;
+}
+
+std::map<std::pair<std::string, std::string>, MetricMap> WarningMetricsFromRunFolder(
+    const std::string& dir) {
+  const std::string run_path = (std::filesystem::path(dir) / "run.json").string();
+  const std::string csv_path = (std::filesystem::path(dir) / "warnings.csv").string();
+  nlohmann::json run;
+  try {
+    run = nlohmann::json::parse(ReadText(run_path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw tracker::InputError(run_path, 0, std::string("invalid JSON: ") + e.what());
+  }
+  if (!run.is_object() || !run.contains("scan_period") || !run["scan_period"].is_number() ||
+      !(run["scan_period"].get<double>() > 0.0))
+    throw tracker::InputError(run_path, 0, "scan_period: expected a number > 0");
+  const double period = run["scan_period"].get<double>();
+  std::map<std::pair<std::string, std::string>, MetricMap> out;
+  for (const auto& [key, samples] : ParseWarningsCsv(ReadText(csv_path), csv_path))
+    out[key] = WarningMetrics(samples, period);
+  return out;
+}
+
+}  // namespace shapetrack::eval
