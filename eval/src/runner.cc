@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shapetrack/eval/collision_evaluator.h"  // pre-crash evaluation hook
 #include "shapetrack/eval/shape_metrics.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/recorder.h"
@@ -48,6 +49,8 @@ void RunOptions::Validate() const {
   if (association == "pipeline")
     if (const std::string e = pipeline_options.Validate(); !e.empty())
       throw std::invalid_argument("pipeline options: " + e);
+  if (const std::string e = collision.Validate(); !e.empty())  // pre-crash evaluation
+    throw std::invalid_argument("collision options: " + e);
 }
 
 const ObjectResult& RunResult::Get(const std::string& tracker, const std::string& object) const {
@@ -131,6 +134,7 @@ class Runner {
     }
     writing_ = !options.out_dir.empty();
     if (writing_) recorder_ = std::make_unique<sim::SimulationRecorder>(sim_, spec_);
+    collision_ = std::make_unique<CollisionEvaluator>(sim_, options.trackers, targets_, options.collision);
   }
 
   RunResult Run() {
@@ -145,6 +149,7 @@ class Runner {
         Oracle(frame);
       else
         PipelineStep(frame);
+      collision_->EndFrame(frame);  // pre-crash evaluation of this sweep's estimates
     }
     RunResult result;
     result.scenario = spec_.name;
@@ -329,6 +334,7 @@ class Runner {
     const std::string& id = targets_[o];
     const sim::TruthState truth = sim_.TruthAt(id, est.time);
     if (!truth.present) return;
+    collision_->AddEstimate(k, o, est);  // pre-crash evaluation
     const Pose2 world_T_vehicle = sim_.TruthAt("ego", est.time).world_T_object;
     ScoredSample s;
     StepSample& x = s.step;
@@ -415,6 +421,7 @@ class Runner {
             r.metrics["cell_recall"] = c.recall;
           }
         }
+        collision_->AddMetrics(k, o, &r.metrics);  // warn_* (pre-crash evaluation)
         if (options_.keep_samples) r.samples = std::move(st.samples);
         result.objects.push_back(std::move(r));
       }
@@ -443,6 +450,7 @@ class Runner {
     recorder_->Write(dir);
     tracker::WriteFileAtomic(dir + "/run.json", RunJson(result));
     writer_.Write(dir);
+    collision_->Write(dir);  // warnings.csv
     tracker::WriteFileAtomic(dir + "/metrics.json", MetricsJson(result));
   }
 
@@ -488,6 +496,7 @@ class Runner {
   bool writing_ = false;
   std::unique_ptr<sim::SimulationRecorder> recorder_;
   TrackWriter writer_;
+  std::unique_ptr<CollisionEvaluator> collision_;  // pre-crash evaluation (collision_evaluator.h)
 };
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "shapetrack/eval/collision.h"
 #include "shapetrack/eval/metrics.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/tracker/estimate.h"
@@ -42,6 +43,8 @@ struct RunOptions {
   /// GOSPA (pipeline association): cut-off distance c (m) and order p.
   double gospa_c = 3.0;
   double gospa_p = 2.0;
+  /// Pre-crash evaluation: collision warnings, warnings.csv and the warn_* metrics.
+  CollisionOptions collision;
 
   /// Throws std::invalid_argument naming the bad field.
   void Validate() const;
