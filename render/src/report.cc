@@ -1,6 +1,7 @@
 #include "shapetrack/render/report.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -87,6 +88,38 @@ std::string ReadText(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+// "warn_missed@hull0.6": a safety-margin sweep metric (collision warnings), shown in its own
+// table and plots instead of the generic ones.
+bool IsSweepMetric(const std::string& name) { return name.find('@') != std::string::npos; }
+
+struct SweepKey {  // "warn_missed@hull0.6" -> metric "warn_missed", family "hull", value 0.6
+  std::string metric, family;
+  double value = 0.0;
+};
+bool ParseSweep(const std::string& name, SweepKey* key) {
+  const std::size_t at = name.find('@');
+  if (at == std::string::npos) return false;
+  key->metric = name.substr(0, at);
+  std::size_t i = at + 1;
+  while (i < name.size() && std::isalpha(static_cast<unsigned char>(name[i]))) ++i;
+  key->family = name.substr(at + 1, i - at - 1);
+  try {
+    std::size_t used = 0;
+    key->value = std::stod(name.substr(i), &used);
+    return used == name.size() - i && !key->family.empty();
+  } catch (...) {
+    return false;
+  }
+}
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0;
+  int n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) sum += x, ++n;
+  return n ? sum / n : std::nan("");
+}
+
 int TrackerIndex(const std::vector<std::string>& trackers, const std::string& name) {
   return static_cast<int>(std::find(trackers.begin(), trackers.end(), name) - trackers.begin());
 }
@@ -150,7 +183,112 @@ std::string ObjectPlots(Canvas& canvas, const RunRecord& rec, const std::string&
   return html + "</div>\n";
 }
 
+// Section: per tracker and object, its collision warnings over time against the references
+// (warnings.csv): the predicted time to collision while each warns (a gap = no warning).
+std::string WarningTimelines(Canvas& canvas, const RunRecord& rec, const ReportOptions& o) {
+  std::map<std::pair<std::string, std::string>, std::vector<const WarningRecord*>> by_pair;
+  std::set<std::string> flagged;  // objects with any warning or reference
+  for (const WarningRecord& w : rec.warnings) {
+    by_pair[{w.tracker, w.object}].push_back(&w);
+    if (w.warn || w.reference_warn || w.actual) flagged.insert(w.object);
+  }
+  std::string html =
+      "<p class=\"note\">The collision predictor (docs/outputs.md, warnings.csv) on each tracker's estimate, on the "
+      "truth (reference) and the true future (actual collision). A line is drawn while its source warns; its height "
+      "is the predicted time to collision.</p>\n";
+  // Per (tracker, object): warning episodes, the first warning, the first reference warning and
+  // the first actual collision instant.
+  html += "<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th><th>warning episodes</th>"
+          "<th>first warning [s]</th><th>first reference warning [s]</th><th>actual collision at [s]</th></tr>\n";
+  for (const auto& [key, rows] : by_pair) {
+    int episodes = 0;
+    double first = std::nan(""), first_ref = std::nan(""), collision = std::nan("");
+    bool prev = false;
+    for (const WarningRecord* w : rows) {
+      if (w->warn && !prev) ++episodes;
+      prev = w->warn;
+      if (w->warn && std::isnan(first)) first = w->time;
+      if (w->reference_warn && std::isnan(first_ref)) first_ref = w->time;
+      if (w->actual && std::isnan(collision)) collision = w->time + w->actual_ttc;
+    }
+    html += "<tr><td class=\"l\">" + HtmlEscape(key.first) + "</td><td class=\"l\">" + HtmlEscape(key.second) +
+            "</td><td>" + std::to_string(episodes) + "</td><td>" + Num(first, 2) + "</td><td>" + Num(first_ref, 2) +
+            "</td><td>" + Num(collision, 2) + "</td></tr>\n";
+  }
+  html += "</table>\n";
+  if (flagged.empty()) return html + "<p class=\"note\">No tracker, reference or actual collision warned in this run.</p>\n";
+  std::vector<std::string> trackers = rec.trackers;
+  for (const auto& entry : by_pair)
+    if (std::find(trackers.begin(), trackers.end(), entry.first.first) == trackers.end())
+      trackers.push_back(entry.first.first);
+  html += "<div class=\"grid\">\n";
+  for (const std::string& object : flagged) {
+    for (const std::string& tracker : trackers) {
+      const auto it = by_pair.find({tracker, object});
+      if (it == by_pair.end()) continue;
+      const Color c = TrackerColor(tracker, TrackerIndex(rec.trackers, tracker));
+      Series mine{tracker, {}, {}, c, 2.5, false, true};
+      Series ref{"reference (truth)", {}, {}, Color::Rgb(20, 20, 20), 2.0, true, false};
+      Series act{"actual collision", {}, {}, Color::Rgb(130, 130, 130), 4.0, false, false};
+      double top = 0.5;
+      for (const WarningRecord* w : it->second) {
+        for (Series* s : {&mine, &ref, &act}) s->x.push_back(w->time);
+        mine.y.push_back(w->warn ? w->ttc : std::nan(""));
+        ref.y.push_back(w->reference_warn ? w->reference_ttc : std::nan(""));
+        act.y.push_back(w->actual ? w->actual_ttc : std::nan(""));
+        for (double v : {mine.y.back(), ref.y.back(), act.y.back()})
+          if (std::isfinite(v)) top = std::max(top, v);
+      }
+      LinePlot plot;
+      plot.title = tracker + " -> " + object + ": collision warnings";
+      plot.x_label = "time [s]";
+      plot.y_label = "time to collision [s]";
+      plot.y_min = 0.0;
+      plot.y_max = top * 1.05;
+      plot.series = {act, ref, mine};
+      html += Figure(RenderLinePlot(canvas, plot, o.plot_width, o.plot_height),
+                     tracker + " warning for " + object + " (dots) against the reference warning on the truth (dashed) "
+                     "and the actual collision of the true future (gray), as time to collision.");
+    }
+  }
+  return html + "</div>\n";
+}
+
+// The safety-margin sweep metrics of metrics.json: one row per tracker, object and sweep value.
+std::string SweepTable(const json& metrics) {
+  if (!metrics.is_object() || !metrics.contains("trackers") || !metrics["trackers"].is_object()) return "";
+  static const char* kColumns[] = {"warn_false_per_min", "warn_missed", "warn_false_per_min_actual",
+                                   "warn_missed_actual", "warn_lead_time", "warn_delay_reference"};
+  std::string rows;
+  for (const auto& [tracker, t] : metrics["trackers"].items()) {
+    if (!t.is_object() || !t.contains("objects") || !t["objects"].is_object()) continue;
+    for (const auto& [object, m] : t["objects"].items()) {
+      if (!m.is_object()) continue;
+      std::set<std::string> suffixes;  // "@hull0.6", in name order
+      for (const auto& item : m.items()) {
+        const std::size_t at = item.key().find('@');
+        if (at != std::string::npos) suffixes.insert(item.key().substr(at));
+      }
+      for (const std::string& suffix : suffixes) {
+        rows += "<tr><td class=\"l\">" + HtmlEscape(tracker) + "</td><td class=\"l\">" + HtmlEscape(object) +
+                "</td><td class=\"l\">" + HtmlEscape(suffix.substr(1)) + "</td>";
+        for (const char* c : kColumns) {
+          const std::string name = c + suffix;
+          rows += "<td>" + (m.contains(name) ? Metric(ReadDouble(m[name])) : std::string()) + "</td>";
+        }
+        rows += "</tr>\n";
+      }
+    }
+  }
+  if (rows.empty()) return "";
+  std::string html = "<h3>Safety-margin sweep</h3>\n<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>"
+                     "<th class=\"l\">sweep</th>";
+  for (const char* c : kColumns) html += "<th>" + HtmlEscape(c) + "</th>";
+  return html + "</tr>\n" + rows + "</table>\n";
+}
+
 std::string MetricsTable(const json& metrics) {
+  // Sweep metrics ("warn_missed@hull0.6") have their own table in "Collision warnings".
   if (!metrics.is_object() || !metrics.contains("trackers") || !metrics["trackers"].is_object())
     return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
   std::vector<std::string> columns;
@@ -160,7 +298,7 @@ std::string MetricsTable(const json& metrics) {
     for (const auto& [object, m] : t["objects"].items())
       if (m.is_object())
         for (const auto& [name, v] : m.items())
-          if (seen.insert(name).second) columns.push_back(name);
+          if (!IsSweepMetric(name) && seen.insert(name).second) columns.push_back(name);
   }
   std::string html = "<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>";
   for (const std::string& c : columns) html += "<th>" + HtmlEscape(c) + "</th>";
@@ -175,6 +313,128 @@ std::string MetricsTable(const json& metrics) {
     }
   }
   return html + "</table>\n";
+}
+
+using MetricValues = std::map<std::string, std::map<std::string, std::vector<double>>>;  // [metric][tracker]
+
+// Monte-Carlo section "Collision warnings": per tracker the warning metrics over runs and
+// objects, and the safety-margin sweeps (grid hull threshold, box margin, Sec. V) as false
+// against missed warnings and as lead time against the sweep value.
+std::string McWarningSection(Canvas& canvas, const MetricValues& values, const std::vector<std::string>& trackers,
+                             const ReportOptions& o) {
+  if (!values.count("warn_events")) return "";
+  auto get = [&](const std::string& m, const std::string& t) -> const std::vector<double>* {
+    const auto it = values.find(m);
+    if (it == values.end()) return nullptr;
+    const auto jt = it->second.find(t);
+    return jt == it->second.end() ? nullptr : &jt->second;
+  };
+  auto mean = [&](const std::string& m, const std::string& t) {
+    const auto* v = get(m, t);
+    return v ? Mean(*v) : std::nan("");
+  };
+  auto share_positive = [&](const std::string& m, const std::string& t) {
+    const auto* v = get(m, t);
+    if (!v || v->empty()) return std::nan("");
+    return static_cast<double>(std::count_if(v->begin(), v->end(), [](double x) { return x > 0; })) / v->size();
+  };
+  std::string html =
+      "<h2>Collision warnings</h2>\n<p class=\"note\">The collision predictor on each tracker's estimate against "
+      "the same predictor on the truth (reference) and the true future (actual collision); docs/outputs.md. Means over "
+      "runs and objects; \"share\" = fraction of (run, object) rows with at least one false warning.</p>\n"
+      "<table><tr><th class=\"l\">tracker</th><th>false / min (reference)</th><th>share with false</th>"
+      "<th>missed (reference)</th><th>false / min (actual)</th><th>missed (actual)</th><th>lead time [s]</th>"
+      "<th>delay vs reference [s]</th><th>TTC error mean [s]</th><th>TTC error RMS [s]</th>"
+      "<th>reference warnings</th><th>actual collisions</th><th>rows</th></tr>\n";
+  for (const std::string& t : trackers) {
+    const auto* n = get("warn_events", t);
+    html += "<tr><td class=\"l\">" + HtmlEscape(t) + "</td><td>" + Metric(mean("warn_false_per_min", t)) +
+            "</td><td>" + Metric(share_positive("warn_false_per_min", t)) + "</td><td>" +
+            Metric(mean("warn_missed", t)) + "</td><td>" + Metric(mean("warn_false_per_min_actual", t)) + "</td><td>" +
+            Metric(mean("warn_missed_actual", t)) + "</td><td>" + Metric(mean("warn_lead_time", t)) + "</td><td>" +
+            Metric(mean("warn_delay_reference", t)) + "</td><td>" + Metric(mean("warn_ttc_error_mean", t)) +
+            "</td><td>" + Metric(mean("warn_ttc_error_rmse", t)) + "</td><td>" +
+            Metric(mean("warn_reference_events", t)) + "</td><td>" + Metric(mean("warn_actual_events", t)) +
+            "</td><td>" + std::to_string(n ? n->size() : 0) + "</td></tr>\n";
+  }
+  html += "</table>\n";
+
+  // Sweeps: (tracker, family) -> value -> metric -> mean.
+  std::map<std::pair<std::string, std::string>, std::map<double, std::map<std::string, double>>> curves;
+  for (const auto& [name, per] : values) {
+    SweepKey k;
+    if (!ParseSweep(name, &k)) continue;
+    for (const auto& [t, v] : per) curves[{t, k.family}][k.value][k.metric] = Mean(v);
+  }
+  if (curves.empty()) return html;
+  auto at = [](const std::map<std::string, double>& m, const char* k) {
+    const auto it = m.find(k);
+    return it == m.end() ? std::nan("") : it->second;
+  };
+  auto family_name = [](const std::string& f) {
+    return f == "hull" ? std::string("hull threshold") : f == "box" ? std::string("box margin [m]") : f;
+  };
+  LinePlot vs_ref, vs_act;
+  vs_ref.title = "Safety margin: false vs missed warnings (reference)";
+  vs_act.title = "Safety margin: false vs missed warnings (actual collision)";
+  vs_ref.x_label = vs_act.x_label = "missed warnings per run and object";
+  vs_ref.y_label = vs_act.y_label = "false warnings per minute";
+  vs_ref.y_min = vs_act.y_min = 0.0;
+  std::map<std::string, LinePlot> lead;  // per family
+  std::string table = "<table><tr><th class=\"l\">tracker</th><th class=\"l\">sweep</th><th>value</th>"
+                      "<th>false / min (reference)</th><th>missed (reference)</th><th>false / min (actual)</th>"
+                      "<th>missed (actual)</th><th>lead time [s]</th><th>delay vs reference [s]</th></tr>\n";
+  for (const auto& [key, points] : curves) {
+    const std::string& tracker = key.first;
+    const Color c = TrackerColor(tracker, TrackerIndex(trackers, tracker));
+    const std::string label = tracker + ": " + (key.second == "hull" ? "hull threshold" : key.second == "box" ? "margin" : key.second);
+    Series r{label, {}, {}, c, 2.0, key.second == "box", true}, a = r;
+    LinePlot& lp = lead[key.second];
+    lp.title = "Lead time before the actual collision vs " + family_name(key.second);
+    lp.x_label = family_name(key.second);
+    lp.y_label = "lead time [s]";
+    lp.y_min = 0.0;
+    Series l{tracker, {}, {}, c, 2.0, false, true};
+    for (const auto& [value, m] : points) {
+      r.x.push_back(at(m, "warn_missed"));
+      r.y.push_back(at(m, "warn_false_per_min"));
+      a.x.push_back(at(m, "warn_missed_actual"));
+      a.y.push_back(at(m, "warn_false_per_min_actual"));
+      l.x.push_back(value);
+      l.y.push_back(at(m, "warn_lead_time"));
+      table += "<tr><td class=\"l\">" + HtmlEscape(tracker) + "</td><td class=\"l\">" +
+               HtmlEscape(family_name(key.second)) + "</td><td>" + Metric(value) + "</td><td>" +
+               Metric(at(m, "warn_false_per_min")) + "</td><td>" + Metric(at(m, "warn_missed")) + "</td><td>" +
+               Metric(at(m, "warn_false_per_min_actual")) + "</td><td>" + Metric(at(m, "warn_missed_actual")) +
+               "</td><td>" + Metric(at(m, "warn_lead_time")) + "</td><td>" + Metric(at(m, "warn_delay_reference")) +
+               "</td></tr>\n";
+    }
+    vs_ref.series.push_back(r);
+    vs_act.series.push_back(a);
+    lp.series.push_back(l);
+  }
+  // Each tracker's own setting as one point.
+  for (const std::string& t : trackers) {
+    if (!get("warn_missed", t)) continue;
+    const Color c = TrackerColor(t, TrackerIndex(trackers, t));
+    vs_ref.series.push_back({t + " (own setting)", {mean("warn_missed", t)}, {mean("warn_false_per_min", t)}, c, 4.0,
+                             false, true});
+    vs_act.series.push_back({t + " (own setting)", {mean("warn_missed_actual", t)},
+                             {mean("warn_false_per_min_actual", t)}, c, 4.0, false, true});
+  }
+  html += "<h3>Safety-margin trade-off</h3>\n<p class=\"note\">Each point is one sweep value of the grid tracker's "
+          "hull threshold (cells with P &ge; value; lower = larger hull, Sec. V) or of the box tracker's box grown by a "
+          "margin, evaluated on the same estimates; big dots: every tracker with its own setting.</p>\n"
+          "<div class=\"grid\">\n";
+  html += Figure(RenderLinePlot(canvas, vs_ref, o.plot_width, o.plot_height),
+                 "Missed against false warnings with respect to the reference warning on the truth.");
+  html += Figure(RenderLinePlot(canvas, vs_act, o.plot_width, o.plot_height),
+                 "Missed against false warnings with respect to the actual collision of the true future.");
+  for (const auto& [family, lp] : lead)
+    html += Figure(RenderLinePlot(canvas, lp, o.plot_width, o.plot_height),
+                   "Mean lead time of the first warning before the actual collision (0 if missed) against the " +
+                       family_name(family) + ".");
+  return html + "</div>\n" + table + "</table>\n";
 }
 
 }  // namespace
@@ -307,6 +567,8 @@ std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
     body += "<h2>Estimates over time</h2>\n";
     for (const std::string& id : objects) body += ObjectPlots(canvas, rec, id, o);
   }
+  if (!rec.warnings.empty())
+    body += "<h2>Collision warnings</h2>\n" + WarningTimelines(canvas, rec, o) + SweepTable(rec.metrics_json);
   body += "<h2>Metrics</h2>\n" + MetricsTable(rec.metrics_json);
   return Page(rec.scenario + " — shapetrack report", body);
 }
@@ -395,6 +657,7 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
     for (const std::string& t : trackers) body += "<th>" + HtmlEscape(t) + "</th>";
     body += "</tr>\n";
     for (const std::string& m : metrics) {
+      if (IsSweepMetric(m)) continue;  // in "Collision warnings"
       body += "<tr><td class=\"l\">" + HtmlEscape(m) + "</td>";
       for (const std::string& t : trackers) {
         std::string cell;
@@ -417,8 +680,10 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
   co.height = o.plot_height;
   Canvas canvas(co);
   const int box_w = std::max(300, o.plot_width / 2 - 10);
+  body += McWarningSection(canvas, values, trackers, o);
   body += "<h2>Distributions per tracker</h2>\n<div class=\"grid\">\n";
   for (const std::string& m : metrics) {
+    if (IsSweepMetric(m)) continue;  // in "Collision warnings"
     if (!values.count(m)) continue;
     BoxPlot bp;
     bp.title = m;
@@ -444,7 +709,7 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
           // Named variables, not structured bindings: the lambda below captures s (C++17).
           const std::string m = item.key();
           const json& s = item.value();
-          if (!s.is_object()) continue;
+          if (!s.is_object() || IsSweepMetric(m)) continue;
           auto g = [&](const char* k) { return s.contains(k) ? Metric(ReadDouble(s[k])) : std::string(); };
           const double lo = s.contains("ci95_low") ? ReadDouble(s["ci95_low"]) : std::nan("");
           const double hi = s.contains("ci95_high") ? ReadDouble(s["ci95_high"]) : std::nan("");
@@ -460,6 +725,7 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
     }
     body += "<div class=\"grid\">\n";
     for (const std::string& m : metrics) {
+      if (IsSweepMetric(m)) continue;  // in "Collision warnings"
       if (!keyed.count(m)) continue;
       BoxPlot bp;
       bp.title = m + " (paired differences)";

@@ -212,6 +212,33 @@ void LoadGrids(RunRecord& rec, const std::string& path) {
                    [](const GridRecord& a, const GridRecord& b) { return a.time < b.time; });
 }
 
+void LoadWarnings(RunRecord& rec, const std::string& path) {
+  const CsvTable t = CsvTable::Read(path, {"time", "tracker", "track", "object", "warn", "ttc", "reference_warn",
+                                           "reference_ttc", "actual_collision", "actual_ttc"});
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    auto flag = [&](const char* column) {
+      const std::string& f = t.Field(r, column);
+      if (f != "0" && f != "1")
+        throw InputError(path, t.Line(r), std::string("column '") + column + "': '" + f + "' is not 0 or 1");
+      return f == "1";
+    };
+    WarningRecord w;
+    w.time = t.Number(r, "time");
+    w.tracker = t.Field(r, "tracker");
+    w.track = t.Field(r, "track").empty() ? -1 : static_cast<int>(t.Integer(r, "track"));
+    w.object = t.Field(r, "object");
+    w.warn = flag("warn");
+    w.ttc = t.Number(r, "ttc");
+    w.reference_warn = flag("reference_warn");
+    w.reference_ttc = t.Number(r, "reference_ttc");
+    w.actual = flag("actual_collision");
+    w.actual_ttc = t.Number(r, "actual_ttc");
+    rec.warnings.push_back(std::move(w));
+  }
+  std::stable_sort(rec.warnings.begin(), rec.warnings.end(),
+                   [](const WarningRecord& a, const WarningRecord& b) { return a.time < b.time; });
+}
+
 void LoadRunJson(RunRecord& rec, const std::string& path) {
   rec.run_json = ParseJson(ReadText(path), path);
   const json& j = rec.run_json;
@@ -288,6 +315,7 @@ RunRecord LoadRunRecord(const std::string& dir) {
   if (exists("tracks.csv")) LoadTracks(rec, file("tracks.csv"));
   if (exists("shapes.csv")) LoadShapes(rec, file("shapes.csv"));
   if (exists("grids.jsonl")) LoadGrids(rec, file("grids.jsonl"));
+  if (exists("warnings.csv")) LoadWarnings(rec, file("warnings.csv"));
   if (exists("metrics.json")) rec.metrics_json = ParseJson(ReadText(file("metrics.json")), file("metrics.json"));
   // Scan points to the world frame through the ego's truth pose at each point's time.
   for (PointRecord& p : rec.points) {
@@ -369,6 +397,18 @@ std::vector<const TrackRecord*> RunRecord::TracksAt(double t, double max_age) co
 
 std::vector<const GridRecord*> RunRecord::GridsAt(double t, double max_age) const {
   return LatestPerTrack(grids, t, max_age);
+}
+
+std::vector<const WarningRecord*> RunRecord::WarningsAt(double t, double max_age) const {
+  std::map<std::pair<std::string, std::string>, const WarningRecord*> latest;
+  auto end = std::upper_bound(warnings.begin(), warnings.end(), t + 1e-9,
+                              [](double v, const WarningRecord& r) { return v < r.time; });
+  auto begin = std::upper_bound(warnings.begin(), end, t - max_age + 1e-9,
+                                [](double v, const WarningRecord& r) { return v < r.time; });
+  for (auto it = begin; it != end; ++it) latest[{it->tracker, it->object}] = &*it;
+  std::vector<const WarningRecord*> out;
+  for (const auto& entry : latest) out.push_back(entry.second);
+  return out;
 }
 
 std::vector<const GridRecord*> RunRecord::FinalGrids() const {

@@ -29,6 +29,7 @@ const Color kHull = Color::Rgb(0, 170, 0);
 const Color kAnchor = Color::Rgb(230, 0, 0);
 const Color kReference = Color::Rgb(0, 200, 230);
 const Color kText = Color::Rgb(25, 25, 25);
+const Color kWarning = Color::Rgb(220, 0, 30);
 
 bool IsGrid(const std::string& tracker) { return tracker.rfind("grid", 0) == 0; }
 bool IsMeanPoint(const std::string& tracker) { return tracker == "kf" || tracker == "ekf"; }
@@ -397,6 +398,35 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
     drawn_kinds.insert(tr->tracker);
   }
 
+  // Collision warnings (warnings.csv): a warning track's outline in thick red, and a banner with
+  // every tracker's warning and the references for the same object.
+  struct Alert {
+    std::string text;
+    Color color;
+    bool bold;
+  };
+  std::vector<Alert> alerts;
+  bool any_warning = false;
+  {
+    std::set<std::string> objects_done;
+    for (const WarningRecord* w : record_.WarningsAt(t, max_age)) {
+      if (w->warn) {
+        any_warning = true;
+        for (const TrackRecord* tr : tracks)
+          if (tr->tracker == w->tracker && tr->track == w->track && tr->hull.size() >= 2)
+            canvas.StrokePolyline(ToPixels(view, tr->hull), 3.5 * ui, kWarning, true);
+        alerts.push_back({"WARNING " + w->tracker + " -> " + w->object + "   TTC " + Fixed(w->ttc, 2) + " s", kWarning, true});
+      }
+    }
+    for (const WarningRecord* w : record_.WarningsAt(t, max_age)) {
+      if (!objects_done.insert(w->object).second) continue;
+      if (w->reference_warn)
+        alerts.push_back({"reference (truth) -> " + w->object + "   TTC " + Fixed(w->reference_ttc, 2) + " s", kText, false});
+      if (w->actual)
+        alerts.push_back({"actual collision with " + w->object + " in " + Fixed(w->actual_ttc, 2) + " s", kText, false});
+    }
+  }
+
   TextStyle label_style;
   label_style.size = 13 * ui;
   label_style.color = kText;
@@ -438,6 +468,32 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
     DrawScaleBar(canvas, view, 16, H - 14 * ui);
   }
 
+  if (!alerts.empty()) {  // a banner, and a red frame while a tracker warns
+    const double size = 15 * ui, row = size * 1.45;
+    double w = 0;
+    for (const Alert& a : alerts) w = std::max(w, canvas.TextWidth(a.text, size, a.bold));
+    // Bottom center: the HUD and the legend hold the top corners.
+    const double x0 = (W - w) / 2 - 10, y1 = H - 12 * ui, y0 = y1 - row * alerts.size() - 10;
+    canvas.FillRect(x0, y0, x0 + w + 20, y1, Color::Rgb(255, 255, 255, 0.9f));
+    canvas.StrokePolyline({{x0, y0}, {x0 + w + 20, y0}, {x0 + w + 20, y1}, {x0, y1}}, 2.0 * ui,
+                          any_warning ? kWarning : kText, true);
+    TextStyle ts;
+    ts.size = size;
+    ts.valign = VAlign::kMiddle;
+    for (std::size_t i = 0; i < alerts.size(); ++i) {
+      ts.color = alerts[i].color;
+      ts.bold = alerts[i].bold;
+      canvas.Text(x0 + 10, y0 + 5 + row * (i + 0.5), alerts[i].text, ts);
+    }
+    if (any_warning) {
+      const double b = 5 * ui;
+      canvas.FillRect(0, 0, W, b, kWarning);
+      canvas.FillRect(0, H - b, W, H, kWarning);
+      canvas.FillRect(0, 0, b, H, kWarning);
+      canvas.FillRect(W - b, 0, W, H, kWarning);
+    }
+  }
+
   if (options_.draw_legend) {
     std::vector<LegendEntry> entries;
     entries.push_back({LegendEntry::kFill, kTruthFill, "truth"});
@@ -458,6 +514,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
       if (IsMeanPoint(name)) entries.push_back({LegendEntry::kDiamond, c, name + " mean point"});
       entries.push_back({LegendEntry::kArrow, c, name + " velocity (1 s)"});
     }
+    if (!record_.warnings.empty()) entries.push_back({LegendEntry::kLine, kWarning, "collision warning"});
     DrawLegend(canvas, entries, W - 8, 8, 13 * ui);
   }
 }

@@ -108,6 +108,19 @@ void WriteSyntheticRun(const std::string& dir, const SyntheticRunOptions& o) {
  "lanes": [{"from": [-20, 0], "to": [80, 0], "width": 3.5}, {"from": [-20, 3.5], "to": [80, 3.5], "width": 3.5}]}
 )";
   tracker::WriteFileAtomic(dir + "/run.json", run.str());
+  if (o.with_warnings) {
+    std::ostringstream w;
+    w << "time,tracker,track,object,warn,ttc,reference_warn,reference_ttc,actual_collision,actual_ttc\n";
+    for (int k = 2; k <= frames; ++k) {
+      const double t = k * o.scan_period;
+      const bool g = t >= 1.0 - 1e-9 && t <= 1.4 + 1e-9, ref = t >= 0.8 - 1e-9 && t <= 1.6 + 1e-9, act = t >= 1.2 - 1e-9;
+      const std::string tail = std::string(ref ? "1," + F(std::max(0.0, 1.7 - t)) : "0,nan") + "," +
+                               (act ? "1," + F(std::max(0.0, 2.4 - t)) : "0,nan") + "\n";
+      w << F(t) << ",grid,1,car1," << (g ? "1," + F(1.5 - t) : "0,nan") << "," << tail;
+      w << F(t) << ",kf,2,car1,0,nan," << tail;
+    }
+    tracker::WriteFileAtomic(dir + "/warnings.csv", w.str());
+  }
   tracker::WriteFileAtomic(dir + "/metrics.json", R"({"scenario": "synthetic", "seed": 7, "trackers": {
  "grid": {"objects": {"car1": {"position_rmse": 0.12, "speed_rmse": 0.1, "hull_iou": 0.81}}},
  "kf": {"objects": {"car1": {"position_rmse": 1.9, "speed_rmse": 0.5}}}}}
@@ -136,5 +149,28 @@ void WriteSyntheticMonteCarlo(const std::string& dir) {
               "kf": {"position_rmse": {"mean": 1.33, "std": 0.23, "median": 1.3, "p5": 1.0, "p95": 1.7, "ci95_low": 1.1, "ci95_high": 1.5, "n": 7}}},
  "paired": {"grid-kf": {"position_rmse": {"mean": -1.16, "std": 0.2, "median": -1.15, "p5": -1.5, "p95": -0.9, "ci95_low": -1.3, "ci95_high": -1.0, "n": 7}}}}
 )");
+}
+}  // namespace shapetrack::render::testing
+
+namespace shapetrack::render::testing {
+void WriteSyntheticMonteCarloWarnings(const std::string& dir) {
+  fs::create_directories(dir);
+  std::ostringstream runs;
+  runs << "run,seed,tracker,object,status,error,warn_events,warn_false_per_min,warn_lead_time,warn_missed,"
+          "warn_false_per_min@hull0.6,warn_false_per_min@hull0.8,warn_lead_time@hull0.6,warn_lead_time@hull0.8,"
+          "warn_missed@hull0.6,warn_missed@hull0.8,"
+          "warn_false_per_min@box0,warn_false_per_min@box0.2,warn_lead_time@box0,warn_lead_time@box0.2,"
+          "warn_missed@box0,warn_missed@box0.2\n";
+  for (int r = 0; r < 6; ++r) {
+    const std::string head = std::to_string(r) + "," + std::to_string(200 + r) + ",";
+    // Grid: a lower threshold warns earlier and more often falsely.
+    runs << head << "grid,car1,ok,,1," << F(r % 2) << ",1.2," << (r == 0 ? 1 : 0) << "," << F(2 + r % 2) << ","
+         << F(r % 2) << ",1.6,1.2,0," << (r == 0 ? 1 : 0) << ",,,,,,\n";
+    runs << head << "kf,car1,ok,," << 2 << "," << F(3 + r % 3) << ",0.8,0,,,,,,,,,,,,\n";
+    runs << head << "box,car1,ok,,1,0,1.0," << (r < 2 ? 1 : 0) << ",,,,,,," << F(0) << "," << F(1) << ",1.0,1.4,"
+         << (r < 2 ? 1 : 0) << ",0\n";
+  }
+  tracker::WriteFileAtomic(dir + "/runs.csv", runs.str());
+  tracker::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "synthetic-warnings", "runs": 6, "seed": 200, "trackers": {}})");
 }
 }  // namespace shapetrack::render::testing

@@ -10,6 +10,9 @@ struct SyntheticRunOptions {
   double duration = 2.0;
   double scan_period = 0.08;
   bool with_tracks = true;   ///< tracks.csv, shapes.csv, grids.jsonl, metrics.json, run.json
+  /// warnings.csv: grid warns on car1 for t in [1.0, 1.4] (TTC 1.5 - t), kf never; the reference
+  /// warns for t in [0.8, 1.6] and an actual collision is 1.2 s ahead from t = 1.2 on.
+  bool with_warnings = false;
 };
 
 /// Layout (world frame): the ego drives along +x at 10 m/s from the origin; "car1" comes towards
@@ -32,4 +35,7 @@ namespace shapetrack::render::testing {
 /// A Monte-Carlo folder: runs.csv (8 runs x trackers grid, kf; one failed kf run) and
 /// summary.json with per-tracker and paired stats.
 void WriteSyntheticMonteCarlo(const std::string& dir);
+/// The same with the collision-warning columns (warn_*, and the grid hull and box margin sweeps
+/// warn_*@hull0.6 / @hull0.8 / @box0 / @box0.2) for trackers grid, kf, box over 6 runs.
+void WriteSyntheticMonteCarloWarnings(const std::string& dir);
 }  // namespace shapetrack::render::testing

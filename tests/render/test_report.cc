@@ -112,6 +112,43 @@ TEST(Report, MonteCarloReportShowsDistributionsFailuresAndPairs) {
   ExpectOpensCleanly(dir + "/report.html", "mc");
 }
 
+TEST(Report, RunReportShowsCollisionWarningTimelines) {
+  const std::string dir = testing::TestDir("RunReportWarnings");
+  testing::SyntheticRunOptions so;
+  so.with_warnings = true;
+  testing::WriteSyntheticRun(dir, so);
+  WriteRunReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  EXPECT_NE(html.find(">Collision warnings</h2>"), std::string::npos);
+  // The plain report's 8 images + one timeline per tracker of the flagged object (grid, kf).
+  EXPECT_EQ(CountOf(html, "<img "), 10);
+  EXPECT_NE(html.find("grid warning for car1 (dots)"), std::string::npos);
+  // The episode table: grid warns once from t = 1.04 (the first sweep at or after 1.0), the reference from 0.80, collision at 2.40.
+  EXPECT_NE(html.find("<td class=\"l\">grid</td><td class=\"l\">car1</td><td>1</td><td>1.04</td><td>0.80</td><td>2.40</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td class=\"l\">kf</td><td class=\"l\">car1</td><td>0</td><td>–</td>"), std::string::npos);
+}
+
+TEST(Report, MonteCarloReportShowsTheSafetyMarginTradeOff) {
+  const std::string dir = testing::TestDir("McReportWarnings");
+  testing::WriteSyntheticMonteCarloWarnings(dir);
+  WriteMonteCarloReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  EXPECT_NE(html.find(">Collision warnings</h2>"), std::string::npos);
+  EXPECT_NE(html.find("Safety-margin trade-off"), std::string::npos);
+  // 4 base warn_* box plots and their paired plots stay; the 12 sweep columns get no box plot:
+  // 2 trade-off plots + 2 lead-time plots (hull, box) instead.
+  EXPECT_EQ(html.find("<img alt=\"warn_missed@hull0.6"), std::string::npos);
+  EXPECT_NE(html.find("(0 if missed) against the hull threshold."), std::string::npos);
+  EXPECT_NE(html.find("(0 if missed) against the box margin [m]."), std::string::npos);
+  // Means over the 6 runs: grid false/min 0.5, kf 4.0; share of grid rows with a false warning 0.5.
+  EXPECT_NE(html.find("<tr><td class=\"l\">grid</td><td>0.500</td><td>0.500</td>"), std::string::npos) << html.substr(0, 4000);
+  EXPECT_NE(html.find("<tr><td class=\"l\">kf</td><td>4.000</td><td>1.000</td>"), std::string::npos);
+  // Sweep table rows: grid at hull 0.6 has 2.5 false warnings per minute on average.
+  EXPECT_NE(html.find("<td class=\"l\">hull threshold</td><td>0.600</td><td>2.500</td>"), std::string::npos);
+  ExpectOpensCleanly(dir + "/report.html", "mc-warnings");
+}
+
 TEST(Report, BadFoldersAreInputErrors) {
   const std::string dir = testing::TestDir("ReportBad");
   EXPECT_THROW(WriteRunReport(dir), tracker::InputError);

@@ -204,3 +204,46 @@ TEST_F(SceneTest, FullFrameArtifact) {
 }
 }  // namespace
 }  // namespace shapetrack::render
+
+namespace shapetrack::render {
+namespace {
+// warnings.csv marks the frame: a red frame and the warning track's hull in red while the grid
+// tracker warns (t in [1.0, 1.4]), nothing red at the border before; the banner names it.
+TEST(SceneWarnings, AWarningMarksTheFrameAndTheTrack) {
+  const std::string dir = testing::TestDir("SceneWarnings");
+  testing::SyntheticRunOptions so;
+  so.with_warnings = true;
+  testing::WriteSyntheticRun(dir, so);
+  const RunRecord rec = LoadRunRecord(dir);
+  ASSERT_FALSE(rec.warnings.empty());
+  const auto at = rec.WarningsAt(1.2, 1.5 * rec.scan_period);
+  ASSERT_EQ(at.size(), 2u);  // the latest row of (grid, car1) and (kf, car1)
+  Canvas canvas({640, 400});
+  FrameOptions o = Bare();
+  o.camera = CameraFromString("car1");
+  o.camera.view_width = 16;
+  FrameRenderer r(rec, o);
+  auto red = [](const std::array<int, 3>& c) { return c[0] > 180 && c[1] < 70 && c[2] < 90; };
+  const Image warn = r.Render(canvas, 1.2);
+  WritePng(warn, dir + "/warning.png");
+  EXPECT_TRUE(red(At(warn, {2, 200})));
+  EXPECT_TRUE(red(At(warn, {320, 397})));
+  // The grid hull's right edge (world x = cx + 2.2) is red, not green.
+  const View view = r.ViewAt(1.2, 640, 400);
+  EXPECT_TRUE(red(At(warn, view.ToPixel({testing::Car1X(1.2) + 2.2, testing::kCar1Y}))));
+  // Banner at the bottom center: dark text pixels in a white box.
+  int dark = 0;
+  for (int y = 300; y < 390; ++y)
+    for (int x = 200; x < 440; ++x) dark += warn.Pixel(x, y)[1] < 90;
+  EXPECT_GT(dark, 30);
+  // Before the warning: no red frame; without warnings.csv: none either.
+  EXPECT_FALSE(red(At(r.Render(canvas, 0.5), {2, 200})));
+  const std::string plain_dir = testing::TestDir("SceneNoWarnings");
+  testing::WriteSyntheticRun(plain_dir);
+  const RunRecord plain = LoadRunRecord(plain_dir);
+  EXPECT_TRUE(plain.warnings.empty());
+  FrameRenderer rp(plain, o);
+  EXPECT_FALSE(red(At(rp.Render(canvas, 1.2), {2, 200})));
+}
+}  // namespace
+}  // namespace shapetrack::render

@@ -2,7 +2,7 @@
 // from here, never from a live simulation, so any saved run can be re-rendered.
 //
 // Required: truth.csv, objects.json. Optional (drawn when present): scans.csv, ego.csv,
-// run.json, tracks.csv, shapes.csv, grids.jsonl, metrics.json. Malformed files throw
+// run.json, tracks.csv, shapes.csv, grids.jsonl, metrics.json, warnings.csv. Malformed files throw
 // tracker::InputError with FILE:LINE (and the key path for JSON).
 #pragma once
 
@@ -86,6 +86,20 @@ struct GridRecord {
   std::vector<std::uint8_t> p;    ///< round(P * 255), row-major
 };
 
+/// One row of warnings.csv (the collision warnings of a (tracker, object) pair at one sweep).
+struct WarningRecord {
+  double time = 0.0;
+  std::string tracker;
+  int track = -1;       ///< -1: the tracker had no estimate of the object
+  std::string object;
+  bool warn = false;
+  double ttc = 0.0;     ///< NaN unless warn
+  bool reference_warn = false;
+  double reference_ttc = 0.0;
+  bool actual = false;  ///< the bodies truly overlap within the horizon
+  double actual_ttc = 0.0;
+};
+
 struct RunRecord {
   std::string dir;
   std::string scenario;  ///< name (run.json, else the folder name)
@@ -101,6 +115,7 @@ struct RunRecord {
   std::vector<EgoRecord> ego;
   std::vector<TrackRecord> tracks;                          ///< sorted by time (stable)
   std::vector<GridRecord> grids;                            ///< sorted by time (stable)
+  std::vector<WarningRecord> warnings;                      ///< sorted by time (stable)
   nlohmann::json run_json;      ///< null if absent
   nlohmann::json metrics_json;  ///< null if absent
 
@@ -115,6 +130,8 @@ struct RunRecord {
   std::vector<const TrackRecord*> TracksAt(double t, double max_age) const;
   /// The latest grid of every (tracker, track) with time in (t - max_age, t].
   std::vector<const GridRecord*> GridsAt(double t, double max_age) const;
+  /// The latest warnings.csv row of every (tracker, object) with time in (t - max_age, t].
+  std::vector<const WarningRecord*> WarningsAt(double t, double max_age) const;
   /// The last grid of each (tracker, track) over the whole run.
   std::vector<const GridRecord*> FinalGrids() const;
 };
