@@ -42,13 +42,15 @@ bool AnyIn(const std::vector<WarningSample>& s, const Episode& e, Flag flag) {
 
 bool Overlap(const Episode& a, const Episode& b) { return a.first < b.second && b.first < a.second; }
 
-// Episodes of `a` that overlap no episode of `b`.
-int Unmatched(const std::vector<Episode>& a, const std::vector<Episode>& b) {
+// Episodes of `a` that overlap no episode of `b`, and the samples they hold.
+int Unmatched(const std::vector<Episode>& a, const std::vector<Episode>& b, std::size_t* samples = nullptr) {
   int n = 0;
   for (const Episode& x : a) {
     bool hit = false;
     for (const Episode& y : b) hit = hit || Overlap(x, y);
-    n += hit ? 0 : 1;
+    if (hit) continue;
+    ++n;
+    if (samples) *samples += x.second - x.first;
   }
   return n;
 }
@@ -93,8 +95,14 @@ MetricMap WarningMetrics(const std::vector<WarningSample>& s, double scan_period
   m["warn_events"] = static_cast<double>(we.size());
   m["warn_reference_events"] = static_cast<double>(re.size());
   m["warn_actual_events"] = static_cast<double>(ae.size());
-  m["warn_false_per_min"] = minutes > 0.0 ? Unmatched(we, re) / minutes : kNan;
-  m["warn_false_per_min_actual"] = minutes > 0.0 ? Unmatched(we, ae) / minutes : kNan;
+  std::size_t false_ref = 0, false_act = 0;
+  m["warn_false_per_min"] = minutes > 0.0 ? Unmatched(we, re, &false_ref) / minutes : kNan;
+  m["warn_false_per_min_actual"] = minutes > 0.0 ? Unmatched(we, ae, &false_act) / minutes : kNan;
+  // The share of the time under a false warning: unlike the episode count it cannot fall when a
+  // larger outline merges short episodes into a long one.
+  const double n = static_cast<double>(s.size());
+  m["warn_false_time_share"] = s.empty() ? kNan : static_cast<double>(false_ref) / n;
+  m["warn_false_time_share_actual"] = s.empty() ? kNan : static_cast<double>(false_act) / n;
   m["warn_missed"] = Unmatched(re, we);
   m["warn_missed_actual"] = Unmatched(ae, we);
   m["warn_lead_time"] = LeadTime(s, ae, warn);
@@ -120,8 +128,9 @@ MetricMap WarningMetrics(const std::vector<WarningSample>& s, double scan_period
 void AddSweepMetrics(const std::vector<WarningSample>& samples, double scan_period,
                      const std::string& suffix, MetricMap* metrics) {
   const MetricMap m = WarningMetrics(samples, scan_period);
-  for (const char* name : {"warn_false_per_min", "warn_missed", "warn_false_per_min_actual",
-                           "warn_missed_actual", "warn_lead_time", "warn_delay_reference"})
+  for (const char* name : {"warn_false_per_min", "warn_false_time_share", "warn_missed",
+                           "warn_false_per_min_actual", "warn_false_time_share_actual", "warn_missed_actual",
+                           "warn_lead_time", "warn_delay_reference"})
     (*metrics)[name + suffix] = m.at(name);
 }
 

@@ -257,8 +257,9 @@ std::string WarningTimelines(Canvas& canvas, const RunRecord& rec, const ReportO
 // The safety-margin sweep metrics of metrics.json: one row per tracker, object and sweep value.
 std::string SweepTable(const json& metrics) {
   if (!metrics.is_object() || !metrics.contains("trackers") || !metrics["trackers"].is_object()) return "";
-  static const char* kColumns[] = {"warn_false_per_min", "warn_missed", "warn_false_per_min_actual",
-                                   "warn_missed_actual", "warn_lead_time", "warn_delay_reference"};
+  static const char* kColumns[] = {"warn_false_per_min", "warn_false_time_share", "warn_missed",
+                                   "warn_false_per_min_actual", "warn_missed_actual", "warn_lead_time",
+                                   "warn_delay_reference"};
   std::string rows;
   for (const auto& [tracker, t] : metrics["trackers"].items()) {
     if (!t.is_object() || !t.contains("objects") || !t["objects"].is_object()) continue;
@@ -343,6 +344,7 @@ std::string McWarningSection(Canvas& canvas, const MetricValues& values, const s
       "the same predictor on the truth (reference) and the true future (actual collision); docs/outputs.md. Means over "
       "runs and objects; \"share\" = fraction of (run, object) rows with at least one false warning.</p>\n"
       "<table><tr><th class=\"l\">tracker</th><th>false / min (reference)</th><th>share with false</th>"
+      "<th>time under false warning</th>"
       "<th>missed (reference)</th><th>false / min (actual)</th><th>missed (actual)</th><th>lead time [s]</th>"
       "<th>delay vs reference [s]</th><th>TTC error mean [s]</th><th>TTC error RMS [s]</th>"
       "<th>reference warnings</th><th>actual collisions</th><th>rows</th></tr>\n";
@@ -350,7 +352,7 @@ std::string McWarningSection(Canvas& canvas, const MetricValues& values, const s
     const auto* n = get("warn_events", t);
     html += "<tr><td class=\"l\">" + HtmlEscape(t) + "</td><td>" + Metric(mean("warn_false_per_min", t)) +
             "</td><td>" + Metric(share_positive("warn_false_per_min", t)) + "</td><td>" +
-            Metric(mean("warn_missed", t)) + "</td><td>" + Metric(mean("warn_false_per_min_actual", t)) + "</td><td>" +
+            Metric(mean("warn_false_time_share", t)) + "</td><td>" + Metric(mean("warn_missed", t)) + "</td><td>" + Metric(mean("warn_false_per_min_actual", t)) + "</td><td>" +
             Metric(mean("warn_missed_actual", t)) + "</td><td>" + Metric(mean("warn_lead_time", t)) + "</td><td>" +
             Metric(mean("warn_delay_reference", t)) + "</td><td>" + Metric(mean("warn_ttc_error_mean", t)) +
             "</td><td>" + Metric(mean("warn_ttc_error_rmse", t)) + "</td><td>" +
@@ -374,21 +376,24 @@ std::string McWarningSection(Canvas& canvas, const MetricValues& values, const s
   auto family_name = [](const std::string& f) {
     return f == "hull" ? std::string("hull threshold") : f == "box" ? std::string("box margin [m]") : f;
   };
-  LinePlot vs_ref, vs_act;
+  LinePlot vs_ref, vs_time, vs_act;
   vs_ref.title = "Safety margin: false vs missed warnings (reference)";
+  vs_time.title = "Safety margin: time under false warning vs missed (reference)";
   vs_act.title = "Safety margin: false vs missed warnings (actual collision)";
-  vs_ref.x_label = vs_act.x_label = "missed warnings per run and object";
+  vs_ref.x_label = vs_time.x_label = vs_act.x_label = "missed warnings per run and object";
   vs_ref.y_label = vs_act.y_label = "false warnings per minute";
-  vs_ref.y_min = vs_act.y_min = 0.0;
+  vs_time.y_label = "share of the time under a false warning";
+  vs_ref.y_min = vs_time.y_min = vs_act.y_min = 0.0;
   std::map<std::string, LinePlot> lead;  // per family
   std::string table = "<table><tr><th class=\"l\">tracker</th><th class=\"l\">sweep</th><th>value</th>"
-                      "<th>false / min (reference)</th><th>missed (reference)</th><th>false / min (actual)</th>"
+                      "<th>false / min (reference)</th><th>time under false warning</th><th>missed (reference)</th>"
+                      "<th>false / min (actual)</th>"
                       "<th>missed (actual)</th><th>lead time [s]</th><th>delay vs reference [s]</th></tr>\n";
   for (const auto& [key, points] : curves) {
     const std::string& tracker = key.first;
     const Color c = TrackerColor(tracker, TrackerIndex(trackers, tracker));
     const std::string label = tracker + ": " + (key.second == "hull" ? "hull threshold" : key.second == "box" ? "margin" : key.second);
-    Series r{label, {}, {}, c, 2.0, key.second == "box", true}, a = r;
+    Series r{label, {}, {}, c, 2.0, key.second == "box", true}, a = r, ts = r;
     LinePlot& lp = lead[key.second];
     lp.title = "Lead time before the actual collision vs " + family_name(key.second);
     lp.x_label = family_name(key.second);
@@ -398,18 +403,22 @@ std::string McWarningSection(Canvas& canvas, const MetricValues& values, const s
     for (const auto& [value, m] : points) {
       r.x.push_back(at(m, "warn_missed"));
       r.y.push_back(at(m, "warn_false_per_min"));
+      ts.x.push_back(at(m, "warn_missed"));
+      ts.y.push_back(at(m, "warn_false_time_share"));
       a.x.push_back(at(m, "warn_missed_actual"));
       a.y.push_back(at(m, "warn_false_per_min_actual"));
       l.x.push_back(value);
       l.y.push_back(at(m, "warn_lead_time"));
       table += "<tr><td class=\"l\">" + HtmlEscape(tracker) + "</td><td class=\"l\">" +
                HtmlEscape(family_name(key.second)) + "</td><td>" + Metric(value) + "</td><td>" +
-               Metric(at(m, "warn_false_per_min")) + "</td><td>" + Metric(at(m, "warn_missed")) + "</td><td>" +
+               Metric(at(m, "warn_false_per_min")) + "</td><td>" + Metric(at(m, "warn_false_time_share")) +
+               "</td><td>" + Metric(at(m, "warn_missed")) + "</td><td>" +
                Metric(at(m, "warn_false_per_min_actual")) + "</td><td>" + Metric(at(m, "warn_missed_actual")) +
                "</td><td>" + Metric(at(m, "warn_lead_time")) + "</td><td>" + Metric(at(m, "warn_delay_reference")) +
                "</td></tr>\n";
     }
     vs_ref.series.push_back(r);
+    vs_time.series.push_back(ts);
     vs_act.series.push_back(a);
     lp.series.push_back(l);
   }
@@ -419,6 +428,8 @@ std::string McWarningSection(Canvas& canvas, const MetricValues& values, const s
     const Color c = TrackerColor(t, TrackerIndex(trackers, t));
     vs_ref.series.push_back({t + " (own setting)", {mean("warn_missed", t)}, {mean("warn_false_per_min", t)}, c, 4.0,
                              false, true});
+    vs_time.series.push_back({t + " (own setting)", {mean("warn_missed", t)}, {mean("warn_false_time_share", t)}, c,
+                              4.0, false, true});
     vs_act.series.push_back({t + " (own setting)", {mean("warn_missed_actual", t)},
                              {mean("warn_false_per_min_actual", t)}, c, 4.0, false, true});
   }
@@ -428,6 +439,9 @@ std::string McWarningSection(Canvas& canvas, const MetricValues& values, const s
           "<div class=\"grid\">\n";
   html += Figure(RenderLinePlot(canvas, vs_ref, o.plot_width, o.plot_height),
                  "Missed against false warnings with respect to the reference warning on the truth.");
+  html += Figure(RenderLinePlot(canvas, vs_time, o.plot_width, o.plot_height),
+                 "Missed warnings against the share of the time under a false warning (monotone in the outline size: "
+                 "a larger outline can merge false episodes but not shorten them).");
   html += Figure(RenderLinePlot(canvas, vs_act, o.plot_width, o.plot_height),
                  "Missed against false warnings with respect to the actual collision of the true future.");
   for (const auto& [family, lp] : lead)

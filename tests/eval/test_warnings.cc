@@ -64,6 +64,8 @@ TEST(WarningMetrics, HandMadeRunFolderGivesTheCountedEpisodes) {
   EXPECT_EQ(g.at("warn_actual_events"), 1);
   EXPECT_NEAR(g.at("warn_false_per_min"), 1 / minutes, 1e-9);         // the t = 0.2 episode
   EXPECT_NEAR(g.at("warn_false_per_min_actual"), 1 / minutes, 1e-9);
+  EXPECT_NEAR(g.at("warn_false_time_share"), 2.0 / 20, 1e-12);         // 2 of 20 sweeps
+  EXPECT_NEAR(g.at("warn_false_time_share_actual"), 2.0 / 20, 1e-12);
   EXPECT_EQ(g.at("warn_missed"), 0);
   EXPECT_EQ(g.at("warn_missed_actual"), 0);
   EXPECT_NEAR(g.at("warn_lead_time"), 1.5 - 1.2, 1e-6);               // t_c - first warning
@@ -100,9 +102,11 @@ TEST(WarningMetrics, NoCollisionNoLeadTimeAndSweepNames) {
 
   ev::MetricMap sweep;
   ev::AddSweepMetrics(s, 0.05, "@hull0.6", &sweep);
-  EXPECT_EQ(sweep.size(), 6u);
+  EXPECT_EQ(sweep.size(), 8u);
+  EXPECT_NEAR(sweep.at("warn_false_time_share@hull0.6"), 3.0 / 30, 1e-12);
   EXPECT_EQ(sweep.at("warn_false_per_min@hull0.6"), m.at("warn_false_per_min"));
   for (const char* n : {"warn_missed@hull0.6", "warn_false_per_min_actual@hull0.6", "warn_missed_actual@hull0.6",
+                        "warn_false_time_share_actual@hull0.6",
                         "warn_lead_time@hull0.6", "warn_delay_reference@hull0.6"})
     EXPECT_EQ(sweep.count(n), 1u) << n;
 }

@@ -32,8 +32,10 @@ struct WarningSample {
 ///   warn_events                   tracker warning episodes
 ///   warn_false_per_min            tracker episodes overlapping no reference episode, per minute
 ///                                 of the timeline (samples x scan_period)
+///   warn_false_time_share         the share of the samples in those false episodes
 ///   warn_missed                   reference episodes without a tracker warning sample
-///   warn_false_per_min_actual, warn_missed_actual   the same against actual-collision episodes
+///   warn_false_per_min_actual, warn_false_time_share_actual, warn_missed_actual   the same
+///                                 against actual-collision episodes
 ///   warn_lead_time                first actual collision at t_c = time + actual_ttc of its
 ///                                 episode's first sample: t_c minus the first tracker warning
 ///                                 sample of that episode at or before t_c (0 if none; NaN
@@ -49,8 +51,9 @@ struct WarningSample {
 MetricMap WarningMetrics(const std::vector<WarningSample>& samples, double scan_period);
 
 /// The sweep metrics of a timeline whose warn/ttc were computed with a sweep value:
-/// warn_false_per_min, warn_missed, warn_false_per_min_actual, warn_missed_actual,
-/// warn_lead_time and warn_delay_reference, each named with `suffix` ("warn_missed@hull0.6").
+/// warn_false_per_min, warn_false_time_share, warn_missed, warn_false_per_min_actual,
+/// warn_false_time_share_actual, warn_missed_actual, warn_lead_time and warn_delay_reference,
+/// each named with `suffix` ("warn_missed@hull0.6").
 void AddSweepMetrics(const std::vector<WarningSample>& samples, double scan_period,
                      const std::string& suffix, MetricMap* metrics);
 
