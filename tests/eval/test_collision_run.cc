@@ -177,7 +177,8 @@ TEST(PreCrashRun, WritesWarningsAndMetricsReproducibly) {
   // The sweep at each tracker's own setting gives its own warnings: the box tracker's hull is its
   // box, and the grid tracker's hull threshold is 0.8.
   ASSERT_EQ(o.tracker_options.grid.hull_threshold, 0.8);
-  for (const auto& [t, suffix] : {std::pair<std::string, std::string>{"box", "@box0"}, {"grid", "@hull0.8"}}) {
+  const std::pair<std::string, std::string> own[] = {{"box", "@box0"}, {"grid", "@hull0.8"}};
+  for (const auto& [t, suffix] : own) {
     const ev::MetricMap& m = r.Get(t, "turning").metrics;
     for (const char* name : {"warn_false_per_min", "warn_missed_actual", "warn_lead_time"})
       EXPECT_NEAR(m.at(name + suffix), m.at(name), 1e-9) << t << " " << name;
