@@ -162,6 +162,7 @@ class Runner {
                                 options.pipeline_options, sim_.Sensors(), TrackerSeed(k));
       track_labels_.resize(options.trackers.size());
     }
+    sensors_ = sim_.Sensors();
     shadow_.resize(targets_.size());
     for (ShadowMap& m : shadow_) m.map = std::make_unique<tracker::ShapeMap>(options.tracker_options.grid);
     writing_ = !options.out_dir.empty();
@@ -251,7 +252,7 @@ class Runner {
           st.tracker = tracker::MakeObjectTracker(
               options_.trackers[k], options_.tracker_options,
               tracker::DeriveSeed(TrackerSeed(k), "track", static_cast<uint64_t>(st.track_id)),
-              st.track_id);
+              st.track_id, sensors_);
           ++st.tracks_created;
           st.last_time = t;
           st.misses = 0;
@@ -278,7 +279,7 @@ class Runner {
     std::map<std::string, std::size_t> index;
     for (std::size_t i = 0; i < targets_.size(); ++i) index[targets_[i]] = i;
     std::vector<std::vector<tracker::MapRay>> rays(targets_.size());
-    const std::vector<tracker::SensorInfo> sensors = sim_.Sensors();
+    const std::vector<tracker::SensorInfo>& sensors = sensors_;
     for (std::size_t s = 0; s < frame.scans.size(); ++s)
       for (std::size_t j = 0; j < frame.scans[s].points.size(); ++j) {
         const auto it = index.find(frame.point_truth[s][j].label);
@@ -602,6 +603,7 @@ class Runner {
   std::map<std::string, std::size_t> object_index_;
   std::vector<std::vector<PairState>> pairs_;  // [tracker kind][target]
   std::vector<ShadowMap> shadow_;              // [target]
+  std::vector<tracker::SensorInfo> sensors_;   // the scanners, for every tracker (one home)
   std::vector<SceneAccum> scene_;
   std::vector<int> next_track_id_;
   std::vector<tracker::Pipeline> pipelines_;

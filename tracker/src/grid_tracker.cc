@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
@@ -61,12 +62,23 @@ std::string GridTrackerOptions::Validate() const {
         "must be in [0, 100] m");
   Check(e, Finite(free_length) && free_length >= 0.0 && free_length <= 100.0, "free_length",
         "must be in [0, 100] m");
+  Check(e, Finite(pass_length) && pass_length >= 0.0 && pass_length <= 10.0, "pass_length",
+        "must be in [0, 10] m");
+  Check(e, Finite(pass_margin) && pass_margin >= 0.0 && pass_margin <= 10.0, "pass_margin",
+        "must be in [0, 10] m");
+  Check(e, Finite(pass_weight) && pass_weight >= 0.0 && pass_weight <= 100.0, "pass_weight",
+        "must be in [0, 100]");
+  Check(e, Finite(likelihood_cell) && likelihood_cell >= 0.0 && likelihood_cell <= 100.0,
+        "likelihood_cell", "must be in [0, 100] m");
   Check(e, max_likelihood_points >= 0 && max_likelihood_points <= 1000000, "max_likelihood_points",
         "must be in [0, 1000000]");
+  Check(e, Finite(jerk_sigma) && jerk_sigma >= 0.0, "jerk_sigma", "must be finite and >= 0");
   Check(e, Finite(lateral_jerk_sigma) && lateral_jerk_sigma >= 0.0, "lateral_jerk_sigma",
         "must be finite and >= 0");
-  Check(e, Finite(pivot_fraction) && pivot_fraction >= 0.0 && pivot_fraction <= 0.5,
-        "pivot_fraction", "must be in [0, 0.5]");
+  Check(e, Finite(pivot_fraction) && pivot_fraction >= 0.0 && pivot_fraction <= 1.0,
+        "pivot_fraction", "must be in [0, 1]");
+  Check(e, Finite(pivot_min_length) && pivot_min_length >= 0.0 && pivot_min_length <= 100.0,
+        "pivot_min_length", "must be in [0, 100] m");
   Check(e, Finite(init_window) && init_window >= 0.0 && init_window <= 10.0, "init_window",
         "must be in [0, 10] s");
   Check(e, Finite(init_min_speed) && init_min_speed >= 0.0, "init_min_speed",
@@ -75,11 +87,6 @@ std::string GridTrackerOptions::Validate() const {
         "must be in [0, 5]");
   if (free_space && !shared_map)
     Check(e, false, "free_space", "needs shared_map (free space is traced once per scan, not per particle)");
-  for (std::size_t i = 0; i < vehicle_T_sensor.size(); ++i) {
-    const Pose2& p = vehicle_T_sensor[i];
-    Check(e, Finite(p.x) && Finite(p.y) && Finite(p.yaw),
-          "vehicle_T_sensor[" + std::to_string(i) + "]", "must be finite");
-  }
   Check(e, Finite(alpha) && alpha > 0.0, "alpha", "must be a finite number > 0");
   Check(e, offset_window >= 1 && offset_window <= 1000, "offset_window", "must be in [1, 1000]");
   Check(e, InOpen(offset_threshold, 0.5, 1.0), "offset_threshold", "must be in (0.5, 1)");
@@ -122,7 +129,13 @@ struct Particle {
   int bb_x0 = 0, bb_y0 = 0, bb_x1 = 0, bb_y1 = 0;  ///< inclusive cell range
   int offset_count = 0;     ///< measurements in the moving-average window so far (<= L)
   int offset_head = 0;      ///< next slot in the window
-  double length = 0.0;      ///< m, length of the offset's bounding box (for the pivot point)
+  Vec2 pivot = Vec2::Zero();  ///< where CTRV is applied (= offset unless pivot_fraction), object frame
+  /// Direction of motion in the map frame, a multiple of pi/2: the heading is s.yaw + this. 0 but
+  /// for objects too slow at their initialization for the motion to tell the heading: the map is
+  /// then oriented by the points' rectangle and each quarter of the particles moves along one of
+  /// its four sides until the motion decides (the map itself does not depend on it).
+  int quarter = 0;
+  double accel = 0.0;       ///< m/s^2 along the heading (jerk_sigma > 0), over ground
 };
 
 /// Cells above the offset threshold never fall back (hits only add), so marking a cell that is
@@ -147,6 +160,7 @@ struct PreparedPoint {
   double x = 0.0, y = 0.0;            ///< vehicle frame of the track time
   double ox = 0.0, oy = 0.0;          ///< the scanner that measured it, same frame
   double range = 0.0;                 ///< m, for the across-ray sigma
+  float weight = 1.f;                 ///< of its O(z) in log p(Z) (likelihood_cell, max_likelihood_points)
   const KernelEntry* entries = nullptr;  ///< kernel set of this hit (HitKernelBank)
   const int* start = nullptr;         ///< entry range of sub-cell bin b: [start[b], start[b+1])
   const float* prior = nullptr;       ///< O(z) of the unknown map per bin
@@ -207,15 +221,28 @@ class GridTrackerImpl {
     for (int v = lo; v <= hi; ++v)
       prob_lut[v - lo] = static_cast<float>(ProbabilityFromLogOdds(v / kLogOddsScale));
     max_cells = static_cast<int>(std::ceil(o.max_grid_extent / o.cell_size));
+    weigh_lut_base = prob_lut.data() - lo;
+    if (o.shared_map && o.likelihood_map == GridTrackerOptions::LikelihoodMap::kHitCounts) {
+      count_lut.resize(ShapeMap::kMaxHitCount + 1);
+      const double norm = std::log1p(static_cast<double>(ShapeMap::kMaxHitCount));
+      for (int n = 0; n <= ShapeMap::kMaxHitCount; ++n)
+        count_lut[n] = static_cast<float>(std::log1p(static_cast<double>(n)) / norm);
+      weigh_lut_base = count_lut.data();
+    }
   }
 
   void Predict(double t, const EgoMotion& ego);
   void Update(const std::vector<ScanPoint>& points);
+  Vec2 SensorOrigin(int sensor) const {
+    const auto it = sensor_origin.find(sensor);
+    return it == sensor_origin.end() ? Vec2(Vec2::Zero()) : it->second;
+  }
   TrackEstimate Estimate() const;
   std::size_t MemoryBytes() const;
   std::size_t DistinctTiles() const;
 
   GridTrackerOptions opt;
+  std::map<int, Vec2> sensor_origin;  ///< scanner id -> mount position, vehicle frame
   uint64_t seed;
   int track_id;
   int stage = 0;
@@ -234,6 +261,8 @@ class GridTrackerImpl {
   HitKernelBank kernels;
   ThreadPool pool;
   std::vector<float> prob_lut;  ///< P(m) of each raw log-odds value in [lo, hi]
+  std::vector<float> count_lut; ///< likelihood_map kHitCounts: log(1 + n) / log(1 + n_max)
+  const float* weigh_lut_base = nullptr;  ///< the shared map's weighed value by raw cell value
   int16_t lo = 0, hi = 0, offset_raw = 0, hull_raw = 0;
   int max_cells = 0;
 
@@ -266,8 +295,15 @@ class GridTrackerImpl {
 
  private:
   std::vector<Vec2> CompensatePoints(const std::vector<ScanPoint>& points);
+  /// The object's motion while the mirror swept, to carry every point to the track time: the
+  /// mean pivot pose (vehicle frame), speed and yaw rate of the particles (CTRV, Eq. 3-12).
+  struct SweepMotion {
+    Pose2 vehicle_T_pivot;
+    double speed = 0.0, yaw_rate = 0.0;
+  };
+  SweepMotion MeanMotion() const;
   void PreparePoints(const std::vector<ScanPoint>& points, const std::vector<Vec2>& pts,
-                     double yaw_ref, const Vec2& velocity);
+                     double yaw_ref, const SweepMotion& motion);
   /// Cell and sub-cell bin of every prepared point for particle q (Eq. 13: grid fixed to the
   /// anchor, rotated by Psi); bin = -1 for hits beyond max_grid_extent. Returns the range of
   /// tiles the kernels of the used hits reach (empty if none is used).
@@ -306,11 +342,18 @@ class GridTrackerImpl {
   double SharedLogLikelihood(const Particle& q, HitCell* hits) const;
   /// Systematic resampling of the particles (maps shared by copy-on-write) when ESS is low.
   void ResampleIfNeeded(const std::vector<double>& w);
-  /// The points' weight per hit (Eq. 18 tempered by max_likelihood_points).
-  double PointWeight() const {
-    const int n = static_cast<int>(prepared.size());
-    if (opt.max_likelihood_points <= 0 || n <= opt.max_likelihood_points) return 1.0;
-    return static_cast<double>(opt.max_likelihood_points) / n;
+  /// The CTRV point for offset C (Eq. 2) and the occupied box [x0, x1] x [y0, y1] (m, map frame)
+  /// of a particle moving along map direction quarter * pi/2: pivot_fraction of the length
+  /// (at least pivot_min_length) behind the box's front, on the line through C.
+  Vec2 PivotOf(const Vec2& offset, double x0, double y0, double x1, double y1, int quarter) const {
+    if (!(opt.pivot_fraction > 0.0)) return offset;
+    const double f = opt.pivot_fraction;
+    switch (quarter & 3) {
+      case 0: return Vec2(x1 - f * std::max(x1 - x0, opt.pivot_min_length), offset.y());
+      case 1: return Vec2(offset.x(), y1 - f * std::max(y1 - y0, opt.pivot_min_length));
+      case 2: return Vec2(x0 + f * std::max(x1 - x0, opt.pivot_min_length), offset.y());
+      default: return Vec2(offset.x(), y0 + f * std::max(y1 - y0, opt.pivot_min_length));
+    }
   }
   double MeanYaw(Vec2* velocity) const;
   int Best() const;
@@ -381,22 +424,28 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
       double yaw_sigma = opt.yaw_accel_sigma;
       if (opt.lateral_jerk_sigma > 0.0)  // a fast car cannot swerve as fast as a slow one
         yaw_sigma = std::min(yaw_sigma, opt.lateral_jerk_sigma / std::max(std::abs(q.s.speed), 0.1));
-      const double a = opt.accel_sigma * rng.Gaussian();
+      // Acceleration noise plus the particle's own acceleration (jerk_sigma: constant-accel).
+      const double jerk = opt.jerk_sigma > 0.0 ? opt.jerk_sigma * rng.Gaussian() : 0.0;
+      const double a = opt.accel_sigma * rng.Gaussian() + q.accel + 0.5 * adt * jerk;
       const double b = yaw_sigma * rng.Gaussian();
+      q.accel += adt * jerk;
       // CTRV on the center of gravity (Eq. 2-12) -- or on the pivot point behind it on the long
       // axis (pivot_fraction) --, process noise on acceleration and yaw acceleration, then the
       // anchor by inverting Eq. (2).
-      const Vec2 pivot = q.offset - Vec2(opt.pivot_fraction * q.length, 0.0);
+      const Vec2 pivot = q.pivot;
+      const double phi = q.quarter * (0.5 * M_PI);  // heading = map yaw + phi
       CtrvState c = q.s;
       const Vec2 cog = CenterOfGravity(q.s.Position(), q.s.yaw, pivot);
       c.x = cog.x();
       c.y = cog.y();
+      c.yaw = q.s.yaw + phi;
       CtrvState n = PredictCtrv(c, dt);
       n.x += h * a * std::cos(c.yaw);
       n.y += h * a * std::sin(c.yaw);
       n.yaw += h * b;
       n.speed += adt * a;
       n.yaw_rate += adt * b;
+      n.yaw -= phi;  // back to the map yaw
       const Vec2 anchor = AnchorFromCenter(n.Position(), n.yaw, pivot);
       n.x = anchor.x();
       n.y = anchor.y();
@@ -437,9 +486,31 @@ std::vector<Vec2> GridTrackerImpl::CompensatePoints(const std::vector<ScanPoint>
   return pts;
 }
 
+GridTrackerImpl::SweepMotion GridTrackerImpl::MeanMotion() const {
+  std::vector<double> l(particles.size());
+  for (std::size_t i = 0; i < l.size(); ++i) l[i] = particles[i].log_weight;
+  const std::vector<double> w = NormalizeLogWeights(l);
+  SweepMotion m;
+  Vec2 p = Vec2::Zero();
+  double sc = 0.0, ss = 0.0;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const Particle& q = particles[i];
+    p += w[i] * CenterOfGravity(q.s.Position(), q.s.yaw, q.pivot);  // Eq. (2) with the pivot
+    const double heading = q.s.yaw + q.quarter * (0.5 * M_PI);
+    sc += w[i] * std::cos(heading);
+    ss += w[i] * std::sin(heading);
+    m.speed += w[i] * q.s.speed;
+    m.yaw_rate += w[i] * q.s.yaw_rate;
+  }
+  m.vehicle_T_pivot = Pose2{p.x(), p.y(), std::atan2(ss, sc)};
+  return m;
+}
+
 void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
                                     const std::vector<Vec2>& pts, double yaw_ref,
-                                    const Vec2& velocity) {
+                                    const SweepMotion& motion) {
+  const Pose2& P = motion.vehicle_T_pivot;
+  const Pose2 P_inv = P.Inverse();
   prepared.clear();
   kernel_ids.clear();
   if (kernels.NumSets() > 4096) kernels.Clear();
@@ -447,28 +518,51 @@ void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
     const Vec2& p = pts[k];
     if (!p.allFinite()) continue;
     const ScanPoint& sp = points[k];
-    Vec2 sensor = Vec2::Zero();
-    if (sp.sensor >= 0 && static_cast<std::size_t>(sp.sensor) < opt.vehicle_T_sensor.size())
-      sensor = opt.vehicle_T_sensor[sp.sensor].Translation();
-    const Vec2 ray = p - sensor;
+    const Vec2 sensor = SensorOrigin(sp.sensor);
+    // The object moved on while the mirror swept: carry the point with the object's rigid CTRV
+    // motion over ground (Eq. 3-12 at the mean pivot) from its own time to the track time (the
+    // ego motion is already compensated): q = P D^-1 P^-1 p, D = the pivot's motion over
+    // [track time, point time]. The scanner at the point's time is moved the same way, so the
+    // ray keeps its geometry relative to the object.
+    const Pose2 M = P * CtrvDelta(motion.speed, motion.yaw_rate, sp.time - time).Inverse() * P_inv;
+    const Vec2 q = M * p;
+    const Vec2 o = M * CompensatePoint(sensor, sp.time, time, last_ego);
+    const Vec2 ray = q - o;
     const double range = sp.range > 0.0 && std::isfinite(sp.range) ? sp.range : ray.norm();
     const double ray_angle = std::atan2(ray.y(), ray.x());
     // The ellipse of Fig. 4 in the grid frame; all particles use the mean yaw for its direction
     // (their yaw spread is a few degrees, below the kernels' 2.8 degree direction bins).
     PreparedPoint pp;
-    // The object moved on while the mirror swept: carry the point along with the track's mean
-    // velocity over ground to the track time (the ego motion is already compensated).
-    const Vec2 shift = velocity * (time - sp.time);
-    const Vec2 q = p + shift;
     pp.x = q.x();
     pp.y = q.y();
-    // The scanner at the point's time, moved like the point (the ray keeps its direction).
-    const Vec2 o = CompensatePoint(sensor, sp.time, time, last_ego) + shift;
     pp.ox = o.x();
     pp.oy = o.y();
     pp.range = range;
     kernel_ids.push_back(kernels.Lookup(ray_angle - yaw_ref, range * opt.bearing_sigma));
     prepared.push_back(pp);
+  }
+  // Weights of the hits in log p(Z) (Eq. 18): 1/n per hit of a likelihood_cell square holding n,
+  // then all scaled so the scan counts at most max_likelihood_points.
+  if (opt.likelihood_cell > 0.0) {
+    std::unordered_map<int64_t, int> per_cell;
+    std::vector<int64_t> key(prepared.size());
+    const double inv = 1.0 / opt.likelihood_cell;
+    for (std::size_t k = 0; k < prepared.size(); ++k) {
+      const int64_t ix = static_cast<int64_t>(std::floor(prepared[k].x * inv));
+      const int64_t iy = static_cast<int64_t>(std::floor(prepared[k].y * inv));
+      key[k] = (iy << 32) ^ (ix & 0xffffffffLL);
+      ++per_cell[key[k]];
+    }
+    for (std::size_t k = 0; k < prepared.size(); ++k)
+      prepared[k].weight = 1.f / static_cast<float>(per_cell[key[k]]);
+  }
+  {
+    double total = 0.0;
+    for (const PreparedPoint& pp : prepared) total += pp.weight;
+    if (opt.max_likelihood_points > 0 && total > opt.max_likelihood_points) {
+      const float scale = static_cast<float>(opt.max_likelihood_points / total);
+      for (PreparedPoint& pp : prepared) pp.weight *= scale;
+    }
   }
   // Pointers only after every Lookup: building a set may move the others' storage handles.
   double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
@@ -629,14 +723,14 @@ double GridTrackerImpl::WeighAndInsert(Particle& q, Vec2* hist, bool weigh,
     if (h.bin < 0) continue;
     const PreparedPoint& pp = prepared[i];
     const int kb = pp.start[h.bin], ke = pp.start[h.bin + 1];
-    prior += pp.prior[h.bin];
+    prior += pp.weight * pp.prior[h.bin];
     const int32_t base = ((h.iy - wy0) << S) + (h.ix - wx0);
     for (const AggregateEntry *k = pp.agg + kb, *e = pp.agg + ke; k != e; ++k) {
       const int32_t slot = base + k->slot;
       AggregateCell& c = win[slot];
       const uint32_t first = c.listed ^ 1u;  // branch-free: first touches are unpredictable
       c.listed = 1;
-      c.weight += k->weight;
+      c.weight += pp.weight * k->weight;
       c.increment += k->increment;
       out[used] = slot;
       used += first;
@@ -701,7 +795,7 @@ double GridTrackerImpl::LogLikelihood(const LogOddsGrid& m, const HitCell* hits)
         o += k->weight * lut[t->cells[((cy & (kTileSize - 1)) << kTileShift) | (cx & (kTileSize - 1))]];
       }
     }
-    sum_o += o - pp.prior[h.bin];
+    sum_o += pp.weight * (o - pp.prior[h.bin]);
   }
   // log p(Z | X, S) = sum_i alpha O(z_i) (Eq. 18, 19), up to the particle-independent prior.
   return opt.alpha * sum_o;
@@ -770,8 +864,9 @@ void GridTrackerImpl::UpdateOffset(Particle& q, Vec2* hist) const {
   if (!q.bb_valid) return;
   const Vec2 meas(0.5 * (q.bb_x0 + q.bb_x1 + 1) * opt.cell_size,
                   0.5 * (q.bb_y0 + q.bb_y1 + 1) * opt.cell_size);
-  q.length = (q.bb_x1 - q.bb_x0 + 1) * opt.cell_size;
   q.offset = PushMovingAverage(hist, opt.offset_window, &q.offset_head, &q.offset_count, meas);
+  const double cs = opt.cell_size;
+  q.pivot = PivotOf(q.offset, q.bb_x0 * cs, q.bb_y0 * cs, (q.bb_x1 + 1) * cs, (q.bb_y1 + 1) * cs, q.quarter);
 }
 
 void GridTrackerImpl::Initialize(const Vec2& mean, const std::vector<ScanPoint>& points,
@@ -797,7 +892,7 @@ void GridTrackerImpl::Initialize(const Vec2& mean, const std::vector<ScanPoint>&
     q.s.yaw_rate = opt.init_yaw_rate_sigma * rng.Gaussian();
     q.log_weight = -std::log(static_cast<double>(n));
   }
-  PreparePoints(points, pts, yaw0, Vec2::Zero());
+  PreparePoints(points, pts, yaw0, SweepMotion{Pose2{mean.x(), mean.y(), yaw0}, 0.0, 0.0});
   if (opt.shared_map) {
     shared = std::make_unique<ShapeMap>(opt);
     shared_hist.assign(static_cast<std::size_t>(opt.offset_window), Vec2::Zero());
@@ -821,9 +916,7 @@ GridTrackerImpl::BufferedScan GridTrackerImpl::Buffer(const std::vector<ScanPoin
   for (std::size_t k = 0; k < points.size(); ++k) {
     if (!pts[k].allFinite()) continue;
     const ScanPoint& sp = points[k];
-    Vec2 sensor = Vec2::Zero();
-    if (sp.sensor >= 0 && static_cast<std::size_t>(sp.sensor) < opt.vehicle_T_sensor.size())
-      sensor = opt.vehicle_T_sensor[sp.sensor].Translation();
+    const Vec2 sensor = SensorOrigin(sp.sensor);
     b.points.push_back(pts[k]);
     b.origins.push_back(CompensatePoint(sensor, sp.time, time, last_ego));
     b.ranges.push_back(sp.range > 0.0 && std::isfinite(sp.range) ? sp.range : (pts[k] - sensor).norm());
@@ -858,7 +951,8 @@ void GridTrackerImpl::InitializeFromWindow() {
   const double sigma_v = stt > 0.0 ? sigma_pos / std::sqrt(stt) : opt.init_speed_sigma;
   const double v0 = vel.norm();
   double yaw0 = std::atan2(vel.y(), vel.x());
-  if (v0 < opt.init_min_speed) {
+  const bool slow = v0 < opt.init_min_speed;
+  if (slow) {
     // Too slow for the motion to tell the heading: the long axis of the last scan's rectangle,
     // turned to the side of the (small) motion.
     BoxTrackerOptions fit_options;
@@ -885,6 +979,7 @@ void GridTrackerImpl::InitializeFromWindow() {
     q.s.y = anchor.y() + opt.init_position_sigma * rng.Gaussian();
     q.s.yaw = WrapAngle(yaw0 + yaw_sigma * rng.Gaussian());
     q.s.speed = v0 + speed_sigma * rng.Gaussian();
+    if (slow) q.quarter = i % 4;  // the heading: one of the rectangle's four sides
     q.s.yaw_rate = opt.init_yaw_rate_sigma * rng.Gaussian();
     q.log_weight = -std::log(static_cast<double>(n));
   }
@@ -960,18 +1055,18 @@ void GridTrackerImpl::UpdateSharedOffset() {
   const Vec2 meas(0.5 * (x0 + x1 + 1) * cs, 0.5 * (y0 + y1 + 1) * cs);
   const Vec2 c = PushMovingAverage(shared_hist.data(), opt.offset_window, &shared_head,
                                    &shared_count, meas);
-  const double length = (x1 - x0 + 1) * cs;
   for (Particle& q : particles) {
     q.offset = c;
-    q.length = length;
+    q.pivot = PivotOf(c, x0 * cs, y0 * cs, (x1 + 1) * cs, (y1 + 1) * cs, q.quarter);
   }
 }
 
 double GridTrackerImpl::SharedLogLikelihood(const Particle& q, HitCell* hits) const {
   const HitBox box = ComputeHits(q, hits);
   if (box.Empty()) return 0.0;
-  const LogOddsGrid& m = shared->grid();
-  const float* lut = prob_lut.data() - lo;  // P(m) by raw log-odds
+  const LogOddsGrid& m = shared->weigh_grid();
+  const float* lut = weigh_lut_base;  // occupancy of the weighed map by raw cell value
+  const bool counts_weigh = !count_lut.empty();  // unknown cells weigh 0, not 0.5
   double sum_o = 0.0;
   const std::size_t n = prepared.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -982,20 +1077,19 @@ double GridTrackerImpl::SharedLogLikelihood(const Particle& q, HitCell* hits) co
     for (const KernelEntry *k = pp.entries + pp.start[h.bin], *e = pp.entries + pp.start[h.bin + 1];
          k != e; ++k)
       o += k->weight * lut[m.Get(h.ix + k->dx, h.iy + k->dy)];  // Eq. (21)
-    sum_o += o - pp.prior[h.bin];
+    sum_o += pp.weight * (o - (counts_weigh ? 0.f : pp.prior[h.bin]));
   }
   return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
 }
 
 void GridTrackerImpl::UpdateShared() {
   const int n = static_cast<int>(particles.size());
-  const double pw = PointWeight();
   std::vector<double> logw(n);
   ForParticles(n, [&](int i) {
     thread_local std::vector<HitCell> hits;
     hits.resize(prepared.size());
     Particle& q = particles[i];
-    const double ll = pw * SharedLogLikelihood(q, hits.data());  // Eq. (23)
+    const double ll = SharedLogLikelihood(q, hits.data());  // Eq. (23)
     q.last_log_likelihood = ll;
     logw[i] = q.log_weight + ll;
   });
@@ -1082,7 +1176,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   const int n = static_cast<int>(particles.size());
   Vec2 velocity;
   const double yaw_ref = MeanYaw(&velocity);
-  PreparePoints(points, pts, yaw_ref, velocity);
+  PreparePoints(points, pts, yaw_ref, MeanMotion());
   if (opt.shared_map) {
     UpdateShared();
     return;
@@ -1092,12 +1186,6 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   // insert it right away (see WeighAndInsert: resampled children would insert the same hits).
   std::vector<double> logw(n);
   WeighAndInsertAll(true, logw.data());
-  const double pw = PointWeight();
-  if (pw != 1.0)
-    for (int i = 0; i < n; ++i) {
-      particles[i].last_log_likelihood *= pw;
-      logw[i] = particles[i].log_weight + particles[i].last_log_likelihood;
-    }
   const std::vector<double> w = NormalizeLogWeights(logw);
   last_ess = EffectiveSampleSize(w);
   ResampleIfNeeded(w);
@@ -1188,18 +1276,41 @@ TrackEstimate GridTrackerImpl::Estimate() const {
   // Weighted means; the yaw by circular statistics.
   Eigen::Matrix<double, 5, 1> mean = Eigen::Matrix<double, 5, 1>::Zero();
   Vec2 anchor = Vec2::Zero();
-  double sc = 0.0, ss = 0.0;
+  double sc = 0.0, ss = 0.0, mc = 0.0, ms = 0.0;
   std::vector<Eigen::Matrix<double, 5, 1>> ref(n);
   for (int i = 0; i < n; ++i) {
     const Particle& q = particles[i];
     const Vec2 cog = CenterOfGravity(q.s.Position(), q.s.yaw, q.offset);  // Eq. (2)
-    ref[i] << cog.x(), cog.y(), q.s.yaw, q.s.speed, q.s.yaw_rate;
+    const double heading = WrapAngle(q.s.yaw + q.quarter * (0.5 * M_PI));
+    ref[i] << cog.x(), cog.y(), heading, q.s.speed, q.s.yaw_rate;
     mean += w[i] * ref[i];
     anchor += w[i] * q.s.Position();
-    sc += w[i] * std::cos(q.s.yaw);
-    ss += w[i] * std::sin(q.s.yaw);
+    sc += w[i] * std::cos(heading);
+    ss += w[i] * std::sin(heading);
+    mc += w[i] * std::cos(q.s.yaw);
+    ms += w[i] * std::sin(q.s.yaw);
   }
   mean(2) = std::atan2(ss, sc);
+  const double map_yaw = std::atan2(ms, mc);  // the map frame's yaw (= the heading unless quarters)
+  {
+    // Heading of a slow object not yet decided between the sides of its rectangle: that of the
+    // side most of the weight is on (ties: the first, the rectangle's long axis), not the mean
+    // over all four.
+    double qw[4] = {0, 0, 0, 0};
+    for (int i = 0; i < n; ++i) qw[particles[i].quarter & 3] += w[i];
+    int best_q = 0;
+    for (int k = 1; k < 4; ++k)
+      if (qw[k] > qw[best_q] + 1e-12) best_q = k;
+    if (qw[best_q] < 1.0 - 1e-12) {
+      double bc = 0.0, bs = 0.0;
+      for (int i = 0; i < n; ++i)
+        if ((particles[i].quarter & 3) == best_q) {
+          bc += w[i] * std::cos(ref[i](2));
+          bs += w[i] * std::sin(ref[i](2));
+        }
+      mean(2) = std::atan2(bs, bc);
+    }
+  }
   Eigen::Matrix<double, 5, 5> cov = Eigen::Matrix<double, 5, 5>::Zero();
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix<double, 5, 1> r = ref[i] - mean;
@@ -1221,7 +1332,7 @@ TrackEstimate GridTrackerImpl::Estimate() const {
   Pose2 vehicle_T_map;
   const LogOddsGrid* m = nullptr;
   if (shared) {
-    vehicle_T_map = Pose2{anchor.x(), anchor.y(), e.yaw};
+    vehicle_T_map = Pose2{anchor.x(), anchor.y(), map_yaw};
     m = &shared->grid();
   } else {
     const Particle& best = particles[Best()];
@@ -1239,8 +1350,9 @@ TrackEstimate GridTrackerImpl::Estimate() const {
     e.box.yaw = WrapAngle(e.yaw);
   }
   // Velocity of the reference point: the pivot's (v along Psi) plus omega x (reference - pivot).
-  const double lever = opt.pivot_fraction * (shared ? particles.front().length : particles[Best()].length);
-  e.velocity += e.yaw_rate * lever * Vec2(-std::sin(e.yaw), std::cos(e.yaw));
+  const Particle& lead = shared ? particles.front() : particles[Best()];
+  const Vec2 lever = Rotate(lead.offset - lead.pivot, map_yaw);
+  e.velocity += e.yaw_rate * Vec2(-lever.y(), lever.x());
   return e;
 }
 
@@ -1264,10 +1376,19 @@ std::size_t GridTrackerImpl::MemoryBytes() const {
 
 // ---------------------------------------------------------------------------------------------
 
-GridTracker::GridTracker(const GridTrackerOptions& options, uint64_t seed, int track_id) {
+GridTracker::GridTracker(const GridTrackerOptions& options, uint64_t seed, int track_id)
+    : GridTracker(options, seed, track_id, {}) {}
+
+GridTracker::GridTracker(const GridTrackerOptions& options, uint64_t seed, int track_id,
+                         const std::vector<SensorInfo>& sensors) {
   const std::string err = options.Validate();
   if (!err.empty()) throw std::invalid_argument("grid tracker options: " + err);
+  for (const SensorInfo& s : sensors)
+    if (!s.vehicle_T_sensor.Translation().allFinite() || !std::isfinite(s.vehicle_T_sensor.yaw))
+      throw std::invalid_argument("grid tracker: sensor " + std::to_string(s.id) + " has a non-finite mount pose");
   impl_ = std::make_unique<GridTrackerImpl>(options, seed, track_id);
+  for (const SensorInfo& s : sensors)
+    if (s.id >= 0) impl_->sensor_origin[s.id] = s.vehicle_T_sensor.Translation();
 }
 GridTracker::~GridTracker() = default;
 GridTracker::GridTracker(GridTracker&&) noexcept = default;

@@ -101,6 +101,31 @@ void LogOddsGrid::CollectTiles(std::unordered_set<const GridTile*>& out) const {
     if (!t.IsZero()) out.insert(t.get());
 }
 
+void TraceCells(const Vec2& a, const Vec2& b, std::vector<std::pair<int, int>>* out) {
+  int ix = static_cast<int>(std::floor(a.x())), iy = static_cast<int>(std::floor(a.y()));
+  const int ex = static_cast<int>(std::floor(b.x())), ey = static_cast<int>(std::floor(b.y()));
+  const Vec2 d = b - a;
+  const int sx = d.x() > 0 ? 1 : -1, sy = d.y() > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  // Ray parameter (0..1) at the next vertical / horizontal cell border, and per cell step.
+  const double dtx = d.x() != 0.0 ? std::abs(1.0 / d.x()) : inf;
+  const double dty = d.y() != 0.0 ? std::abs(1.0 / d.y()) : inf;
+  double tx = d.x() != 0.0 ? ((sx > 0 ? ix + 1 - a.x() : a.x() - ix) * dtx) : inf;
+  double ty = d.y() != 0.0 ? ((sy > 0 ? iy + 1 - a.y() : a.y() - iy) * dty) : inf;
+  const int steps = std::abs(ex - ix) + std::abs(ey - iy);
+  out->emplace_back(ix, iy);
+  for (int k = 0; k < steps; ++k) {
+    if (tx < ty) {
+      ix += sx;
+      tx += dtx;
+    } else {
+      iy += sy;
+      ty += dty;
+    }
+    out->emplace_back(ix, iy);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 
 HitKernelBank::HitKernelBank(const HitKernelOptions& options) : options_(options) {}
@@ -111,10 +136,14 @@ void HitKernelBank::Clear() {
 }
 
 int HitKernelBank::Lookup(double ray_angle, double sigma_t) {
-  // The ellipse is symmetric under a half turn: quantize the direction over [0, pi).
-  double a = std::fmod(ray_angle, M_PI);
-  if (a < 0) a += M_PI;
-  int abin = static_cast<int>(std::lround(a / M_PI * kDirectionBins)) % kDirectionBins;
+  // The ellipse is symmetric under a half turn: quantize the direction over [0, pi) (over
+  // [0, 2 pi) with twice the bins when the kernel also holds the ray's crossed cells).
+  const bool full = options_.pass_length > 0.0 && options_.pass_weight > 0.0;
+  const double period = full ? 2.0 * M_PI : M_PI;
+  const int bins = full ? 2 * kDirectionBins : kDirectionBins;
+  double a = std::fmod(ray_angle, period);
+  if (a < 0) a += period;
+  int abin = static_cast<int>(std::lround(a / period * bins)) % bins;
   const double st_cells = std::max(0.0, sigma_t) / options_.cell_size;
   const int sbin = static_cast<int>(std::clamp(std::lround(st_cells * 20.0), 1L, 4000L));
   const int64_t key = static_cast<int64_t>(abin) * 10000 + sbin;
@@ -122,7 +151,7 @@ int HitKernelBank::Lookup(double ray_angle, double sigma_t) {
   if (it != index_.end()) return it->second;
   const int id = static_cast<int>(sets_.size());
   sets_.emplace_back();
-  Build(sets_.back(), abin * M_PI / kDirectionBins, sbin / 20.0 * options_.cell_size);
+  Build(sets_.back(), abin * period / bins, sbin / 20.0 * options_.cell_size);
   index_.emplace(key, id);
   return id;
 }
@@ -186,6 +215,32 @@ void HitKernelBank::Build(Set& set, double ray_angle, double sigma_t) const {
         for (std::size_t j = first; j < set.entries.size(); ++j)
           set.entries[j].weight = static_cast<float>(set.entries[j].weight / gsum);
         sum = 1.0;  // O(z) of the unknown map is 0.5
+      }
+      if (options_.pass_length > 0.0 && options_.pass_weight > 0.0) {
+        // The cells the ray crossed before the hit (sensor side), not already in the kernel.
+        std::vector<std::pair<int, int>> crossed;
+        const Vec2 hit(cx, cy), dir(c, s);
+        TraceCells(hit - dir * (options_.pass_margin / cs),
+                   hit - dir * ((options_.pass_margin + options_.pass_length) / cs), &crossed);
+        std::vector<std::pair<int, int>> cells;
+        for (const auto& cell : crossed) {
+          if (std::abs(cell.first) > 120 || std::abs(cell.second) > 120) break;
+          bool in_kernel = false;
+          for (std::size_t j = first; j < set.entries.size() && !in_kernel; ++j)
+            in_kernel = set.entries[j].dx == cell.first && set.entries[j].dy == cell.second;
+          if (!in_kernel && std::find(cells.begin(), cells.end(), cell) == cells.end()) cells.push_back(cell);
+        }
+        for (const auto& cell : cells) {
+          KernelEntry e;
+          e.dx = static_cast<int8_t>(cell.first);
+          e.dy = static_cast<int8_t>(cell.second);
+          e.offset = static_cast<int16_t>(cell.second * kTileSize + cell.first);
+          e.increment = 0;  // weighed only: the map's free space is inserted elsewhere
+          e.weight = static_cast<float>(-options_.pass_weight / static_cast<double>(cells.size()));
+          sum -= options_.pass_weight / static_cast<double>(cells.size());
+          set.entries.push_back(e);
+          set.reach = std::max({set.reach, std::abs(cell.first), std::abs(cell.second)});
+        }
       }
       set.prior[by * Q + bx] = static_cast<float>(0.5 * sum);
     }

@@ -49,11 +49,22 @@ void GridTrackerOptions::VisitFields(OptionVisitor& v) {
   v.Double("free_probability", free_probability, R::Open(0, 0.5), "inverse sensor model P(m|z) of a crossed cell");
   v.Double("free_margin", free_margin, R::Closed(0, 100), "m before the hit that get no free space");
   v.Double("free_length", free_length, R::Closed(0, 100), "m of ray before the margin that get free space");
+  v.Enum("likelihood_map", likelihood_map,
+         {{"occupancy", GridTrackerOptions::LikelihoodMap::kOccupancy},
+          {"hits", GridTrackerOptions::LikelihoodMap::kHits},
+          {"hit_counts", GridTrackerOptions::LikelihoodMap::kHitCounts}},
+         "shared map: weigh O(z) on P(m) (occupancy, Eq. 21), on the hits alone, or on log hit counts");
   v.Double("alpha", alpha, R::Above(0), "alpha of p(z|X,S) = exp(alpha O(z)) (Eq. 19; paper 0.01..0.05)");
   v.Bool("normalize_likelihood", normalize_likelihood,
          "O(z) of Eq. 21 as the kernel-weighted mean occupancy in [0, 1] (alpha per point)");
   v.Int("max_likelihood_points", max_likelihood_points, R::Closed(0, 1000000),
         "a scan with more hits weighs as this many (0 = every hit counts fully)");
+  v.Double("likelihood_cell", likelihood_cell, R::Closed(0, 100),
+           "m; each hit weighs 1/n of the n hits in its square of this size (0 = each counts once)");
+  v.Double("pass_length", pass_length, R::Closed(0, 10),
+           "m of the ray before each hit weighed negatively (a beam model; 0 = off)");
+  v.Double("pass_margin", pass_margin, R::Closed(0, 10), "m before the hit that this ray check leaves out");
+  v.Double("pass_weight", pass_weight, R::Closed(0, 100), "total weight of those crossed cells");
   v.Int("offset_window", offset_window, R::Closed(1, 1000), "L, moving-average length of the offset (Eq. 24)");
   v.Double("offset_threshold", offset_threshold, R::Open(0.5, 1),
            "P(m) above which cells span the offset's bounding box (Sec. IV-B2)");
@@ -61,10 +72,14 @@ void GridTrackerOptions::VisitFields(OptionVisitor& v) {
            "P(m) above which cells form the hull and box (Sec. V safety margin)");
   v.Double("accel_sigma", accel_sigma, R::AtLeast(0), "m/s^2, white acceleration noise (CTRV)");
   v.Double("yaw_accel_sigma", yaw_accel_sigma, R::AtLeast(0), "rad/s^2, white yaw-acceleration noise (CTRV)");
+  v.Double("jerk_sigma", jerk_sigma, R::AtLeast(0),
+           "m/s^3; > 0 gives each particle an acceleration state random-walking with this jerk (0 = CTRV)");
   v.Double("lateral_jerk_sigma", lateral_jerk_sigma, R::AtLeast(0),
            "m/s^3; > 0 caps the yaw-acceleration noise at this / v (0 = constant)");
-  v.Double("pivot_fraction", pivot_fraction, R::Closed(0, 0.5),
-           "CTRV point behind the centre of gravity, as a fraction of the box length (0 = cog)");
+  v.Double("pivot_fraction", pivot_fraction, R::Closed(0, 1),
+           "CTRV point this fraction of the length behind the box front (0 = cog, the paper)");
+  v.Double("pivot_min_length", pivot_min_length, R::Closed(0, 100),
+           "m; the length used for the pivot is at least this (partial views)");
   v.Double("init_position_sigma", init_position_sigma, R::AtLeast(0),
            "m, prior spread of the anchor around the mean point (Sec. V)");
   v.Double("init_yaw_sigma", init_yaw_sigma, R::AtLeast(0), "rad, prior spread of Psi around Psi0");
@@ -173,6 +188,8 @@ void TrackManagementOptions::VisitFields(OptionVisitor& v) {
   v.Int("confirm_hits", confirm_hits, R::AtLeast(1), "confirmed after this many sweeps with points ...");
   v.Int("confirm_window", confirm_window, R::AtLeast(1), "... within its first this many sweeps (>= confirm_hits)");
   v.Int("tentative_max_misses", tentative_max_misses, R::AtLeast(1), "consecutive misses that delete a tentative track");
+  v.Int("max_init_sweeps", max_init_sweeps, R::AtLeast(0),
+        "sweeps more a tentative track with enough hits may wait for its tracker's initialization");
   v.Double("max_coast_time", max_coast_time, R::Above(0), "s without points that delete a confirmed track");
   v.Double("fov_margin", fov_margin, R::AtLeast(0), "rad a missed track's reference must be inside some FOV");
   v.Double("range_margin", range_margin, R::AtLeast(0), "m beyond max_range that still counts as inside");
@@ -228,8 +245,12 @@ const std::vector<Setting>& PaperSettings() {
       {"grid.per_scan_updates", "false"},  // Eq. 17 per measurement
       {"grid.normalize_likelihood", "false"},  // Eq. 21 with P(m|z) as the weights
       {"grid.max_likelihood_points", "0"},     // Eq. 18: every point independent
+      {"grid.pass_length", "0"},      // Eq. 21: the hit's ellipse only
+      {"grid.likelihood_cell", "0"},  // Eq. 18: every point once
+      {"grid.likelihood_map", "occupancy"},  // Eq. 21: P(m) of the map
       {"grid.pivot_fraction", "0"},   // Sec. IV-A: CTRV at the centre of gravity
       {"grid.lateral_jerk_sigma", "0"},
+      {"grid.jerk_sigma", "0"},       // Sec. IV-A: CTRV, no acceleration state
   };
   return s;
 }

@@ -12,24 +12,6 @@
 namespace shapetrack::tracker {
 namespace {
 
-// The trackers that model the scanner geometry get the mount poses unless the caller set them.
-TrackerOptions WithSensors(TrackerOptions options, const std::vector<SensorInfo>& sensors) {
-  int max_id = -1;
-  for (const SensorInfo& s : sensors) max_id = std::max(max_id, s.id);
-  if (max_id < 0) return options;
-  if (options.box.sensor_origins.empty()) {
-    options.box.sensor_origins.assign(static_cast<std::size_t>(max_id + 1), Vec2::Zero());
-    for (const SensorInfo& s : sensors)
-      if (s.id >= 0) options.box.sensor_origins[static_cast<std::size_t>(s.id)] = s.vehicle_T_sensor.Translation();
-  }
-  if (options.grid.vehicle_T_sensor.empty()) {
-    options.grid.vehicle_T_sensor.assign(static_cast<std::size_t>(max_id + 1), Pose2{});
-    for (const SensorInfo& s : sensors)
-      if (s.id >= 0) options.grid.vehicle_T_sensor[static_cast<std::size_t>(s.id)] = s.vehicle_T_sensor;
-  }
-  return options;
-}
-
 TrackerFactory NamedFactory(const std::string& name, const TrackerOptions& options,
                             const std::vector<SensorInfo>& sensors) {
   const std::vector<std::string> names = TrackerNames();
@@ -38,10 +20,11 @@ TrackerFactory NamedFactory(const std::string& name, const TrackerOptions& optio
     for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown tracker '" + name + "' (known: " + known + ")");
   }
-  const TrackerOptions with = WithSensors(options, sensors);
-  const std::string problems = with.Validate();
+  const std::string problems = options.Validate();
   if (!problems.empty()) throw std::invalid_argument("tracker options: " + problems);
-  return [name, with](int track_id, uint64_t seed) { return MakeObjectTracker(name, with, seed, track_id); };
+  return [name, options, sensors](int track_id, uint64_t seed) {
+    return MakeObjectTracker(name, options, seed, track_id, sensors);
+  };
 }
 
 }  // namespace

@@ -17,6 +17,9 @@ HitKernelOptions KernelOptionsOf(const GridTrackerOptions& o) {
   k.kernel_sigmas = o.kernel_sigmas;
   k.hit_probability = o.hit_probability;
   k.normalize_weights = o.normalize_likelihood;
+  k.pass_margin = o.pass_margin;
+  k.pass_length = o.pass_length;
+  k.pass_weight = o.pass_weight;
   return k;
 }
 
@@ -79,37 +82,13 @@ MapShape ExtractShape(const LogOddsGrid& m, double cs, int16_t threshold_raw,
   return out;
 }
 
-void TraceCells(const Vec2& a, const Vec2& b, std::vector<std::pair<int, int>>* out) {
-  int ix = static_cast<int>(std::floor(a.x())), iy = static_cast<int>(std::floor(a.y()));
-  const int ex = static_cast<int>(std::floor(b.x())), ey = static_cast<int>(std::floor(b.y()));
-  const Vec2 d = b - a;
-  const int sx = d.x() > 0 ? 1 : -1, sy = d.y() > 0 ? 1 : -1;
-  const double inf = std::numeric_limits<double>::infinity();
-  // Ray parameter (0..1) at the next vertical / horizontal cell border, and per cell step.
-  const double dtx = d.x() != 0.0 ? std::abs(1.0 / d.x()) : inf;
-  const double dty = d.y() != 0.0 ? std::abs(1.0 / d.y()) : inf;
-  double tx = d.x() != 0.0 ? ((sx > 0 ? ix + 1 - a.x() : a.x() - ix) * dtx) : inf;
-  double ty = d.y() != 0.0 ? ((sy > 0 ? iy + 1 - a.y() : a.y() - iy) * dty) : inf;
-  const int steps = std::abs(ex - ix) + std::abs(ey - iy);
-  out->emplace_back(ix, iy);
-  for (int k = 0; k < steps; ++k) {
-    if (tx < ty) {
-      ix += sx;
-      tx += dtx;
-    } else {
-      iy += sy;
-      ty += dty;
-    }
-    out->emplace_back(ix, iy);
-  }
-}
-
 GridTrackerOptions MapModelOf(const GridTrackerOptions& o) {
   GridTrackerOptions m = o;
   if (!o.shared_map) {  // per-particle maps: the paper's one ellipse, per ray, no free space
     m.insert_sigmas = o.kernel_sigmas;
     m.per_scan_updates = false;
     m.free_space = false;
+    m.likelihood_map = GridTrackerOptions::LikelihoodMap::kOccupancy;
   }
   return m;
 }
@@ -117,12 +96,15 @@ GridTrackerOptions MapModelOf(const GridTrackerOptions& o) {
 ShapeMap::ShapeMap(const GridTrackerOptions& options, bool share_tiles)
     : opt_(MapModelOf(options)), grid_(share_tiles), kernels_([&] {
         HitKernelOptions k = KernelOptionsOf(options);
-        k.kernel_sigmas = MapModelOf(options).insert_sigmas;  // the cells a hit adds evidence to (Eq. 17)
+        k.kernel_sigmas = MapModelOf(options).insert_sigmas;
+        k.pass_length = 0.0;  // inserting: the map's free space is traced per ray instead  // the cells a hit adds evidence to (Eq. 17)
         return k;
       }()) {
   lo_ = static_cast<int16_t>(std::lround(options.log_odds_min * kLogOddsScale));
   hi_ = static_cast<int16_t>(std::lround(options.log_odds_max * kLogOddsScale));
   free_inc_ = RawLogOdds(options.free_probability);
+  if (opt_.likelihood_map == GridTrackerOptions::LikelihoodMap::kHits) weigh_ = &hits_;
+  if (opt_.likelihood_map == GridTrackerOptions::LikelihoodMap::kHitCounts) weigh_ = &counts_;
   hull_raw_ = static_cast<int16_t>(std::ceil(LogOdds(options.hull_threshold) * kLogOddsScale));
 }
 
@@ -140,6 +122,7 @@ void ShapeMap::Insert(const std::vector<MapRay>& rays) {
   // Kernel increments of every hit, summed per cell (the clamp then applies once per cell:
   // the order-independent reading of Eq. (17), as the grid tracker's aggregated update).
   std::unordered_map<int64_t, int32_t> hit_sum;
+  std::unordered_map<int64_t, int32_t> hit_count;  // hits whose own cell this is (kHitCounts)
   std::vector<std::pair<int, int>> hit_cells;  // first-touch order, for deterministic writes
   for (const MapRay& r : rays) {
     if (!FiniteRay(r)) continue;
@@ -147,6 +130,7 @@ void ShapeMap::Insert(const std::vector<MapRay>& rays) {
     const double range = r.range > 0.0 ? r.range : ray.norm();
     const int id = kernels_.Lookup(std::atan2(ray.y(), ray.x()), range * opt_.bearing_sigma);
     const CellHit h = LocateHit(r.hit.x() / cs, r.hit.y() / cs);
+    ++hit_count[CellKey(h.ix, h.iy)];
     for (const KernelEntry* k = kernels_.Begin(id, h.bx, h.by); k != kernels_.End(id, h.bx, h.by); ++k) {
       const int cx = h.ix + k->dx, cy = h.iy + k->dy;
       auto [it, fresh] = hit_sum.emplace(CellKey(cx, cy), 0);
@@ -187,6 +171,11 @@ void ShapeMap::Insert(const std::vector<MapRay>& rays) {
     const auto m = misses.find(key);
     const int32_t miss = m == misses.end() ? 0 : m->second;
     grid_.Add(c.first, c.second, hit_sum.at(key) + miss * free_inc_, lo_, hi_);
+    if (weigh_ == &hits_) hits_.Add(c.first, c.second, hit_sum.at(key), lo_, hi_);
+    if (weigh_ == &counts_) {
+      const auto n = hit_count.find(key);
+      if (n != hit_count.end()) counts_.Add(c.first, c.second, n->second, 0, kMaxHitCount);
+    }
   }
   for (const auto& c : free_cells) {
     const int64_t key = CellKey(c.first, c.second);

@@ -106,6 +106,7 @@ std::string TrackManagementOptions::Validate() const {
   c.AtLeast("confirm_window", confirm_window, 1);
   if (confirm_window < confirm_hits) c.e << "confirm_window: must be >= confirm_hits; ";
   c.AtLeast("tentative_max_misses", tentative_max_misses, 1);
+  c.AtLeast("max_init_sweeps", max_init_sweeps, 0);
   c.Positive("max_coast_time", max_coast_time);
   c.NonNegative("fov_margin", fov_margin);
   c.NonNegative("range_margin", range_margin);
@@ -587,7 +588,9 @@ std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& p
     if (!t.confirmed) {
       if (t.hits >= mg.confirm_hits && t.estimate.initialized) {
         t.confirmed = true;
-      } else if (t.sweeps >= mg.confirm_window || t.misses >= mg.tentative_max_misses) {
+      } else if (t.misses >= mg.tentative_max_misses ||
+                 (t.sweeps >= mg.confirm_window && t.hits < mg.confirm_hits) ||
+                 t.sweeps >= mg.confirm_window + mg.max_init_sweeps) {
         drop = true;
       }
     }

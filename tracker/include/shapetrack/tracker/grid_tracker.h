@@ -65,9 +65,15 @@ struct GridTrackerOptions {
   double free_probability = 0.4;    ///< inverse sensor model P(m | z) of a crossed cell, (0, 0.5)
   double free_margin = 0.3;         ///< m before the hit that get no free space (range noise)
   double free_length = 2.0;         ///< m of ray before the margin that get free space
-  /// Mount pose of scanner `i` (ScanPoint::sensor) in the vehicle frame, for the ray direction
-  /// of the ellipse. Sensors not listed are assumed at the vehicle origin.
-  std::vector<Pose2> vehicle_T_sensor;
+  /// What a shared map's particles are weighed against in O(z) (Eq. 21):
+  ///  kOccupancy: P(m) of the map, with its free space (the paper's Eq. 21);
+  ///  kHits: P(m) of the hits alone (the free space shapes only the extracted shapes);
+  ///  kHitCounts: log(1 + n) / log(1 + n_max) of the number n of hits each cell took: a density
+  ///    of the surface that never saturates, so O(z) peaks on a surface instead of being flat over
+  ///    its noise band (a saturated band, or one whose sensor side free space cleared, lets the
+  ///    pose slide; measured in docs/accuracy.md). Per-particle maps always use kOccupancy.
+  enum class LikelihoodMap { kOccupancy, kHits, kHitCounts };
+  LikelihoodMap likelihood_map = LikelihoodMap::kOccupancy;
   // --- likelihood (Eq. 18-21) ---
   double alpha = 0.03;              ///< p(z|X,S) = exp(alpha * O(z)) (Eq. 19)
   /// Divide each hit's kernel weights by their sum, so O(z) of Eq. (21) is the map's occupancy
@@ -76,6 +82,19 @@ struct GridTrackerOptions {
   /// Scans with more hits than this weigh as this many (alpha * this / n per hit): the hits of
   /// one scan are not independent (Eq. 18 assumes they are). 0 = every hit counts fully.
   int max_likelihood_points = 0;
+  /// m; > 0: each hit weighs 1/n, n = the hits of the scan in its square of this size (vehicle
+  /// frame), so every patch of surface counts once whatever its point density: the few returns
+  /// on a car's front or back, which fix its position along the road, are not outvoted by the
+  /// hundreds on its side, which do not (max_likelihood_points then caps the number of
+  /// patches). 0 = every hit counts once.
+  double likelihood_cell = 0.0;
+  /// m; > 0 weighs each hit also by the cells its ray crossed just before it (from pass_margin
+  /// back over pass_length), with total weight -pass_weight: a hit whose ray went through
+  /// occupied cells is unlikely (the ray's free space in the measurement model, a discrete beam
+  /// model). Without it O(z) is flat inside an occupied band and the estimate can slide into it.
+  double pass_length = 0.0;
+  double pass_margin = 0.1;         ///< m before the hit that the ray's check leaves out
+  double pass_weight = 0.5;         ///< total weight of the crossed cells (hit kernel: 1 normalized)
   // --- offset C (Sec. IV-B2, Eq. 24) ---
   int offset_window = 10;           ///< L, moving-average length of the offset
   double offset_threshold = 0.8;    ///< cells with P(m) above this span the offset's bounding box
@@ -83,14 +102,21 @@ struct GridTrackerOptions {
   double hull_threshold = 0.8;      ///< convex hull / box of cells with P(m) above this
   // --- process noise of the CTRV model (Sec. IV-A) ---
   double accel_sigma = 1.0;         ///< m/s^2, white acceleration noise
+  /// m/s^3; > 0 gives every particle an acceleration that random-walks with this jerk (a
+  /// constant-acceleration extension of the CTRV model, Eq. 3-12: a car pulling out or braking
+  /// is not lagged by a constant-speed model); 0 = CTRV as in the paper.
+  double jerk_sigma = 0.0;
   double yaw_accel_sigma = 1.0;     ///< rad/s^2, white yaw acceleration noise
   /// m/s^3; > 0 caps the yaw acceleration noise at lateral_jerk_sigma / v, so a fast car cannot
   /// swerve faster than a slow one (0 = the constant yaw_accel_sigma).
   double lateral_jerk_sigma = 0.0;
-  /// Where the CTRV motion (Eq. 2-12) is applied, on the object's long axis: the centre of
-  /// gravity moved back by this fraction of the occupied box length (0 = the centre of gravity,
-  /// as the paper; about 0.28 puts it on a car's rear axle, which turns without slip).
+  /// Where the CTRV motion (Eq. 2-12) is applied: 0 = the centre of gravity (the paper); > 0 =
+  /// on the object's long axis, this fraction of its length behind the front of the occupied box
+  /// (a car or bus turns without slip about its rear axle, about 0.75 of its length behind the
+  /// front). The length is at least pivot_min_length: a partial view (only the front face of an
+  /// oncoming car) does not put the pivot on the front.
   double pivot_fraction = 0.0;
+  double pivot_min_length = 4.5;    ///< m
   // --- two-step initialization (Sec. V): Gaussian prior around the anchor, v0, Psi0 ---
   double init_position_sigma = 0.1; ///< m, spread of the anchor around the mean point
   double init_yaw_sigma = 0.3;      ///< rad, spread of Psi around Psi0
@@ -126,6 +152,11 @@ class GridTracker : public ObjectTracker {
   /// Throws std::invalid_argument if options.Validate() is not empty. `seed` fully determines
   /// every random draw (per-particle streams), whatever options.num_threads.
   GridTracker(const GridTrackerOptions& options, uint64_t seed, int track_id);
+  /// `sensors`: the scanners' mount poses (SensorInfo::id = ScanPoint::sensor), for the ray of
+  /// each hit (its ellipse's direction, its free space). Points of unlisted sensors are taken
+  /// as seen from the vehicle origin.
+  GridTracker(const GridTrackerOptions& options, uint64_t seed, int track_id,
+              const std::vector<SensorInfo>& sensors);
   ~GridTracker() override;
   GridTracker(GridTracker&&) noexcept;
   GridTracker& operator=(GridTracker&&) noexcept;

@@ -18,6 +18,7 @@
 #include <memory>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "shapetrack/tracker/geometry.h"
@@ -173,6 +174,13 @@ struct HitKernelOptions {
   /// Weights of Eq. (21): false = P(m_j | z) itself (the paper); true = the ellipse's Gaussian
   /// g_j divided by its sum over the kernel, so O(z) is a weighted mean occupancy in [0, 1].
   bool normalize_weights = false;
+  /// The ray's own free space in the likelihood: the cells the ray crossed from `pass_margin` to
+  /// `pass_margin + pass_length` (m) before the hit are weighed with negative weights summing to
+  /// -pass_weight (O(z) of Eq. 21 then falls when the ray went through occupied cells: a
+  /// discrete beam model, p(z) ~ P(hit cell) * prod (1 - P(crossed cells))). 0 = off.
+  double pass_margin = 0.0;
+  double pass_length = 0.0;
+  double pass_weight = 0.0;
 };
 
 /// Precomputed kernels (lookup tables) of the inverse sensor model. A hit's uncertainty is a
@@ -233,6 +241,10 @@ class HitKernelBank {
   std::unordered_map<int64_t, int> index_;
   std::vector<Set> sets_;
 };
+
+/// Cells a segment from `a` to `b` (cell units) passes through, in order from a (2-D DDA,
+/// Amanatides & Woo); appended to `out` as (ix, iy).
+void TraceCells(const Vec2& a, const Vec2& b, std::vector<std::pair<int, int>>* out);
 
 /// Sub-cell position of a point given in cell units: base cell (floor) and bin in each axis.
 struct CellHit {

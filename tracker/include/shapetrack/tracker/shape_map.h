@@ -61,7 +61,12 @@ class ShapeMap {
   /// Adds one scan (Eq. 17; free space if enabled). Rays with non-finite values are skipped.
   void Insert(const std::vector<MapRay>& rays);
 
+  /// The occupancy: hits and (with free space) misses. The shapes come from it.
   const LogOddsGrid& grid() const { return grid_; }
+  /// What the particles are weighed against (likelihood_map): grid(), the hits alone (raw
+  /// log-odds as grid()), or the hit counts (raw value = number of hits, up to kMaxHitCount).
+  const LogOddsGrid& weigh_grid() const { return weigh_ == &grid_ ? grid_ : *weigh_; }
+  static constexpr int16_t kMaxHitCount = 32000;
   LogOddsGrid& mutable_grid() { return grid_; }
   HitKernelBank& kernels() { return kernels_; }
   /// Abstract shapes at `frame_T_map` with the options' hull threshold.
@@ -71,13 +76,13 @@ class ShapeMap {
  private:
   GridTrackerOptions opt_;
   LogOddsGrid grid_;
+  LogOddsGrid hits_;   ///< likelihood_map kHits: positive evidence only (log-odds)
+  LogOddsGrid counts_; ///< likelihood_map kHitCounts: hits per cell
+  const LogOddsGrid* weigh_ = &grid_;
   HitKernelBank kernels_;
   int16_t lo_ = 0, hi_ = 0, free_inc_ = 0, hull_raw_ = 0;
   int scans_ = 0;
 };
 
-/// Cells a segment from `a` to `b` (cell units) passes through, in order from a (2-D DDA,
-/// Amanatides & Woo); appended to `out` as (ix, iy).
-void TraceCells(const Vec2& a, const Vec2& b, std::vector<std::pair<int, int>>* out);
 
 }  // namespace shapetrack::tracker

@@ -73,6 +73,9 @@ struct TrackManagementOptions {
   int confirm_hits = 3;           ///< confirmed after this many sweeps with points ...
   int confirm_window = 5;         ///< ... within its first this many sweeps, else deleted
   int tentative_max_misses = 2;   ///< consecutive misses that delete an unconfirmed track
+  /// A tentative track with its confirm_hits whose tracker is still initializing (e.g. the grid
+  /// tracker's init_window) waits up to this many sweeps more before it is deleted.
+  int max_init_sweeps = 25;
   double max_coast_time = 1.5;    ///< s without points that delete a confirmed track
   /// rad; a missed track whose reference is not at least this far inside some scanner's FOV
   /// is deleted (it is leaving: a visible part near the edge would have given points).
