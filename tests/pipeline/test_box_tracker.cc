@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "shapetrack/tracker/box_tracker.h"
 #include "synthetic.h"
@@ -109,6 +110,77 @@ RunResult RunCar(double speed, double yaw_rate, double duration) {
   r.truth_center = w.CenterInVehicle(0, t);
   r.truth_yaw = WrapAngle(w.objects[0].At(t).yaw - w.WorldTVehicle(t).yaw);
   return r;
+}
+
+struct Step {
+  TrackEstimate estimate;
+  double truth_speed;
+  double truth_yaw;     ///< object heading in the vehicle frame of the estimate's time
+  Vec2 truth_center;    ///< in the vehicle frame of the estimate's time
+  int points;
+};
+
+// Runs one object of `w` through a box tracker (both front scanners, 25 Hz) and returns the
+// estimate after every update.
+std::vector<Step> RunScene(const testing::SyntheticWorld& w, double duration, bool origins,
+                           BoxTrackerOptions opt = BoxTrackerOptions{}) {
+  if (origins)
+    for (const SensorInfo& s : w.sensors) opt.sensor_origins.push_back(s.vehicle_T_sensor.Translation());
+  BoxTracker tracker(opt, 1);
+  std::mt19937_64 rng(17);
+  const double period = 0.04;
+  std::vector<Step> steps;
+  for (int i = 0; i * period < duration; ++i) {
+    const double t0 = i * period;
+    std::vector<ScanPoint> pts;
+    double tsum = 0.0;
+    for (int s = 0; s < static_cast<int>(w.sensors.size()); ++s) {
+      const Scan scan = w.Sweep(s, t0, period, rng, nullptr);
+      for (const ScanPoint& p : scan.points) {
+        pts.push_back(p);
+        tsum += p.time;
+      }
+    }
+    const double t = pts.empty() ? t0 + period / 2 : tsum / pts.size();
+    tracker.Predict(t, w.Ego(t0, t0 + period));
+    tracker.Update(pts);
+    Step st;
+    st.estimate = tracker.Estimate();
+    st.truth_speed = w.objects[0].speed;
+    st.truth_yaw = WrapAngle(w.objects[0].At(st.estimate.time).yaw - w.WorldTVehicle(st.estimate.time).yaw);
+    st.truth_center = w.CenterInVehicle(0, st.estimate.time);
+    st.points = static_cast<int>(pts.size());
+    steps.push_back(st);
+  }
+  return steps;
+}
+
+// The ego (15 m/s) overtakes a car (10 m/s) in the left lane. While it passes, the left
+// scanner's FOV limit cuts the car: first its rear, then ever more of its side is outside the
+// FOV, and the visible part's rear end moves forward with the ego, not with the car. The
+// scanner-facing edge (the rear) is then no object edge: a center anchored at it moves at the
+// ego's speed. The front end still is the car's.
+TEST(BoxTracker, OvertakenCarCutByTheFovKeepsItsSpeed) {
+  for (bool origins : {false, true}) {
+    testing::SyntheticWorld w;
+    w.sensors = testing::FrontScanners();
+    w.ego_speed = 15.0;
+    testing::SyntheticObject car;
+    car.world_T_start = Pose2{22.0, 3.5, 0.0};
+    car.speed = 10.0;
+    w.objects = {car};
+    const std::vector<Step> steps = RunScene(w, 6.0, origins);
+    double worst = 0.0, worst_t = 0.0;
+    int scored = 0;
+    for (const Step& s : steps) {
+      if (!s.estimate.initialized || s.points < 6) continue;
+      ++scored;
+      const double err = std::abs(s.estimate.speed - s.truth_speed);
+      if (err > worst) worst = err, worst_t = s.estimate.time;
+    }
+    EXPECT_GT(scored, 50);
+    EXPECT_LT(worst, 1.0) << "sensor origins " << origins << ": worst speed error at t = " << worst_t;
+  }
 }
 
 TEST(BoxTracker, TracksStraightCarSpeedHeadingAndExtent) {

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -69,6 +70,49 @@ double NearestAxisHeading(double theta, double reference, int* k_out) {
   return best;
 }
 
+// The measured box seen along one box axis: its two edges (the points' extent, at least
+// min_extent wide), and the scanner's coordinate on that axis.
+struct AxisView {
+  double lo = 0.0, hi = 0.0, origin = 0.0;
+};
+
+// The points' extent along `axis` (unit vector) and the scanner origin's coordinate on it.
+AxisView ViewAlong(const std::vector<Vec2>& points, const Vec2& axis, const Vec2& origin,
+                   double min_extent) {
+  AxisView v;
+  v.lo = 1e300;
+  v.hi = -1e300;
+  for (const Vec2& p : points) {
+    v.lo = std::min(v.lo, p.dot(axis));
+    v.hi = std::max(v.hi, p.dot(axis));
+  }
+  if (v.hi - v.lo < min_extent) {
+    const double mid = 0.5 * (v.lo + v.hi);
+    v.lo = mid - 0.5 * min_extent;
+    v.hi = mid + 0.5 * min_extent;
+  }
+  v.origin = origin.dot(axis);
+  return v;
+}
+
+// If the scanner looks at the box from one side of this axis, the edge facing it is seen and
+// the far edge may be hidden behind the object: keep the near edge.
+BoxAnchor FacingAnchor(const AxisView& v) {
+  if (v.origin <= v.lo) return BoxAnchor::kLow;
+  if (v.origin >= v.hi) return BoxAnchor::kHigh;
+  return BoxAnchor::kMid;
+}
+
+// The center coordinate on this axis of a box of `extent` anchored at `anchor`.
+double AnchoredCenter(const AxisView& v, BoxAnchor anchor, double extent) {
+  switch (anchor) {
+    case BoxAnchor::kLow: return v.lo + 0.5 * extent;
+    case BoxAnchor::kHigh: return v.hi - 0.5 * extent;
+    case BoxAnchor::kMid: break;
+  }
+  return 0.5 * (v.lo + v.hi);
+}
+
 }  // namespace
 
 std::string BoxTrackerOptions::Validate() const {
@@ -98,6 +142,11 @@ std::string BoxTrackerOptions::Validate() const {
   if (!(min_init_speed >= 0.0) || !std::isfinite(min_init_speed)) e << "min_init_speed: must be >= 0; ";
   if (!(extent_grow > 0.0 && extent_grow <= 1.0)) e << "extent_grow: must be in (0, 1]; ";
   if (!(extent_shrink >= 0.0 && extent_shrink <= 1.0)) e << "extent_shrink: must be in [0, 1]; ";
+  if (!(anchor_tolerance >= 0.0) || !std::isfinite(anchor_tolerance))
+    e << "anchor_tolerance: must be a finite number >= 0; ";
+  if (!(anchor_rate_tolerance >= 0.0) || !std::isfinite(anchor_rate_tolerance))
+    e << "anchor_rate_tolerance: must be a finite number >= 0; ";
+  if (!(edge_rate_smoothing > 0.0 && edge_rate_smoothing <= 1.0)) e << "edge_rate_smoothing: must be in (0, 1]; ";
   for (std::size_t i = 0; i < sensor_origins.size(); ++i)
     if (!sensor_origins[i].allFinite()) e << "sensor_origins[" << i << "]: must be finite; ";
   return Join(e);
@@ -227,9 +276,7 @@ std::vector<Vec2> BoxTracker::CompensatedPoints(const std::vector<ScanPoint>& po
   return out;
 }
 
-Vec2 BoxTracker::MeasuredCenter(const LShapeFit& fit, double yaw, double length, double width,
-                                const std::vector<ScanPoint>& points) const {
-  if (!options_.anchor_corner) return fit.box.center;
+Vec2 BoxTracker::ScannerOrigin(const std::vector<ScanPoint>& points) const {
   // The scanner that saw most of the points.
   std::map<int, int> votes;
   for (const ScanPoint& p : points) ++votes[p.sensor];
@@ -239,27 +286,9 @@ Vec2 BoxTracker::MeasuredCenter(const LShapeFit& fit, double yaw, double length,
       best = count;
       sensor = id;
     }
-  const Vec2 origin = sensor >= 0 && sensor < static_cast<int>(options_.sensor_origins.size())
-                          ? options_.sensor_origins[static_cast<std::size_t>(sensor)]
-                          : Vec2::Zero();
-  const Vec2 h(std::cos(yaw), std::sin(yaw)), nrm(-std::sin(yaw), std::cos(yaw));
-  double a_min = 1e300, a_max = -1e300, b_min = 1e300, b_max = -1e300;
-  for (const Vec2& c : BoxCorners(fit.box)) {
-    a_min = std::min(a_min, c.dot(h));
-    a_max = std::max(a_max, c.dot(h));
-    b_min = std::min(b_min, c.dot(nrm));
-    b_max = std::max(b_max, c.dot(nrm));
-  }
-  // Per axis: if the scanner looks at the box from one side, the edge facing it is seen and the
-  // far edge may be hidden: keep the near edge and extend the filtered extent away from it.
-  auto anchored = [](double lo, double hi, double o, double extent) {
-    if (o <= lo) return lo + 0.5 * extent;
-    if (o >= hi) return hi - 0.5 * extent;
-    return 0.5 * (lo + hi);
-  };
-  const double a = anchored(a_min, a_max, origin.dot(h), length);
-  const double b = anchored(b_min, b_max, origin.dot(nrm), width);
-  return a * h + b * nrm;
+  return sensor >= 0 && sensor < static_cast<int>(options_.sensor_origins.size())
+             ? options_.sensor_origins[static_cast<std::size_t>(sensor)]
+             : Vec2::Zero();
 }
 
 void BoxTracker::Update(const std::vector<ScanPoint>& input) {
@@ -343,7 +372,14 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     const bool first_along = std::abs(std::sin(first_box_.yaw - psi0)) < std::sqrt(0.5);
     length_ = std::max(lm, first_along ? first_box_.length : first_box_.width);
     width_ = std::max(wm, first_along ? first_box_.width : first_box_.length);
-    const Vec2 c = MeasuredCenter(fit, psi0, length_, width_, points);
+    const Vec2 h(std::cos(psi0), std::sin(psi0)), nrm(-h.y(), h.x());
+    const Vec2 origin = ScannerOrigin(points);
+    const AxisView along = ViewAlong(pts, h, origin, options_.min_extent);
+    const AxisView across = ViewAlong(pts, nrm, origin, options_.min_extent);
+    anchor_ = {FacingAnchor(along), FacingAnchor(across)};
+    const Vec2 c = options_.anchor_corner
+                       ? AnchoredCenter(along, anchor_[0], length_) * h + AnchoredCenter(across, anchor_[1], width_) * nrm
+                       : fit.box.center;
     x_ << c.x(), c.y(), psi0, v0, 0.0;
     P_.setZero();
     P_(0, 0) = P_(1, 1) = options_.center_sigma * options_.center_sigma;
@@ -351,6 +387,8 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     P_(3, 3) = options_.init_speed_sigma * options_.init_speed_sigma;
     P_(4, 4) = options_.init_yaw_rate_sigma * options_.init_yaw_rate_sigma;
     stage_ = 2;
+    edge_rate_.fill(0.0);
+    StoreEdges(pts);
     return;
   }
 
@@ -359,13 +397,23 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
   const double yaw_meas = NearestAxisHeading(fit.box.yaw, x_(2), &k);
   const double lm = (k % 2 == 0) ? fit.box.length : fit.box.width;
   const double wm = (k % 2 == 0) ? fit.box.width : fit.box.length;
+  const Vec2 origin = ScannerOrigin(points);
+  ChooseAnchors(pts, origin);
+  // The measured box in the axes of the measured heading, anchored per axis at the chosen edge.
+  const Vec2 u(std::cos(yaw_meas), std::sin(yaw_meas)), n(-u.y(), u.x());
+  const AxisView along = ViewAlong(pts, u, origin, options_.min_extent);
+  const AxisView across = ViewAlong(pts, n, origin, options_.min_extent);
+  auto center = [&](double length, double width) -> Vec2 {
+    if (!options_.anchor_corner) return fit.box.center;
+    return AnchoredCenter(along, anchor_[0], length) * u + AnchoredCenter(across, anchor_[1], width) * n;
+  };
   const double old_length = length_, old_width = width_;
   length_ += (lm > length_ ? options_.extent_grow : options_.extent_shrink) * (lm - length_);
   width_ += (wm > width_ ? options_.extent_grow : options_.extent_shrink) * (wm - width_);
-  const Vec2 c = MeasuredCenter(fit, yaw_meas, length_, width_, points);
+  const Vec2 c = center(length_, width_);
   // A revised extent moves the anchored center without any motion of the object: move the
   // state's center with it, so shape revisions never show up as velocity.
-  const Vec2 shift = c - MeasuredCenter(fit, yaw_meas, old_length, old_width, points);
+  const Vec2 shift = c - center(old_length, old_width);
   x_(0) += shift.x();
   x_(1) += shift.y();
 
@@ -398,6 +446,65 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     Cov j = Cov::Identity();
     j(3, 3) = -1.0;
     P_ = j * P_ * j.transpose();
+    // The heading axes turned round: each axis's low edge is now its high edge.
+    for (int a = 0; a < 2; ++a) {
+      std::swap(edge_rate_[2 * a], edge_rate_[2 * a + 1]);
+      edge_rate_[2 * a] = -edge_rate_[2 * a];
+      edge_rate_[2 * a + 1] = -edge_rate_[2 * a + 1];
+      if (anchor_[a] != BoxAnchor::kMid)
+        anchor_[a] = anchor_[a] == BoxAnchor::kLow ? BoxAnchor::kHigh : BoxAnchor::kLow;
+    }
+  }
+  StoreEdges(pts);
+}
+
+std::array<double, 4> BoxTracker::EdgesFromCenter(const std::vector<Vec2>& pts) const {
+  // The points' extent along the state's heading axes, relative to the state's center.
+  const Vec2 u(std::cos(x_(2)), std::sin(x_(2))), n(-u.y(), u.x());
+  const Vec2 c(x_(0), x_(1));
+  const AxisView along = ViewAlong(pts, u, Vec2::Zero(), options_.min_extent);
+  const AxisView across = ViewAlong(pts, n, Vec2::Zero(), options_.min_extent);
+  return {along.lo - c.dot(u), along.hi - c.dot(u), across.lo - c.dot(n), across.hi - c.dot(n)};
+}
+
+void BoxTracker::StoreEdges(const std::vector<Vec2>& pts) {
+  edges_ = EdgesFromCenter(pts);
+  edges_time_ = time_;
+  has_edges_ = true;
+}
+
+void BoxTracker::ChooseAnchors(const std::vector<Vec2>& pts, const Vec2& origin) {
+  // Edge rates: how fast each edge of the points moved on the object since the last update,
+  // i.e. its displacement minus the predicted motion of the object (x_ is the prediction here,
+  // edges_ the edges relative to the previous posterior). An object edge stays put on the
+  // object; a cut by the FOV limit or an occluder moves with the ego or the occluder. The
+  // posterior's own correction cancels: it is in both the stored edges and the prediction.
+  if (has_edges_ && time_ > edges_time_) {
+    const std::array<double, 4> now = EdgesFromCenter(pts);
+    const double dt = time_ - edges_time_;
+    for (int i = 0; i < 4; ++i)
+      edge_rate_[i] += options_.edge_rate_smoothing * ((now[i] - edges_[i]) / dt - edge_rate_[i]);
+  }
+  const Vec2 u(std::cos(x_(2)), std::sin(x_(2))), n(-u.y(), u.x());
+  const AxisView views[2] = {ViewAlong(pts, u, origin, options_.min_extent),
+                             ViewAlong(pts, n, origin, options_.min_extent)};
+  const double extents[2] = {length_, width_};
+  for (int a = 0; a < 2; ++a) {
+    const AxisView& v = views[a];
+    const BoxAnchor facing = FacingAnchor(v);
+    BoxAnchor& anchor = anchor_[a];
+    // Back to the edge facing the scanner once it gives the same center as the current anchor
+    // (the whole extent is in view again).
+    if (anchor != facing &&
+        std::abs(AnchoredCenter(v, facing, extents[a]) - AnchoredCenter(v, anchor, extents[a])) <=
+            options_.anchor_tolerance)
+      anchor = facing;
+    // Leave an edge that moves on the object for the other one.
+    const double rate_lo = std::abs(edge_rate_[2 * a]), rate_hi = std::abs(edge_rate_[2 * a + 1]);
+    if (anchor != BoxAnchor::kHigh && rate_lo > rate_hi + options_.anchor_rate_tolerance)
+      anchor = BoxAnchor::kHigh;
+    else if (anchor != BoxAnchor::kLow && rate_hi > rate_lo + options_.anchor_rate_tolerance)
+      anchor = BoxAnchor::kLow;
   }
 }
 

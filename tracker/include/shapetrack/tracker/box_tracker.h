@@ -19,6 +19,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -54,12 +55,23 @@ struct BoxTrackerOptions {
   double extent_grow = 0.3;        ///< 0..1: weight of a larger measured extent
   double extent_shrink = 0.005;    ///< 0..1: weight of a smaller measured extent
   bool anchor_corner = true;       ///< re-anchor the center at the corner nearest the scanner
+  /// m/s; per box axis the center is anchored at an edge that stays put on the object: the
+  /// anchor leaves an edge that moves on the object this much faster than the other edge (a cut
+  /// by the FOV limit or an occluder, not an object edge) for the other one.
+  double anchor_rate_tolerance = 1.5;
+  double edge_rate_smoothing = 0.5;  ///< (0, 1]: weight of the latest edge rate (exponential mean)
+  /// m; the anchor returns to the edge facing the scanner once both give centers this close.
+  double anchor_tolerance = 0.3;
   /// Scanner origins (ScanPoint::sensor index) in the vehicle frame, for the nearest corner.
   /// Sensors not listed are assumed at the vehicle origin.
   std::vector<Vec2> sensor_origins;
 
   std::string Validate() const;
 };
+
+/// Which edge of the measured box anchors the measured center along one box axis: the low or
+/// high edge (the center is that edge plus half the filtered extent) or the middle.
+enum class BoxAnchor { kLow, kHigh, kMid };
 
 /// Result of one rectangle fit.
 struct LShapeFit {
@@ -90,8 +102,14 @@ class BoxTracker : public ObjectTracker {
 
  private:
   std::vector<Vec2> CompensatedPoints(const std::vector<ScanPoint>& points) const;
-  Vec2 MeasuredCenter(const LShapeFit& fit, double yaw, double length, double width,
-                      const std::vector<ScanPoint>& points) const;
+  /// Origin (vehicle frame) of the scanner that saw most of `points`.
+  Vec2 ScannerOrigin(const std::vector<ScanPoint>& points) const;
+  /// Edges of `pts` along the state's heading axes relative to its center: along lo, hi,
+  /// across lo, hi.
+  std::array<double, 4> EdgesFromCenter(const std::vector<Vec2>& pts) const;
+  void StoreEdges(const std::vector<Vec2>& pts);
+  /// Updates the edge rates against the predicted state and chooses anchor_.
+  void ChooseAnchors(const std::vector<Vec2>& pts, const Vec2& origin);
 
   BoxTrackerOptions options_;
   int track_id_;
@@ -107,6 +125,13 @@ class BoxTracker : public ObjectTracker {
   Vec2 first_center_ = Vec2::Zero();
   OrientedBox first_box_;
   int num_points_ = 0;
+  // Anchoring (see ChooseAnchors): per axis (along, across) the anchor edge; per edge (along
+  // lo, hi, across lo, hi) its position relative to the center at the last update and its rate.
+  std::array<BoxAnchor, 2> anchor_{BoxAnchor::kMid, BoxAnchor::kMid};
+  std::array<double, 4> edges_{};
+  std::array<double, 4> edge_rate_{};
+  double edges_time_ = 0.0;
+  bool has_edges_ = false;
 };
 
 }  // namespace shapetrack::tracker
