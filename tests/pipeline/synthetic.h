@@ -3,6 +3,7 @@
 // (never inside it), exactly as the simulator keeps truth apart.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <optional>
@@ -21,9 +22,11 @@ struct SyntheticObject {
   Pose2 world_T_start;   ///< center pose at t = 0
   double speed = 0.0;    ///< m/s over ground along yaw
   double yaw_rate = 0.0; ///< rad/s
+  double start = 0.0;    ///< s; stands at world_T_start until then, then moves
   double appear = -1e9, disappear = 1e9;
 
-  Pose2 At(double t) const { return world_T_start * CtrvDelta(speed, yaw_rate, t); }
+  Pose2 At(double t) const { return world_T_start * CtrvDelta(speed, yaw_rate, std::max(0.0, t - start)); }
+  double SpeedAt(double t) const { return t >= start ? speed : 0.0; }
   bool Present(double t) const { return t >= appear && t < disappear; }
 };
 

@@ -146,7 +146,7 @@ std::vector<Step> RunScene(const testing::SyntheticWorld& w, double duration, bo
     tracker.Update(pts);
     Step st;
     st.estimate = tracker.Estimate();
-    st.truth_speed = w.objects[0].speed;
+    st.truth_speed = w.objects[0].SpeedAt(st.estimate.time);
     st.truth_yaw = WrapAngle(w.objects[0].At(st.estimate.time).yaw - w.WorldTVehicle(st.estimate.time).yaw);
     st.truth_center = w.CenterInVehicle(0, st.estimate.time);
     st.points = static_cast<int>(pts.size());
@@ -180,6 +180,60 @@ TEST(BoxTracker, OvertakenCarCutByTheFovKeepsItsSpeed) {
     }
     EXPECT_GT(scored, 50);
     EXPECT_LT(worst, 1.0) << "sensor origins " << origins << ": worst speed error at t = " << worst_t;
+  }
+}
+
+// A car stopped 15 m ahead in the ego's lane (the ego stopped too, at a traffic light) shows
+// only its rear face: the box's long side is the face, so the heading of a standing car is
+// taken across the lane. When it drives off, its center moves along what the track thinks is
+// its lateral axis, which no speed along the heading can explain (the EKF's d position / d Psi
+// vanishes at v = 0): the heading has to be re-seated from the motion.
+TEST(BoxTracker, CarDrivingOffFromAStopAheadGetsItsHeading) {
+  for (bool origins : {false, true}) {
+    testing::SyntheticWorld w;
+    w.sensors = testing::FrontScanners();
+    testing::SyntheticObject car;
+    car.world_T_start = Pose2{18.0, 0.0, 0.0};
+    car.speed = 5.0;
+    car.start = 1.0;
+    w.objects = {car};
+    const std::vector<Step> steps = RunScene(w, 4.0, origins);
+    double worst_yaw = 0.0, worst_speed = 0.0;
+    for (const Step& s : steps) {
+      if (s.estimate.time < 2.5) continue;  // 1.5 s to see it drive off
+      ASSERT_TRUE(s.estimate.initialized);
+      worst_yaw = std::max(worst_yaw, std::abs(WrapAngle(s.estimate.yaw - s.truth_yaw)));
+      worst_speed = std::max(worst_speed, std::abs(s.estimate.speed - s.truth_speed));
+    }
+    EXPECT_LT(worst_yaw, 0.1) << "sensor origins " << origins;
+    EXPECT_LT(worst_speed, 1.0) << "sensor origins " << origins;
+  }
+}
+
+// An oncoming car 70 m ahead in the next lane, seen front-on through 0.1 m range noise: the
+// front face is a thin noisy strip whose fitted axis is arbitrary from scan to scan. Snapped to
+// the nearest box axis, the 0.1 s course of the initialization can start the track up to
+// 45 deg off, and from there the nearest of the four box axes is the wrong one.
+TEST(BoxTracker, OncomingCarSeenFrontOnKeepsItsHeading) {
+  for (int run = 0; run < 10; ++run) {
+    testing::SyntheticWorld w;
+    w.sensors = testing::FrontScanners();
+    w.range_sigma = 0.1;
+    w.ego_speed = 10.0;
+    testing::SyntheticObject car;
+    car.world_T_start = Pose2{70.0 + 3.0 * run, 3.5, M_PI};
+    car.speed = 15.0;
+    w.objects = {car};
+    const std::vector<Step> steps = RunScene(w, 2.0, true);
+    double worst = 0.0, worst_speed = 0.0;
+    for (const Step& s : steps) {
+      if (s.estimate.time < 1.0) continue;  // 0.9 s to settle after the initialization
+      ASSERT_TRUE(s.estimate.initialized);
+      worst = std::max(worst, std::abs(WrapAngle(s.estimate.yaw - s.truth_yaw)));
+      worst_speed = std::max(worst_speed, std::abs(s.estimate.speed - s.truth_speed));
+    }
+    EXPECT_LT(worst, 0.15) << "run " << run;
+    EXPECT_LT(worst_speed, 1.0) << "run " << run;
   }
 }
 

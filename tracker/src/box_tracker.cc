@@ -147,6 +147,11 @@ std::string BoxTrackerOptions::Validate() const {
   if (!(anchor_rate_tolerance >= 0.0) || !std::isfinite(anchor_rate_tolerance))
     e << "anchor_rate_tolerance: must be a finite number >= 0; ";
   if (!(edge_rate_smoothing > 0.0 && edge_rate_smoothing <= 1.0)) e << "edge_rate_smoothing: must be in (0, 1]; ";
+  if (!(init_axis_tolerance >= 0.0 && init_axis_tolerance <= M_PI / 4.0))
+    e << "init_axis_tolerance: must be in [0, pi/4]; ";
+  if (!(yaw_gate > 0.0)) e << "yaw_gate: must be a positive number (inf: no gate); ";
+  if (!(reseat_speed > 0.0)) e << "reseat_speed: must be a positive number (inf: never); ";
+  if (!(reseat_margin >= 0.0 && reseat_margin < M_PI / 4.0)) e << "reseat_margin: must be in [0, pi/4); ";
   for (std::size_t i = 0; i < sensor_origins.size(); ++i)
     if (!sensor_origins[i].allFinite()) e << "sensor_origins[" << i << "]: must be finite; ";
   return Join(e);
@@ -265,6 +270,23 @@ void BoxTracker::Predict(double t, const EgoMotion& ego) {
   Cov j = Cov::Identity();
   j.topLeftCorner<2, 2>() = new_T_old.Rotation();
   P_ = j * P_ * j.transpose();
+  // The course filter: constant velocity over ground with the same acceleration noise, then
+  // into the new vehicle frame (position moved, velocity rotated).
+  Eigen::Matrix4d fc = Eigen::Matrix4d::Identity();
+  fc(0, 2) = fc(1, 3) = dt;
+  Eigen::Matrix<double, 4, 2> gc = Eigen::Matrix<double, 4, 2>::Zero();
+  gc(0, 0) = gc(1, 1) = 0.5 * dt * dt;
+  gc(2, 0) = gc(3, 1) = dt;
+  course_ = fc * course_;
+  course_cov_ = fc * course_cov_ * fc.transpose() +
+                options_.accel_sigma * options_.accel_sigma * gc * gc.transpose();
+  const Vec2 cp = new_T_old * Vec2(course_(0), course_(1));
+  const Vec2 cv = new_T_old.Rotation() * Vec2(course_(2), course_(3));
+  course_ << cp.x(), cp.y(), cv.x(), cv.y();
+  Eigen::Matrix4d jc = Eigen::Matrix4d::Zero();
+  jc.topLeftCorner<2, 2>() = new_T_old.Rotation();
+  jc.bottomRightCorner<2, 2>() = new_T_old.Rotation();
+  course_cov_ = jc * course_cov_ * jc.transpose();
 }
 
 std::vector<Vec2> BoxTracker::CompensatedPoints(const std::vector<ScanPoint>& points) const {
@@ -339,23 +361,30 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     if (dt < options_.init_baseline) return;  // wait for a longer baseline
     // Step 2: v0 and Psi0 from the displacement of the box center.
     const Vec2 d = fit.box.center - first_center_;
-    const double moved_speed = d.norm() / dt;
     double psi0;
     double v0;
-    int k = 0;
-    if (moved_speed >= options_.min_init_speed) {
-      // Along each box axis the center can shift by half the change of the visible extent
-      // without any motion (a partly seen face grows or shrinks): the heading is the axis whose
-      // displacement exceeds that the most (the aperture problem of a single face).
-      const Vec2 e1(std::cos(fit.box.yaw), std::sin(fit.box.yaw)), e2(-e1.y(), e1.x());
-      const Vec2 f1(std::cos(first_box_.yaw), std::sin(first_box_.yaw));
-      const bool same = std::abs(f1.dot(e1)) >= std::sqrt(0.5);  // first box axes vs e1/e2
-      const double first_e1 = same ? first_box_.length : first_box_.width;
-      const double first_e2 = same ? first_box_.width : first_box_.length;
-      const double ev1 = std::abs(d.dot(e1)) - 0.5 * std::abs(fit.box.length - first_e1);
-      const double ev2 = std::abs(d.dot(e2)) - 0.5 * std::abs(fit.box.width - first_e2);
-      const Vec2 axis = ev1 >= ev2 ? (d.dot(e1) >= 0.0 ? e1 : Vec2(-e1)) : (d.dot(e2) >= 0.0 ? e2 : Vec2(-e2));
-      psi0 = NearestAxisHeading(fit.box.yaw, std::atan2(axis.y(), axis.x()), &k);
+    // Along each fitted box axis the center can shift by half the change of the visible extent
+    // without any motion (a partly seen face grows or shrinks, the aperture problem of a single
+    // face): the course is that of the displacement beyond it.
+    const Vec2 e1(std::cos(fit.box.yaw), std::sin(fit.box.yaw)), e2(-e1.y(), e1.x());
+    const Vec2 f1(std::cos(first_box_.yaw), std::sin(first_box_.yaw));
+    const bool same = std::abs(f1.dot(e1)) >= std::sqrt(0.5);  // first box axes vs e1/e2
+    const double first_e1 = same ? first_box_.length : first_box_.width;
+    const double first_e2 = same ? first_box_.width : first_box_.length;
+    auto beyond = [](double shift, double slack) {
+      return std::copysign(std::max(0.0, std::abs(shift) - slack), shift);
+    };
+    const Vec2 moved = beyond(d.dot(e1), 0.5 * std::abs(fit.box.length - first_e1)) * e1 +
+                       beyond(d.dot(e2), 0.5 * std::abs(fit.box.width - first_e2)) * e2;
+    if (d.norm() / dt >= options_.min_init_speed) {
+      // Psi0 is the course, or the fitted box axis nearest it if that is within
+      // init_axis_tolerance: a box axis is more precise than a 0.1 s course when the fit is good,
+      // and arbitrary when it is not (a rounded front or a thin, noisy face far away), and
+      // snapping the course to an arbitrary axis starts the track up to 45 deg off, where every
+      // later box heading is taken on the wrong axis.
+      const double course = moved.norm() > 0.0 ? std::atan2(moved.y(), moved.x()) : std::atan2(d.y(), d.x());
+      const double axis = NearestAxisHeading(fit.box.yaw, course, nullptr);
+      psi0 = std::abs(WrapAngle(axis - course)) <= options_.init_axis_tolerance ? axis : course;
       v0 = std::max(0.0, d.dot(Vec2(std::cos(psi0), std::sin(psi0))) / dt);
     } else {
       // Barely moving: heading along the long side, pointing the way it crept.
@@ -363,19 +392,16 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
       const double ref = d.norm() > 0.0 ? std::atan2(d.y(), d.x()) : long_axis;
       psi0 = std::abs(WrapAngle(long_axis - ref)) <= M_PI / 2.0 ? WrapAngle(long_axis)
                                                                 : WrapAngle(long_axis + M_PI);
-      NearestAxisHeading(fit.box.yaw, psi0, &k);
-      v0 = moved_speed;
+      v0 = d.norm() / dt;
     }
-    const double lm = (k % 2 == 0) ? fit.box.length : fit.box.width;
-    const double wm = (k % 2 == 0) ? fit.box.width : fit.box.length;
-    // Extents: the larger of the two views along each heading axis.
-    const bool first_along = std::abs(std::sin(first_box_.yaw - psi0)) < std::sqrt(0.5);
-    length_ = std::max(lm, first_along ? first_box_.length : first_box_.width);
-    width_ = std::max(wm, first_along ? first_box_.width : first_box_.length);
     const Vec2 h(std::cos(psi0), std::sin(psi0)), nrm(-h.y(), h.x());
     const Vec2 origin = ScannerOrigin(points);
     const AxisView along = ViewAlong(pts, h, origin, options_.min_extent);
     const AxisView across = ViewAlong(pts, nrm, origin, options_.min_extent);
+    // Extents: the larger of the two views along each heading axis.
+    const bool first_along = std::abs(std::sin(first_box_.yaw - psi0)) < std::sqrt(0.5);
+    length_ = std::max(along.hi - along.lo, first_along ? first_box_.length : first_box_.width);
+    width_ = std::max(across.hi - across.lo, first_along ? first_box_.width : first_box_.length);
     anchor_ = {FacingAnchor(along), FacingAnchor(across)};
     const Vec2 c = options_.anchor_corner
                        ? AnchoredCenter(along, anchor_[0], length_) * h + AnchoredCenter(across, anchor_[1], width_) * nrm
@@ -389,20 +415,34 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     stage_ = 2;
     edge_rate_.fill(0.0);
     StoreEdges(pts);
+    course_ << c.x(), c.y(), v0 * std::cos(psi0), v0 * std::sin(psi0);
+    course_cov_.setZero();
+    course_cov_(0, 0) = course_cov_(1, 1) = options_.center_sigma * options_.center_sigma;
+    course_cov_(2, 2) = course_cov_(3, 3) = options_.init_speed_sigma * options_.init_speed_sigma;
     return;
   }
 
-  // Initialized: box heading nearest the prediction; extents in heading axes.
-  int k = 0;
-  const double yaw_meas = NearestAxisHeading(fit.box.yaw, x_(2), &k);
-  const double lm = (k % 2 == 0) ? fit.box.length : fit.box.width;
-  const double wm = (k % 2 == 0) ? fit.box.width : fit.box.length;
+  // Initialized: the box heading is the fitted axis nearest the prediction. It is a
+  // measurement only for boxes with a long side and enough points (a pedestrian's blob has no
+  // meaningful axis; its heading then comes from the motion alone) and only inside the gate:
+  // the fitted axis of a rounded front or a thin, noisy face is arbitrary, and the nearest of
+  // four arbitrary axes would drag the heading onto the wrong one.
+  const double yaw_meas = NearestAxisHeading(fit.box.yaw, x_(2), nullptr);
+  const double yaw_innovation = WrapAngle(yaw_meas - x_(2));
+  const bool use_yaw = points.size() >= 3 &&
+                       std::max(fit.box.length, fit.box.width) >= options_.min_heading_extent &&
+                       yaw_innovation * yaw_innovation <=
+                           options_.yaw_gate * options_.yaw_gate *
+                               (P_(2, 2) + options_.yaw_sigma * options_.yaw_sigma);
   const Vec2 origin = ScannerOrigin(points);
   ChooseAnchors(pts, origin);
-  // The measured box in the axes of the measured heading, anchored per axis at the chosen edge.
-  const Vec2 u(std::cos(yaw_meas), std::sin(yaw_meas)), n(-u.y(), u.x());
+  // The measured box in the axes of the measured heading (of the predicted one if the box
+  // heading is no measurement), anchored per axis at the chosen edge; extents in these axes.
+  const double axes_yaw = use_yaw ? yaw_meas : x_(2);
+  const Vec2 u(std::cos(axes_yaw), std::sin(axes_yaw)), n(-u.y(), u.x());
   const AxisView along = ViewAlong(pts, u, origin, options_.min_extent);
   const AxisView across = ViewAlong(pts, n, origin, options_.min_extent);
+  const double lm = along.hi - along.lo, wm = across.hi - across.lo;
   auto center = [&](double length, double width) -> Vec2 {
     if (!options_.anchor_corner) return fit.box.center;
     return AnchoredCenter(along, anchor_[0], length) * u + AnchoredCenter(across, anchor_[1], width) * n;
@@ -416,10 +456,10 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
   const Vec2 shift = c - center(old_length, old_width);
   x_(0) += shift.x();
   x_(1) += shift.y();
+  course_(0) += shift.x();
+  course_(1) += shift.y();
+  UpdateCourse(c);
 
-  // The box heading is only a measurement for boxes with a long side and enough points: a
-  // pedestrian's blob has no meaningful axis; its heading then comes from the motion alone.
-  const bool use_yaw = points.size() >= 3 && std::max(fit.box.length, fit.box.width) >= options_.min_heading_extent;
   const int dim = use_yaw ? 3 : 2;
   Eigen::MatrixXd h = Eigen::MatrixXd::Zero(dim, 5);
   for (int k = 0; k < dim; ++k) h(k, k) = 1.0;
@@ -429,7 +469,7 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
   Eigen::MatrixXd r = Eigen::MatrixXd::Zero(dim, dim);
   r(0, 0) = r(1, 1) = options_.center_sigma * options_.center_sigma;
   if (use_yaw) {
-    y(2) = WrapAngle(yaw_meas - x_(2));
+    y(2) = yaw_innovation;
     r(2, 2) = options_.yaw_sigma * options_.yaw_sigma;
   }
   const Eigen::MatrixXd s = h * P_ * h.transpose() + r;
@@ -441,21 +481,63 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
   // A box's heading is ambiguous by pi (e.g. initialized on a parked car): clear backward
   // motion means the heading is the other way round. (Psi + pi, -v, omega) is the same motion.
   if (x_(3) < -options_.flip_speed) {
-    x_(2) = WrapAngle(x_(2) + M_PI);
     x_(3) = -x_(3);
     Cov j = Cov::Identity();
     j(3, 3) = -1.0;
     P_ = j * P_ * j.transpose();
-    // The heading axes turned round: each axis's low edge is now its high edge.
-    for (int a = 0; a < 2; ++a) {
-      std::swap(edge_rate_[2 * a], edge_rate_[2 * a + 1]);
-      edge_rate_[2 * a] = -edge_rate_[2 * a];
-      edge_rate_[2 * a + 1] = -edge_rate_[2 * a + 1];
-      if (anchor_[a] != BoxAnchor::kMid)
-        anchor_[a] = anchor_[a] == BoxAnchor::kLow ? BoxAnchor::kHigh : BoxAnchor::kLow;
+    TurnHeadingAxes(2);
+  }
+  // A box's heading is also ambiguous by pi/2, and at rest the EKF cannot tell: a car that was
+  // parked behind an occluder (a square-ish glimpse) and pulls out across the heading it got
+  // only moves the center sideways, which no speed along the heading explains (d position /
+  // d Psi = 0 at v = 0). The course filter's velocity has no heading: once it is clearly moving
+  // at more than 45 deg from the heading, the heading is re-seated on the box axis nearest the
+  // course, with the course filter's center and speed (the EKF's center lags: at v = 0 its
+  // position noise is tiny) and the initial uncertainties.
+  const Vec2 velocity(course_(2), course_(3));
+  if (velocity.norm() >= options_.reseat_speed) {
+    const double off = WrapAngle(std::atan2(velocity.y(), velocity.x()) - x_(2));
+    if (std::abs(off) > M_PI / 4.0 + options_.reseat_margin) {
+      TurnHeadingAxes(static_cast<int>(std::lround(off / (M_PI / 2.0))));
+      x_(0) = course_(0);
+      x_(1) = course_(1);
+      x_(3) = velocity.dot(Vec2(std::cos(x_(2)), std::sin(x_(2))));
+      x_(4) = 0.0;
+      P_.setZero();
+      P_.topLeftCorner<2, 2>() = course_cov_.topLeftCorner<2, 2>();
+      P_(2, 2) = options_.init_yaw_sigma * options_.init_yaw_sigma;
+      P_(3, 3) = options_.init_speed_sigma * options_.init_speed_sigma;
+      P_(4, 4) = options_.init_yaw_rate_sigma * options_.init_yaw_rate_sigma;
     }
   }
   StoreEdges(pts);
+}
+
+void BoxTracker::TurnHeadingAxes(int quarter_turns) {
+  // Psi + k pi/2 describes the same box with its axes relabelled: for k = 1 the new heading
+  // axis is the old lateral one and the new lateral axis the old heading axis reversed.
+  const int k = ((quarter_turns % 4) + 4) % 4;
+  auto flip = [](BoxAnchor a) {
+    return a == BoxAnchor::kMid ? a : (a == BoxAnchor::kLow ? BoxAnchor::kHigh : BoxAnchor::kLow);
+  };
+  for (int i = 0; i < k; ++i) {
+    x_(2) = WrapAngle(x_(2) + M_PI / 2.0);
+    std::swap(length_, width_);
+    anchor_ = {anchor_[1], flip(anchor_[0])};
+    edge_rate_ = {edge_rate_[2], edge_rate_[3], -edge_rate_[1], -edge_rate_[0]};
+  }
+}
+
+void BoxTracker::UpdateCourse(const Vec2& center) {
+  // Kalman update of the course filter with the measured center.
+  Eigen::Matrix<double, 2, 4> h = Eigen::Matrix<double, 2, 4>::Zero();
+  h(0, 0) = h(1, 1) = 1.0;
+  const Eigen::Matrix2d s = h * course_cov_ * h.transpose() +
+                            options_.center_sigma * options_.center_sigma * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix<double, 4, 2> gain = course_cov_ * h.transpose() * s.inverse();
+  course_ += gain * (center - course_.head<2>());
+  course_cov_ = (Eigen::Matrix4d::Identity() - gain * h) * course_cov_;
+  course_cov_ = 0.5 * (course_cov_ + course_cov_.transpose());
 }
 
 std::array<double, 4> BoxTracker::EdgesFromCenter(const std::vector<Vec2>& pts) const {

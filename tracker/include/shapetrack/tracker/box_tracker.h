@@ -47,7 +47,16 @@ struct BoxTrackerOptions {
   /// displacement well above the noise of a partial box (scans in between are skipped).
   double init_baseline = 0.1;
   double min_init_speed = 0.5;     ///< m/s; below, Psi0 is the box's long axis, not the motion
+  /// rad; Psi0 is the fitted box axis nearest the course if it is this close, else the course
+  double init_axis_tolerance = 0.2;
   double min_heading_extent = 1.0; ///< m; smaller boxes (pedestrians) give no heading measurement
+  /// Gate of the box heading measurement, in standard deviations of its innovation (inf: none)
+  double yaw_gate = 3.0;
+  /// m/s; a course filter (constant velocity on the measured center) moving this fast at more
+  /// than pi/4 + reseat_margin from the heading re-seats the heading on the box axis nearest
+  /// its course (inf: never)
+  double reseat_speed = 1.5;
+  double reseat_margin = 0.2;      ///< rad, see reseat_speed
   double max_gap = 3.0;            ///< s; a longer Predict restarts the two-step initialization
   double time_tolerance = 0.1;     ///< s; Predict this much into the past keeps the state, more throws
   double flip_speed = 0.5;         ///< m/s; an estimated speed below -this flips the heading by pi
@@ -110,6 +119,9 @@ class BoxTracker : public ObjectTracker {
   void StoreEdges(const std::vector<Vec2>& pts);
   /// Updates the edge rates against the predicted state and chooses anchor_.
   void ChooseAnchors(const std::vector<Vec2>& pts, const Vec2& origin);
+  /// Turns the heading by quarter_turns * pi/2, relabelling extents, anchors and edge rates.
+  void TurnHeadingAxes(int quarter_turns);
+  void UpdateCourse(const Vec2& center);
 
   BoxTrackerOptions options_;
   int track_id_;
@@ -132,6 +144,9 @@ class BoxTracker : public ObjectTracker {
   std::array<double, 4> edge_rate_{};
   double edges_time_ = 0.0;
   bool has_edges_ = false;
+  // Course filter: [x, y, vx, vy] of the measured center, velocity over ground, no heading.
+  Eigen::Vector4d course_ = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d course_cov_ = Eigen::Matrix4d::Zero();
 };
 
 }  // namespace shapetrack::tracker
