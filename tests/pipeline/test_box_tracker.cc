@@ -237,6 +237,52 @@ TEST(BoxTracker, OncomingCarSeenFrontOnKeepsItsHeading) {
   }
 }
 
+// A car first seen from behind and to the right (its rear and right side, so its length is
+// known), then straight from behind for 6 s: the rear face alone says nothing about the length,
+// so the filtered extent must not shrink towards the face's depth, nor the center (the rear
+// plus half the length) move back with it.
+TEST(BoxTracker, LengthSeenOnceIsKeptWhileOnlyTheRearIsInView) {
+  BoxTrackerOptions opt;
+  opt.sensor_origins = {Vec2(0.0, -4.0), Vec2(0.0, 0.0)};  // beside the car's lane, behind it
+  BoxTracker t(opt, 1);
+  const double speed = 8.0, length = 4.5, half_width = 0.9;
+  auto scan = [&](double time, bool side) {
+    const double rear = 15.0 + speed * time - 0.5 * length;
+    std::vector<ScanPoint> pts;
+    for (int i = 0; i <= 18; ++i) {
+      ScanPoint p;
+      p.time = time;
+      p.sensor = side ? 0 : 1;
+      p.p_vehicle = Vec2(rear, -half_width + 0.1 * i);
+      pts.push_back(p);
+    }
+    for (int i = 1; side && i <= 45; ++i) {
+      ScanPoint p;
+      p.time = time;
+      p.sensor = 0;
+      p.p_vehicle = Vec2(rear + 0.1 * i, -half_width);
+      pts.push_back(p);
+    }
+    return pts;
+  };
+  double time = 0.0;
+  t.Update(scan(time, true));
+  for (time = 0.04; time < 1.0; time += 0.04) {
+    t.Predict(time, EgoMotion{time - 0.04, time, 0.0, 0.0});
+    t.Update(scan(time, true));
+  }
+  ASSERT_TRUE(t.IsInitialized());
+  EXPECT_NEAR(t.Estimate().box.length, length, 0.1);
+  for (; time < 7.0; time += 0.04) {
+    t.Predict(time, EgoMotion{time - 0.04, time, 0.0, 0.0});
+    t.Update(scan(time, false));
+  }
+  const TrackEstimate e = t.Estimate();
+  EXPECT_NEAR(e.box.length, length, 0.1);
+  EXPECT_NEAR(e.reference.x(), 15.0 + speed * e.time, 0.1);
+  EXPECT_NEAR(e.speed, speed, 0.1);
+}
+
 TEST(BoxTracker, TracksStraightCarSpeedHeadingAndExtent) {
   const RunResult r = RunCar(12.0, 0.0, 2.5);
   ASSERT_TRUE(r.estimate.initialized);

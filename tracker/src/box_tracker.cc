@@ -70,26 +70,23 @@ double NearestAxisHeading(double theta, double reference, int* k_out) {
   return best;
 }
 
-// The measured box seen along one box axis: its two edges (the points' extent, at least
-// min_extent wide), and the scanner's coordinate on that axis.
+// The measured box seen along one box axis: its two edges (the points' extent) and the
+// scanner's coordinate on that axis.
 struct AxisView {
   double lo = 0.0, hi = 0.0, origin = 0.0;
+  /// The measured extent, at least min_extent (the edges themselves are not padded: a flat face
+  /// is where it is, and the center is anchored at it).
+  double Extent(double min_extent) const { return std::max(hi - lo, min_extent); }
 };
 
 // The points' extent along `axis` (unit vector) and the scanner origin's coordinate on it.
-AxisView ViewAlong(const std::vector<Vec2>& points, const Vec2& axis, const Vec2& origin,
-                   double min_extent) {
+AxisView ViewAlong(const std::vector<Vec2>& points, const Vec2& axis, const Vec2& origin) {
   AxisView v;
   v.lo = 1e300;
   v.hi = -1e300;
   for (const Vec2& p : points) {
     v.lo = std::min(v.lo, p.dot(axis));
     v.hi = std::max(v.hi, p.dot(axis));
-  }
-  if (v.hi - v.lo < min_extent) {
-    const double mid = 0.5 * (v.lo + v.hi);
-    v.lo = mid - 0.5 * min_extent;
-    v.hi = mid + 0.5 * min_extent;
   }
   v.origin = origin.dot(axis);
   return v;
@@ -147,6 +144,7 @@ std::string BoxTrackerOptions::Validate() const {
   if (!(anchor_rate_tolerance >= 0.0) || !std::isfinite(anchor_rate_tolerance))
     e << "anchor_rate_tolerance: must be a finite number >= 0; ";
   if (!(edge_rate_smoothing > 0.0 && edge_rate_smoothing <= 1.0)) e << "edge_rate_smoothing: must be in (0, 1]; ";
+  if (!(far_edge_view >= 0.0 && far_edge_view <= 1.0)) e << "far_edge_view: must be in [0, 1]; ";
   if (!(init_axis_tolerance >= 0.0 && init_axis_tolerance <= M_PI / 4.0))
     e << "init_axis_tolerance: must be in [0, pi/4]; ";
   if (!(yaw_gate > 0.0)) e << "yaw_gate: must be a positive number (inf: no gate); ";
@@ -396,12 +394,12 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     }
     const Vec2 h(std::cos(psi0), std::sin(psi0)), nrm(-h.y(), h.x());
     const Vec2 origin = ScannerOrigin(points);
-    const AxisView along = ViewAlong(pts, h, origin, options_.min_extent);
-    const AxisView across = ViewAlong(pts, nrm, origin, options_.min_extent);
+    const AxisView along = ViewAlong(pts, h, origin);
+    const AxisView across = ViewAlong(pts, nrm, origin);
     // Extents: the larger of the two views along each heading axis.
     const bool first_along = std::abs(std::sin(first_box_.yaw - psi0)) < std::sqrt(0.5);
-    length_ = std::max(along.hi - along.lo, first_along ? first_box_.length : first_box_.width);
-    width_ = std::max(across.hi - across.lo, first_along ? first_box_.width : first_box_.length);
+    length_ = std::max(along.Extent(options_.min_extent), first_along ? first_box_.length : first_box_.width);
+    width_ = std::max(across.Extent(options_.min_extent), first_along ? first_box_.width : first_box_.length);
     anchor_ = {FacingAnchor(along), FacingAnchor(across)};
     const Vec2 c = options_.anchor_corner
                        ? AnchoredCenter(along, anchor_[0], length_) * h + AnchoredCenter(across, anchor_[1], width_) * nrm
@@ -440,16 +438,38 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
   // heading is no measurement), anchored per axis at the chosen edge; extents in these axes.
   const double axes_yaw = use_yaw ? yaw_meas : x_(2);
   const Vec2 u(std::cos(axes_yaw), std::sin(axes_yaw)), n(-u.y(), u.x());
-  const AxisView along = ViewAlong(pts, u, origin, options_.min_extent);
-  const AxisView across = ViewAlong(pts, n, origin, options_.min_extent);
-  const double lm = along.hi - along.lo, wm = across.hi - across.lo;
+  const AxisView along = ViewAlong(pts, u, origin);
+  const AxisView across = ViewAlong(pts, n, origin);
+  const double lm = along.Extent(options_.min_extent), wm = across.Extent(options_.min_extent);
   auto center = [&](double length, double width) -> Vec2 {
     if (!options_.anchor_corner) return fit.box.center;
     return AnchoredCenter(along, anchor_[0], length) * u + AnchoredCenter(across, anchor_[1], width) * n;
   };
+  // Extents grow with every larger view; they shrink only where the far edge is seen: the
+  // scanner sees the face that spans the extent (the side for the length, the rear or front for
+  // the width), the points cover far_edge_view of it, and the edges away from the anchor stay
+  // put on the object (no cut). A car seen from behind shows its rear face and at most a grazing
+  // strip of a side, which says nothing about its length; a bus's side cut by the FOV limit
+  // says nothing about where the bus ends.
+  auto far_edges_still = [&](int axis) {
+    const double lo = std::abs(edge_rate_[2 * axis]), hi = std::abs(edge_rate_[2 * axis + 1]);
+    const double tol = options_.anchor_rate_tolerance;
+    switch (anchor_[axis]) {
+      case BoxAnchor::kLow: return hi <= tol;
+      case BoxAnchor::kHigh: return lo <= tol;
+      case BoxAnchor::kMid: break;
+    }
+    return lo <= tol && hi <= tol;
+  };
   const double old_length = length_, old_width = width_;
-  length_ += (lm > length_ ? options_.extent_grow : options_.extent_shrink) * (lm - length_);
-  width_ += (wm > width_ ? options_.extent_grow : options_.extent_shrink) * (wm - width_);
+  const bool length_seen = FacingAnchor(across) != BoxAnchor::kMid &&
+                           lm >= options_.far_edge_view * length_ && far_edges_still(0);
+  const bool width_seen = FacingAnchor(along) != BoxAnchor::kMid &&
+                          wm >= options_.far_edge_view * width_ && far_edges_still(1);
+  if (lm > length_ || length_seen)
+    length_ += (lm > length_ ? options_.extent_grow : options_.extent_shrink) * (lm - length_);
+  if (wm > width_ || width_seen)
+    width_ += (wm > width_ ? options_.extent_grow : options_.extent_shrink) * (wm - width_);
   const Vec2 c = center(length_, width_);
   // A revised extent moves the anchored center without any motion of the object: move the
   // state's center with it, so shape revisions never show up as velocity.
@@ -544,8 +564,8 @@ std::array<double, 4> BoxTracker::EdgesFromCenter(const std::vector<Vec2>& pts) 
   // The points' extent along the state's heading axes, relative to the state's center.
   const Vec2 u(std::cos(x_(2)), std::sin(x_(2))), n(-u.y(), u.x());
   const Vec2 c(x_(0), x_(1));
-  const AxisView along = ViewAlong(pts, u, Vec2::Zero(), options_.min_extent);
-  const AxisView across = ViewAlong(pts, n, Vec2::Zero(), options_.min_extent);
+  const AxisView along = ViewAlong(pts, u, Vec2::Zero());
+  const AxisView across = ViewAlong(pts, n, Vec2::Zero());
   return {along.lo - c.dot(u), along.hi - c.dot(u), across.lo - c.dot(n), across.hi - c.dot(n)};
 }
 
@@ -568,8 +588,8 @@ void BoxTracker::ChooseAnchors(const std::vector<Vec2>& pts, const Vec2& origin)
       edge_rate_[i] += options_.edge_rate_smoothing * ((now[i] - edges_[i]) / dt - edge_rate_[i]);
   }
   const Vec2 u(std::cos(x_(2)), std::sin(x_(2))), n(-u.y(), u.x());
-  const AxisView views[2] = {ViewAlong(pts, u, origin, options_.min_extent),
-                             ViewAlong(pts, n, origin, options_.min_extent)};
+  const AxisView views[2] = {ViewAlong(pts, u, origin),
+                             ViewAlong(pts, n, origin)};
   const double extents[2] = {length_, width_};
   for (int a = 0; a < 2; ++a) {
     const AxisView& v = views[a];
@@ -581,12 +601,23 @@ void BoxTracker::ChooseAnchors(const std::vector<Vec2>& pts, const Vec2& origin)
         std::abs(AnchoredCenter(v, facing, extents[a]) - AnchoredCenter(v, anchor, extents[a])) <=
             options_.anchor_tolerance)
       anchor = facing;
-    // Leave an edge that moves on the object for the other one.
+    // Leave an edge that moves on the object for the other one, if that one's center is not
+    // further from the prediction than the current anchor's (by more than anchor_tolerance).
+    // The two edges of a thin view (a car's rear seen from behind) both belong to the one
+    // face: their rates differ by noise only, and a center anchored at the far one would be a
+    // car length off. Where a cut appears all at once (an occluded car reappears beyond the
+    // occluder) the cut edge's center is the one far off.
     const double rate_lo = std::abs(edge_rate_[2 * a]), rate_hi = std::abs(edge_rate_[2 * a + 1]);
+    BoxAnchor other = anchor;
     if (anchor != BoxAnchor::kHigh && rate_lo > rate_hi + options_.anchor_rate_tolerance)
-      anchor = BoxAnchor::kHigh;
+      other = BoxAnchor::kHigh;
     else if (anchor != BoxAnchor::kLow && rate_hi > rate_lo + options_.anchor_rate_tolerance)
-      anchor = BoxAnchor::kLow;
+      other = BoxAnchor::kLow;
+    const double predicted = (a == 0 ? u : n).dot(Vec2(x_(0), x_(1)));
+    if (other != anchor && std::abs(AnchoredCenter(v, other, extents[a]) - predicted) <=
+                               std::abs(AnchoredCenter(v, anchor, extents[a]) - predicted) +
+                                   options_.anchor_tolerance)
+      anchor = other;
   }
 }
 

@@ -62,14 +62,18 @@ struct BoxTrackerOptions {
   double flip_speed = 0.5;         ///< m/s; an estimated speed below -this flips the heading by pi
   // --- extent filter ---
   double extent_grow = 0.3;        ///< 0..1: weight of a larger measured extent
-  double extent_shrink = 0.005;    ///< 0..1: weight of a smaller measured extent
+  double extent_shrink = 0.005;    ///< 0..1: weight of a smaller measured extent (far edge seen)
   bool anchor_corner = true;       ///< re-anchor the center at the corner nearest the scanner
   /// m/s; per box axis the center is anchored at an edge that stays put on the object: the
   /// anchor leaves an edge that moves on the object this much faster than the other edge (a cut
   /// by the FOV limit or an occluder, not an object edge) for the other one.
   double anchor_rate_tolerance = 1.5;
   double edge_rate_smoothing = 0.5;  ///< (0, 1]: weight of the latest edge rate (exponential mean)
-  /// m; the anchor returns to the edge facing the scanner once both give centers this close.
+  /// 0..1; a smaller view shrinks an extent only if its far edge is seen: the scanner sees the
+  /// face along it and the points span at least this share of the filtered extent
+  double far_edge_view = 0.5;
+  /// m; the anchor returns to the edge facing the scanner once both give centers this close, and
+  /// leaves an edge only for one whose center is at most this much further from the prediction
   double anchor_tolerance = 0.3;
   /// Scanner origins (ScanPoint::sensor index) in the vehicle frame, for the nearest corner.
   /// Sensors not listed are assumed at the vehicle origin.
