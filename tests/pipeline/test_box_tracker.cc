@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -62,9 +63,18 @@ TEST(BoxTrackerOptions, ValidateNamesFields) {
   EXPECT_EQ(o.Validate(), "");
   o.center_sigma = 0.0;
   o.extent_grow = 2.0;
+  o.yaw_gate = 0.0;
+  o.reseat_speed = std::nan("");
+  o.far_edge_view = 1.5;
+  o.anchor_rate_tolerance = -1.0;
+  o.init_axis_tolerance = 1.0;
   const std::string e = o.Validate();
-  EXPECT_NE(e.find("center_sigma"), std::string::npos);
-  EXPECT_NE(e.find("extent_grow"), std::string::npos);
+  for (const char* name : {"center_sigma", "extent_grow", "yaw_gate", "reseat_speed", "far_edge_view",
+                           "anchor_rate_tolerance", "init_axis_tolerance"})
+    EXPECT_NE(e.find(std::string(name) + ": "), std::string::npos) << name << " in " << e;
+  BoxTrackerOptions unbounded;  // inf switches the gate and the re-seat off
+  unbounded.yaw_gate = unbounded.reseat_speed = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(unbounded.Validate(), "");
   EXPECT_THROW(BoxTracker(o, 1), std::invalid_argument);
 }
 

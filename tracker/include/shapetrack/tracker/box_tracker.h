@@ -10,10 +10,16 @@
 // Filter: CTRV EKF on the box center, state [x, y, Psi, v, omega] in the current vehicle frame
 // with speed and yaw rate over ground (the paper's Eq. 3-12 motion model, on the box center).
 // CTRV rather than CV because turning vehicles are exactly where a CV model lags. Measurement:
-// box center and box heading (the fitted theta + k * pi/2 nearest the prediction). The length
-// and width are filtered outside the EKF: the visible extent only grows quickly (partial views
-// shrink it), and the measured center is re-anchored at the box corner nearest the scanner
-// with the filtered extent, so a partial L still measures the center of the whole car.
+// the anchored box center, and the box heading (the fitted theta + k * pi/2 nearest the
+// prediction, inside a gate: the axis of a rounded or thin, noisy view is arbitrary). A box's
+// heading is ambiguous by pi/2: Psi0 is the course of the first two scans (snapped to a fitted
+// axis only if one is close), and a heading-free course filter on the same centers re-seats the
+// heading when the object is seen moving across it (at rest the EKF cannot turn it).
+// The length and width are filtered outside the EKF: they grow with every larger view and shrink
+// only where the far edge is seen. The measured center is anchored per box axis at an edge of
+// the points plus half the filtered extent, so a partial L still measures the center of the
+// whole car: at the edge facing the scanner, unless that edge moves on the object (a cut by the
+// FOV limit or an occluder), then at the opposite edge.
 // Initialization is the two-step one (Sec. V): the first scan places the box, the second gives
 // v0 and Psi0 from the center displacement.
 #pragma once
@@ -55,15 +61,15 @@ struct BoxTrackerOptions {
   /// m/s; a course filter (constant velocity on the measured center) moving this fast at more
   /// than pi/4 + reseat_margin from the heading re-seats the heading on the box axis nearest
   /// its course (inf: never)
-  double reseat_speed = 1.5;
+  double reseat_speed = 1.0;
   double reseat_margin = 0.2;      ///< rad, see reseat_speed
   double max_gap = 3.0;            ///< s; a longer Predict restarts the two-step initialization
   double time_tolerance = 0.1;     ///< s; Predict this much into the past keeps the state, more throws
   double flip_speed = 0.5;         ///< m/s; an estimated speed below -this flips the heading by pi
   // --- extent filter ---
   double extent_grow = 0.3;        ///< 0..1: weight of a larger measured extent
-  double extent_shrink = 0.005;    ///< 0..1: weight of a smaller measured extent (far edge seen)
-  bool anchor_corner = true;       ///< re-anchor the center at the corner nearest the scanner
+  double extent_shrink = 0.02;     ///< 0..1: weight of a smaller measured extent (far edge seen)
+  bool anchor_corner = true;       ///< anchor the center at the box edges (false: fitted center)
   /// m/s; per box axis the center is anchored at an edge that stays put on the object: the
   /// anchor leaves an edge that moves on the object this much faster than the other edge (a cut
   /// by the FOV limit or an occluder, not an object edge) for the other one.
@@ -75,8 +81,8 @@ struct BoxTrackerOptions {
   /// m; the anchor returns to the edge facing the scanner once both give centers this close, and
   /// leaves an edge only for one whose center is at most this much further from the prediction
   double anchor_tolerance = 0.3;
-  /// Scanner origins (ScanPoint::sensor index) in the vehicle frame, for the nearest corner.
-  /// Sensors not listed are assumed at the vehicle origin.
+  /// Scanner origins (ScanPoint::sensor index) in the vehicle frame, for the edges facing the
+  /// scanner. Sensors not listed are assumed at the vehicle origin.
   std::vector<Vec2> sensor_origins;
 
   std::string Validate() const;
