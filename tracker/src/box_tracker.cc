@@ -376,8 +376,8 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
                        beyond(d.dot(e2), 0.5 * std::abs(fit.box.width - first_e2)) * e2;
     if (d.norm() / dt >= options_.min_init_speed) {
       // Psi0 is the course, or the fitted box axis nearest it if that is within
-      // init_axis_tolerance: a box axis is more precise than a 0.1 s course when the fit is good,
-      // and arbitrary when it is not (a rounded front or a thin, noisy face far away), and
+      // init_axis_tolerance: a box axis is more precise than the course over init_baseline when the
+      // fit is good, and arbitrary when it is not (a rounded front or a thin, noisy face far away);
       // snapping the course to an arbitrary axis starts the track up to 45 deg off, where every
       // later box heading is taken on the wrong axis.
       const double course = moved.norm() > 0.0 ? std::atan2(moved.y(), moved.x()) : std::atan2(d.y(), d.x());
