@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "shapetrack/tracker/box_tracker.h"
 #include "synthetic.h"
@@ -61,9 +63,18 @@ TEST(BoxTrackerOptions, ValidateNamesFields) {
   EXPECT_EQ(o.Validate(), "");
   o.center_sigma = 0.0;
   o.extent_grow = 2.0;
+  o.yaw_gate = 0.0;
+  o.reseat_speed = std::nan("");
+  o.far_edge_view = 1.5;
+  o.anchor_rate_tolerance = -1.0;
+  o.init_axis_tolerance = 1.0;
   const std::string e = o.Validate();
-  EXPECT_NE(e.find("center_sigma"), std::string::npos);
-  EXPECT_NE(e.find("extent_grow"), std::string::npos);
+  for (const char* name : {"center_sigma", "extent_grow", "yaw_gate", "reseat_speed", "far_edge_view",
+                           "anchor_rate_tolerance", "init_axis_tolerance"})
+    EXPECT_NE(e.find(std::string(name) + ": "), std::string::npos) << name << " in " << e;
+  BoxTrackerOptions unbounded;  // inf switches the gate and the re-seat off
+  unbounded.yaw_gate = unbounded.reseat_speed = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(unbounded.Validate(), "");
   EXPECT_THROW(BoxTracker(o, 1), std::invalid_argument);
 }
 
@@ -109,6 +120,177 @@ RunResult RunCar(double speed, double yaw_rate, double duration) {
   r.truth_center = w.CenterInVehicle(0, t);
   r.truth_yaw = WrapAngle(w.objects[0].At(t).yaw - w.WorldTVehicle(t).yaw);
   return r;
+}
+
+struct Step {
+  TrackEstimate estimate;
+  double truth_speed;
+  double truth_yaw;     ///< object heading in the vehicle frame of the estimate's time
+  Vec2 truth_center;    ///< in the vehicle frame of the estimate's time
+  int points;
+};
+
+// Runs one object of `w` through a box tracker (both front scanners, 25 Hz) and returns the
+// estimate after every update.
+std::vector<Step> RunScene(const testing::SyntheticWorld& w, double duration, bool origins,
+                           BoxTrackerOptions opt = BoxTrackerOptions{}) {
+  if (origins)
+    for (const SensorInfo& s : w.sensors) opt.sensor_origins.push_back(s.vehicle_T_sensor.Translation());
+  BoxTracker tracker(opt, 1);
+  std::mt19937_64 rng(17);
+  const double period = 0.04;
+  std::vector<Step> steps;
+  for (int i = 0; i * period < duration; ++i) {
+    const double t0 = i * period;
+    std::vector<ScanPoint> pts;
+    double tsum = 0.0;
+    for (int s = 0; s < static_cast<int>(w.sensors.size()); ++s) {
+      const Scan scan = w.Sweep(s, t0, period, rng, nullptr);
+      for (const ScanPoint& p : scan.points) {
+        pts.push_back(p);
+        tsum += p.time;
+      }
+    }
+    const double t = pts.empty() ? t0 + period / 2 : tsum / pts.size();
+    tracker.Predict(t, w.Ego(t0, t0 + period));
+    tracker.Update(pts);
+    Step st;
+    st.estimate = tracker.Estimate();
+    st.truth_speed = w.objects[0].SpeedAt(st.estimate.time);
+    st.truth_yaw = WrapAngle(w.objects[0].At(st.estimate.time).yaw - w.WorldTVehicle(st.estimate.time).yaw);
+    st.truth_center = w.CenterInVehicle(0, st.estimate.time);
+    st.points = static_cast<int>(pts.size());
+    steps.push_back(st);
+  }
+  return steps;
+}
+
+// The ego (15 m/s) overtakes a car (10 m/s) in the left lane. While it passes, the left
+// scanner's FOV limit cuts the car: first its rear, then ever more of its side is outside the
+// FOV, and the visible part's rear end moves forward with the ego, not with the car. The
+// scanner-facing edge (the rear) is then no object edge: a center anchored at it moves at the
+// ego's speed. The front end still is the car's.
+TEST(BoxTracker, OvertakenCarCutByTheFovKeepsItsSpeed) {
+  for (bool origins : {false, true}) {
+    testing::SyntheticWorld w;
+    w.sensors = testing::FrontScanners();
+    w.ego_speed = 15.0;
+    testing::SyntheticObject car;
+    car.world_T_start = Pose2{22.0, 3.5, 0.0};
+    car.speed = 10.0;
+    w.objects = {car};
+    const std::vector<Step> steps = RunScene(w, 6.0, origins);
+    double worst = 0.0, worst_t = 0.0;
+    int scored = 0;
+    for (const Step& s : steps) {
+      if (!s.estimate.initialized || s.points < 6) continue;
+      ++scored;
+      const double err = std::abs(s.estimate.speed - s.truth_speed);
+      if (err > worst) worst = err, worst_t = s.estimate.time;
+    }
+    EXPECT_GT(scored, 50);
+    EXPECT_LT(worst, 1.0) << "sensor origins " << origins << ": worst speed error at t = " << worst_t;
+  }
+}
+
+// A car stopped 15 m ahead in the ego's lane (the ego stopped too, at a traffic light) shows
+// only its rear face: the box's long side is the face, so the heading of a standing car is
+// taken across the lane. When it drives off, its center moves along what the track thinks is
+// its lateral axis, which no speed along the heading can explain (the EKF's d position / d Psi
+// vanishes at v = 0): the heading has to be re-seated from the motion.
+TEST(BoxTracker, CarDrivingOffFromAStopAheadGetsItsHeading) {
+  for (bool origins : {false, true}) {
+    testing::SyntheticWorld w;
+    w.sensors = testing::FrontScanners();
+    testing::SyntheticObject car;
+    car.world_T_start = Pose2{18.0, 0.0, 0.0};
+    car.speed = 5.0;
+    car.start = 1.0;
+    w.objects = {car};
+    const std::vector<Step> steps = RunScene(w, 4.0, origins);
+    double worst_yaw = 0.0, worst_speed = 0.0;
+    for (const Step& s : steps) {
+      if (s.estimate.time < 2.5) continue;  // 1.5 s to see it drive off
+      ASSERT_TRUE(s.estimate.initialized);
+      worst_yaw = std::max(worst_yaw, std::abs(WrapAngle(s.estimate.yaw - s.truth_yaw)));
+      worst_speed = std::max(worst_speed, std::abs(s.estimate.speed - s.truth_speed));
+    }
+    EXPECT_LT(worst_yaw, 0.1) << "sensor origins " << origins;
+    EXPECT_LT(worst_speed, 1.0) << "sensor origins " << origins;
+  }
+}
+
+// An oncoming car 70 m ahead in the next lane, seen front-on through 0.1 m range noise: the
+// front face is a thin noisy strip whose fitted axis is arbitrary from scan to scan. Snapped to
+// the nearest box axis, the 0.1 s course of the initialization can start the track up to
+// 45 deg off, and from there the nearest of the four box axes is the wrong one.
+TEST(BoxTracker, OncomingCarSeenFrontOnKeepsItsHeading) {
+  for (int run = 0; run < 10; ++run) {
+    testing::SyntheticWorld w;
+    w.sensors = testing::FrontScanners();
+    w.range_sigma = 0.1;
+    w.ego_speed = 10.0;
+    testing::SyntheticObject car;
+    car.world_T_start = Pose2{70.0 + 3.0 * run, 3.5, M_PI};
+    car.speed = 15.0;
+    w.objects = {car};
+    const std::vector<Step> steps = RunScene(w, 2.0, true);
+    double worst = 0.0, worst_speed = 0.0;
+    for (const Step& s : steps) {
+      if (s.estimate.time < 1.0) continue;  // 0.9 s to settle after the initialization
+      ASSERT_TRUE(s.estimate.initialized);
+      worst = std::max(worst, std::abs(WrapAngle(s.estimate.yaw - s.truth_yaw)));
+      worst_speed = std::max(worst_speed, std::abs(s.estimate.speed - s.truth_speed));
+    }
+    EXPECT_LT(worst, 0.15) << "run " << run;
+    EXPECT_LT(worst_speed, 1.0) << "run " << run;
+  }
+}
+
+// A car first seen from behind and to the right (its rear and right side, so its length is
+// known), then straight from behind for 6 s: the rear face alone says nothing about the length,
+// so the filtered extent must not shrink towards the face's depth, nor the center (the rear
+// plus half the length) move back with it.
+TEST(BoxTracker, LengthSeenOnceIsKeptWhileOnlyTheRearIsInView) {
+  BoxTrackerOptions opt;
+  opt.sensor_origins = {Vec2(0.0, -4.0), Vec2(0.0, 0.0)};  // beside the car's lane, behind it
+  BoxTracker t(opt, 1);
+  const double speed = 8.0, length = 4.5, half_width = 0.9;
+  auto scan = [&](double time, bool side) {
+    const double rear = 15.0 + speed * time - 0.5 * length;
+    std::vector<ScanPoint> pts;
+    for (int i = 0; i <= 18; ++i) {
+      ScanPoint p;
+      p.time = time;
+      p.sensor = side ? 0 : 1;
+      p.p_vehicle = Vec2(rear, -half_width + 0.1 * i);
+      pts.push_back(p);
+    }
+    for (int i = 1; side && i <= 45; ++i) {
+      ScanPoint p;
+      p.time = time;
+      p.sensor = 0;
+      p.p_vehicle = Vec2(rear + 0.1 * i, -half_width);
+      pts.push_back(p);
+    }
+    return pts;
+  };
+  double time = 0.0;
+  t.Update(scan(time, true));
+  for (time = 0.04; time < 1.0; time += 0.04) {
+    t.Predict(time, EgoMotion{time - 0.04, time, 0.0, 0.0});
+    t.Update(scan(time, true));
+  }
+  ASSERT_TRUE(t.IsInitialized());
+  EXPECT_NEAR(t.Estimate().box.length, length, 0.1);
+  for (; time < 7.0; time += 0.04) {
+    t.Predict(time, EgoMotion{time - 0.04, time, 0.0, 0.0});
+    t.Update(scan(time, false));
+  }
+  const TrackEstimate e = t.Estimate();
+  EXPECT_NEAR(e.box.length, length, 0.1);
+  EXPECT_NEAR(e.reference.x(), 15.0 + speed * e.time, 0.1);
+  EXPECT_NEAR(e.speed, speed, 0.1);
 }
 
 TEST(BoxTracker, TracksStraightCarSpeedHeadingAndExtent) {

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -69,6 +70,46 @@ double NearestAxisHeading(double theta, double reference, int* k_out) {
   return best;
 }
 
+// The measured box seen along one box axis: its two edges (the points' extent) and the
+// scanner's coordinate on that axis.
+struct AxisView {
+  double lo = 0.0, hi = 0.0, origin = 0.0;
+  /// The measured extent, at least min_extent (the edges themselves are not padded: a flat face
+  /// is where it is, and the center is anchored at it).
+  double Extent(double min_extent) const { return std::max(hi - lo, min_extent); }
+};
+
+// The points' extent along `axis` (unit vector) and the scanner origin's coordinate on it.
+AxisView ViewAlong(const std::vector<Vec2>& points, const Vec2& axis, const Vec2& origin) {
+  AxisView v;
+  v.lo = 1e300;
+  v.hi = -1e300;
+  for (const Vec2& p : points) {
+    v.lo = std::min(v.lo, p.dot(axis));
+    v.hi = std::max(v.hi, p.dot(axis));
+  }
+  v.origin = origin.dot(axis);
+  return v;
+}
+
+// If the scanner looks at the box from one side of this axis, the edge facing it is seen and
+// the far edge may be hidden behind the object: keep the near edge.
+BoxAnchor FacingAnchor(const AxisView& v) {
+  if (v.origin <= v.lo) return BoxAnchor::kLow;
+  if (v.origin >= v.hi) return BoxAnchor::kHigh;
+  return BoxAnchor::kMid;
+}
+
+// The center coordinate on this axis of a box of `extent` anchored at `anchor`.
+double AnchoredCenter(const AxisView& v, BoxAnchor anchor, double extent) {
+  switch (anchor) {
+    case BoxAnchor::kLow: return v.lo + 0.5 * extent;
+    case BoxAnchor::kHigh: return v.hi - 0.5 * extent;
+    case BoxAnchor::kMid: break;
+  }
+  return 0.5 * (v.lo + v.hi);
+}
+
 }  // namespace
 
 std::string BoxTrackerOptions::Validate() const {
@@ -98,6 +139,17 @@ std::string BoxTrackerOptions::Validate() const {
   if (!(min_init_speed >= 0.0) || !std::isfinite(min_init_speed)) e << "min_init_speed: must be >= 0; ";
   if (!(extent_grow > 0.0 && extent_grow <= 1.0)) e << "extent_grow: must be in (0, 1]; ";
   if (!(extent_shrink >= 0.0 && extent_shrink <= 1.0)) e << "extent_shrink: must be in [0, 1]; ";
+  if (!(anchor_tolerance >= 0.0) || !std::isfinite(anchor_tolerance))
+    e << "anchor_tolerance: must be a finite number >= 0; ";
+  if (!(anchor_rate_tolerance >= 0.0) || !std::isfinite(anchor_rate_tolerance))
+    e << "anchor_rate_tolerance: must be a finite number >= 0; ";
+  if (!(edge_rate_smoothing > 0.0 && edge_rate_smoothing <= 1.0)) e << "edge_rate_smoothing: must be in (0, 1]; ";
+  if (!(far_edge_view >= 0.0 && far_edge_view <= 1.0)) e << "far_edge_view: must be in [0, 1]; ";
+  if (!(init_axis_tolerance >= 0.0 && init_axis_tolerance <= M_PI / 4.0))
+    e << "init_axis_tolerance: must be in [0, pi/4]; ";
+  if (!(yaw_gate > 0.0)) e << "yaw_gate: must be a positive number (inf: no gate); ";
+  if (!(reseat_speed > 0.0)) e << "reseat_speed: must be a positive number (inf: never); ";
+  if (!(reseat_margin >= 0.0 && reseat_margin < M_PI / 4.0)) e << "reseat_margin: must be in [0, pi/4); ";
   for (std::size_t i = 0; i < sensor_origins.size(); ++i)
     if (!sensor_origins[i].allFinite()) e << "sensor_origins[" << i << "]: must be finite; ";
   return Join(e);
@@ -216,6 +268,23 @@ void BoxTracker::Predict(double t, const EgoMotion& ego) {
   Cov j = Cov::Identity();
   j.topLeftCorner<2, 2>() = new_T_old.Rotation();
   P_ = j * P_ * j.transpose();
+  // The course filter: constant velocity over ground with the same acceleration noise, then
+  // into the new vehicle frame (position moved, velocity rotated).
+  Eigen::Matrix4d fc = Eigen::Matrix4d::Identity();
+  fc(0, 2) = fc(1, 3) = dt;
+  Eigen::Matrix<double, 4, 2> gc = Eigen::Matrix<double, 4, 2>::Zero();
+  gc(0, 0) = gc(1, 1) = 0.5 * dt * dt;
+  gc(2, 0) = gc(3, 1) = dt;
+  course_ = fc * course_;
+  course_cov_ = fc * course_cov_ * fc.transpose() +
+                options_.accel_sigma * options_.accel_sigma * gc * gc.transpose();
+  const Vec2 cp = new_T_old * Vec2(course_(0), course_(1));
+  const Vec2 cv = new_T_old.Rotation() * Vec2(course_(2), course_(3));
+  course_ << cp.x(), cp.y(), cv.x(), cv.y();
+  Eigen::Matrix4d jc = Eigen::Matrix4d::Zero();
+  jc.topLeftCorner<2, 2>() = new_T_old.Rotation();
+  jc.bottomRightCorner<2, 2>() = new_T_old.Rotation();
+  course_cov_ = jc * course_cov_ * jc.transpose();
 }
 
 std::vector<Vec2> BoxTracker::CompensatedPoints(const std::vector<ScanPoint>& points) const {
@@ -227,9 +296,7 @@ std::vector<Vec2> BoxTracker::CompensatedPoints(const std::vector<ScanPoint>& po
   return out;
 }
 
-Vec2 BoxTracker::MeasuredCenter(const LShapeFit& fit, double yaw, double length, double width,
-                                const std::vector<ScanPoint>& points) const {
-  if (!options_.anchor_corner) return fit.box.center;
+Vec2 BoxTracker::ScannerOrigin(const std::vector<ScanPoint>& points) const {
   // The scanner that saw most of the points.
   std::map<int, int> votes;
   for (const ScanPoint& p : points) ++votes[p.sensor];
@@ -239,27 +306,9 @@ Vec2 BoxTracker::MeasuredCenter(const LShapeFit& fit, double yaw, double length,
       best = count;
       sensor = id;
     }
-  const Vec2 origin = sensor >= 0 && sensor < static_cast<int>(options_.sensor_origins.size())
-                          ? options_.sensor_origins[static_cast<std::size_t>(sensor)]
-                          : Vec2::Zero();
-  const Vec2 h(std::cos(yaw), std::sin(yaw)), nrm(-std::sin(yaw), std::cos(yaw));
-  double a_min = 1e300, a_max = -1e300, b_min = 1e300, b_max = -1e300;
-  for (const Vec2& c : BoxCorners(fit.box)) {
-    a_min = std::min(a_min, c.dot(h));
-    a_max = std::max(a_max, c.dot(h));
-    b_min = std::min(b_min, c.dot(nrm));
-    b_max = std::max(b_max, c.dot(nrm));
-  }
-  // Per axis: if the scanner looks at the box from one side, the edge facing it is seen and the
-  // far edge may be hidden: keep the near edge and extend the filtered extent away from it.
-  auto anchored = [](double lo, double hi, double o, double extent) {
-    if (o <= lo) return lo + 0.5 * extent;
-    if (o >= hi) return hi - 0.5 * extent;
-    return 0.5 * (lo + hi);
-  };
-  const double a = anchored(a_min, a_max, origin.dot(h), length);
-  const double b = anchored(b_min, b_max, origin.dot(nrm), width);
-  return a * h + b * nrm;
+  return sensor >= 0 && sensor < static_cast<int>(options_.sensor_origins.size())
+             ? options_.sensor_origins[static_cast<std::size_t>(sensor)]
+             : Vec2::Zero();
 }
 
 void BoxTracker::Update(const std::vector<ScanPoint>& input) {
@@ -310,23 +359,30 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     if (dt < options_.init_baseline) return;  // wait for a longer baseline
     // Step 2: v0 and Psi0 from the displacement of the box center.
     const Vec2 d = fit.box.center - first_center_;
-    const double moved_speed = d.norm() / dt;
     double psi0;
     double v0;
-    int k = 0;
-    if (moved_speed >= options_.min_init_speed) {
-      // Along each box axis the center can shift by half the change of the visible extent
-      // without any motion (a partly seen face grows or shrinks): the heading is the axis whose
-      // displacement exceeds that the most (the aperture problem of a single face).
-      const Vec2 e1(std::cos(fit.box.yaw), std::sin(fit.box.yaw)), e2(-e1.y(), e1.x());
-      const Vec2 f1(std::cos(first_box_.yaw), std::sin(first_box_.yaw));
-      const bool same = std::abs(f1.dot(e1)) >= std::sqrt(0.5);  // first box axes vs e1/e2
-      const double first_e1 = same ? first_box_.length : first_box_.width;
-      const double first_e2 = same ? first_box_.width : first_box_.length;
-      const double ev1 = std::abs(d.dot(e1)) - 0.5 * std::abs(fit.box.length - first_e1);
-      const double ev2 = std::abs(d.dot(e2)) - 0.5 * std::abs(fit.box.width - first_e2);
-      const Vec2 axis = ev1 >= ev2 ? (d.dot(e1) >= 0.0 ? e1 : Vec2(-e1)) : (d.dot(e2) >= 0.0 ? e2 : Vec2(-e2));
-      psi0 = NearestAxisHeading(fit.box.yaw, std::atan2(axis.y(), axis.x()), &k);
+    // Along each fitted box axis the center can shift by half the change of the visible extent
+    // without any motion (a partly seen face grows or shrinks, the aperture problem of a single
+    // face): the course is that of the displacement beyond it.
+    const Vec2 e1(std::cos(fit.box.yaw), std::sin(fit.box.yaw)), e2(-e1.y(), e1.x());
+    const Vec2 f1(std::cos(first_box_.yaw), std::sin(first_box_.yaw));
+    const bool same = std::abs(f1.dot(e1)) >= std::sqrt(0.5);  // first box axes vs e1/e2
+    const double first_e1 = same ? first_box_.length : first_box_.width;
+    const double first_e2 = same ? first_box_.width : first_box_.length;
+    auto beyond = [](double shift, double slack) {
+      return std::copysign(std::max(0.0, std::abs(shift) - slack), shift);
+    };
+    const Vec2 moved = beyond(d.dot(e1), 0.5 * std::abs(fit.box.length - first_e1)) * e1 +
+                       beyond(d.dot(e2), 0.5 * std::abs(fit.box.width - first_e2)) * e2;
+    if (d.norm() / dt >= options_.min_init_speed) {
+      // Psi0 is the course, or the fitted box axis nearest it if that is within
+      // init_axis_tolerance: a box axis is more precise than the course over init_baseline when the
+      // fit is good, and arbitrary when it is not (a rounded front or a thin, noisy face far away);
+      // snapping the course to an arbitrary axis starts the track up to 45 deg off, where every
+      // later box heading is taken on the wrong axis.
+      const double course = moved.norm() > 0.0 ? std::atan2(moved.y(), moved.x()) : std::atan2(d.y(), d.x());
+      const double axis = NearestAxisHeading(fit.box.yaw, course, nullptr);
+      psi0 = std::abs(WrapAngle(axis - course)) <= options_.init_axis_tolerance ? axis : course;
       v0 = std::max(0.0, d.dot(Vec2(std::cos(psi0), std::sin(psi0))) / dt);
     } else {
       // Barely moving: heading along the long side, pointing the way it crept.
@@ -334,16 +390,20 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
       const double ref = d.norm() > 0.0 ? std::atan2(d.y(), d.x()) : long_axis;
       psi0 = std::abs(WrapAngle(long_axis - ref)) <= M_PI / 2.0 ? WrapAngle(long_axis)
                                                                 : WrapAngle(long_axis + M_PI);
-      NearestAxisHeading(fit.box.yaw, psi0, &k);
-      v0 = moved_speed;
+      v0 = d.norm() / dt;
     }
-    const double lm = (k % 2 == 0) ? fit.box.length : fit.box.width;
-    const double wm = (k % 2 == 0) ? fit.box.width : fit.box.length;
+    const Vec2 h(std::cos(psi0), std::sin(psi0)), nrm(-h.y(), h.x());
+    const Vec2 origin = ScannerOrigin(points);
+    const AxisView along = ViewAlong(pts, h, origin);
+    const AxisView across = ViewAlong(pts, nrm, origin);
     // Extents: the larger of the two views along each heading axis.
     const bool first_along = std::abs(std::sin(first_box_.yaw - psi0)) < std::sqrt(0.5);
-    length_ = std::max(lm, first_along ? first_box_.length : first_box_.width);
-    width_ = std::max(wm, first_along ? first_box_.width : first_box_.length);
-    const Vec2 c = MeasuredCenter(fit, psi0, length_, width_, points);
+    length_ = std::max(along.Extent(options_.min_extent), first_along ? first_box_.length : first_box_.width);
+    width_ = std::max(across.Extent(options_.min_extent), first_along ? first_box_.width : first_box_.length);
+    anchor_ = {FacingAnchor(along), FacingAnchor(across)};
+    const Vec2 c = options_.anchor_corner
+                       ? AnchoredCenter(along, anchor_[0], length_) * h + AnchoredCenter(across, anchor_[1], width_) * nrm
+                       : fit.box.center;
     x_ << c.x(), c.y(), psi0, v0, 0.0;
     P_.setZero();
     P_(0, 0) = P_(1, 1) = options_.center_sigma * options_.center_sigma;
@@ -351,27 +411,75 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     P_(3, 3) = options_.init_speed_sigma * options_.init_speed_sigma;
     P_(4, 4) = options_.init_yaw_rate_sigma * options_.init_yaw_rate_sigma;
     stage_ = 2;
+    edge_rate_.fill(0.0);
+    StoreEdges(pts);
+    course_ << c.x(), c.y(), v0 * std::cos(psi0), v0 * std::sin(psi0);
+    course_cov_.setZero();
+    course_cov_(0, 0) = course_cov_(1, 1) = options_.center_sigma * options_.center_sigma;
+    course_cov_(2, 2) = course_cov_(3, 3) = options_.init_speed_sigma * options_.init_speed_sigma;
     return;
   }
 
-  // Initialized: box heading nearest the prediction; extents in heading axes.
-  int k = 0;
-  const double yaw_meas = NearestAxisHeading(fit.box.yaw, x_(2), &k);
-  const double lm = (k % 2 == 0) ? fit.box.length : fit.box.width;
-  const double wm = (k % 2 == 0) ? fit.box.width : fit.box.length;
+  // Initialized: the box heading is the fitted axis nearest the prediction. It is a
+  // measurement only for boxes with a long side and enough points (a pedestrian's blob has no
+  // meaningful axis; its heading then comes from the motion alone) and only inside the gate:
+  // the fitted axis of a rounded front or a thin, noisy face is arbitrary, and the nearest of
+  // four arbitrary axes would drag the heading onto the wrong one.
+  const double yaw_meas = NearestAxisHeading(fit.box.yaw, x_(2), nullptr);
+  const double yaw_innovation = WrapAngle(yaw_meas - x_(2));
+  const bool use_yaw = points.size() >= 3 &&
+                       std::max(fit.box.length, fit.box.width) >= options_.min_heading_extent &&
+                       yaw_innovation * yaw_innovation <=
+                           options_.yaw_gate * options_.yaw_gate *
+                               (P_(2, 2) + options_.yaw_sigma * options_.yaw_sigma);
+  const Vec2 origin = ScannerOrigin(points);
+  ChooseAnchors(pts, origin);
+  // The measured box in the axes of the measured heading (of the predicted one if the box
+  // heading is no measurement), anchored per axis at the chosen edge; extents in these axes.
+  const double axes_yaw = use_yaw ? yaw_meas : x_(2);
+  const Vec2 u(std::cos(axes_yaw), std::sin(axes_yaw)), n(-u.y(), u.x());
+  const AxisView along = ViewAlong(pts, u, origin);
+  const AxisView across = ViewAlong(pts, n, origin);
+  const double lm = along.Extent(options_.min_extent), wm = across.Extent(options_.min_extent);
+  auto center = [&](double length, double width) -> Vec2 {
+    if (!options_.anchor_corner) return fit.box.center;
+    return AnchoredCenter(along, anchor_[0], length) * u + AnchoredCenter(across, anchor_[1], width) * n;
+  };
+  // Extents grow with every larger view; they shrink only where the far edge is seen: the
+  // scanner sees the face that spans the extent (the side for the length, the rear or front for
+  // the width), the points cover far_edge_view of it, and the edges away from the anchor stay
+  // put on the object (no cut). A car seen from behind shows its rear face and at most a grazing
+  // strip of a side, which says nothing about its length; a bus's side cut by the FOV limit
+  // says nothing about where the bus ends.
+  auto far_edges_still = [&](int axis) {
+    const double lo = std::abs(edge_rate_[2 * axis]), hi = std::abs(edge_rate_[2 * axis + 1]);
+    const double tol = options_.anchor_rate_tolerance;
+    switch (anchor_[axis]) {
+      case BoxAnchor::kLow: return hi <= tol;
+      case BoxAnchor::kHigh: return lo <= tol;
+      case BoxAnchor::kMid: break;
+    }
+    return lo <= tol && hi <= tol;
+  };
   const double old_length = length_, old_width = width_;
-  length_ += (lm > length_ ? options_.extent_grow : options_.extent_shrink) * (lm - length_);
-  width_ += (wm > width_ ? options_.extent_grow : options_.extent_shrink) * (wm - width_);
-  const Vec2 c = MeasuredCenter(fit, yaw_meas, length_, width_, points);
+  const bool length_seen = FacingAnchor(across) != BoxAnchor::kMid &&
+                           lm >= options_.far_edge_view * length_ && far_edges_still(0);
+  const bool width_seen = FacingAnchor(along) != BoxAnchor::kMid &&
+                          wm >= options_.far_edge_view * width_ && far_edges_still(1);
+  if (lm > length_ || length_seen)
+    length_ += (lm > length_ ? options_.extent_grow : options_.extent_shrink) * (lm - length_);
+  if (wm > width_ || width_seen)
+    width_ += (wm > width_ ? options_.extent_grow : options_.extent_shrink) * (wm - width_);
+  const Vec2 c = center(length_, width_);
   // A revised extent moves the anchored center without any motion of the object: move the
   // state's center with it, so shape revisions never show up as velocity.
-  const Vec2 shift = c - MeasuredCenter(fit, yaw_meas, old_length, old_width, points);
+  const Vec2 shift = c - center(old_length, old_width);
   x_(0) += shift.x();
   x_(1) += shift.y();
+  course_(0) += shift.x();
+  course_(1) += shift.y();
+  UpdateCourse(c);
 
-  // The box heading is only a measurement for boxes with a long side and enough points: a
-  // pedestrian's blob has no meaningful axis; its heading then comes from the motion alone.
-  const bool use_yaw = points.size() >= 3 && std::max(fit.box.length, fit.box.width) >= options_.min_heading_extent;
   const int dim = use_yaw ? 3 : 2;
   Eigen::MatrixXd h = Eigen::MatrixXd::Zero(dim, 5);
   for (int k = 0; k < dim; ++k) h(k, k) = 1.0;
@@ -381,7 +489,7 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
   Eigen::MatrixXd r = Eigen::MatrixXd::Zero(dim, dim);
   r(0, 0) = r(1, 1) = options_.center_sigma * options_.center_sigma;
   if (use_yaw) {
-    y(2) = WrapAngle(yaw_meas - x_(2));
+    y(2) = yaw_innovation;
     r(2, 2) = options_.yaw_sigma * options_.yaw_sigma;
   }
   const Eigen::MatrixXd s = h * P_ * h.transpose() + r;
@@ -393,11 +501,123 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
   // A box's heading is ambiguous by pi (e.g. initialized on a parked car): clear backward
   // motion means the heading is the other way round. (Psi + pi, -v, omega) is the same motion.
   if (x_(3) < -options_.flip_speed) {
-    x_(2) = WrapAngle(x_(2) + M_PI);
     x_(3) = -x_(3);
     Cov j = Cov::Identity();
     j(3, 3) = -1.0;
     P_ = j * P_ * j.transpose();
+    TurnHeadingAxes(2);
+  }
+  // A box's heading is also ambiguous by pi/2, and at rest the EKF cannot tell: a car that was
+  // parked behind an occluder (a square-ish glimpse) and pulls out across the heading it got
+  // only moves the center sideways, which no speed along the heading explains (d position /
+  // d Psi = 0 at v = 0). The course filter's velocity has no heading: once it is clearly moving
+  // at more than 45 deg from the heading, the heading is re-seated on the box axis nearest the
+  // course, with the course filter's center and speed (the EKF's center lags: at v = 0 its
+  // position noise is tiny) and the initial uncertainties.
+  const Vec2 velocity(course_(2), course_(3));
+  if (velocity.norm() >= options_.reseat_speed) {
+    const double off = WrapAngle(std::atan2(velocity.y(), velocity.x()) - x_(2));
+    if (std::abs(off) > M_PI / 4.0 + options_.reseat_margin) {
+      TurnHeadingAxes(static_cast<int>(std::lround(off / (M_PI / 2.0))));
+      x_(0) = course_(0);
+      x_(1) = course_(1);
+      x_(3) = velocity.dot(Vec2(std::cos(x_(2)), std::sin(x_(2))));
+      x_(4) = 0.0;
+      P_.setZero();
+      P_.topLeftCorner<2, 2>() = course_cov_.topLeftCorner<2, 2>();
+      P_(2, 2) = options_.init_yaw_sigma * options_.init_yaw_sigma;
+      P_(3, 3) = options_.init_speed_sigma * options_.init_speed_sigma;
+      P_(4, 4) = options_.init_yaw_rate_sigma * options_.init_yaw_rate_sigma;
+    }
+  }
+  StoreEdges(pts);
+}
+
+void BoxTracker::TurnHeadingAxes(int quarter_turns) {
+  // Psi + k pi/2 describes the same box with its axes relabelled: for k = 1 the new heading
+  // axis is the old lateral one and the new lateral axis the old heading axis reversed.
+  const int k = ((quarter_turns % 4) + 4) % 4;
+  auto flip = [](BoxAnchor a) {
+    return a == BoxAnchor::kMid ? a : (a == BoxAnchor::kLow ? BoxAnchor::kHigh : BoxAnchor::kLow);
+  };
+  for (int i = 0; i < k; ++i) {
+    x_(2) = WrapAngle(x_(2) + M_PI / 2.0);
+    std::swap(length_, width_);
+    anchor_ = {anchor_[1], flip(anchor_[0])};
+    edge_rate_ = {edge_rate_[2], edge_rate_[3], -edge_rate_[1], -edge_rate_[0]};
+  }
+}
+
+void BoxTracker::UpdateCourse(const Vec2& center) {
+  // Kalman update of the course filter with the measured center.
+  Eigen::Matrix<double, 2, 4> h = Eigen::Matrix<double, 2, 4>::Zero();
+  h(0, 0) = h(1, 1) = 1.0;
+  const Eigen::Matrix2d s = h * course_cov_ * h.transpose() +
+                            options_.center_sigma * options_.center_sigma * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix<double, 4, 2> gain = course_cov_ * h.transpose() * s.inverse();
+  course_ += gain * (center - course_.head<2>());
+  course_cov_ = (Eigen::Matrix4d::Identity() - gain * h) * course_cov_;
+  course_cov_ = 0.5 * (course_cov_ + course_cov_.transpose());
+}
+
+std::array<double, 4> BoxTracker::EdgesFromCenter(const std::vector<Vec2>& pts) const {
+  // The points' extent along the state's heading axes, relative to the state's center.
+  const Vec2 u(std::cos(x_(2)), std::sin(x_(2))), n(-u.y(), u.x());
+  const Vec2 c(x_(0), x_(1));
+  const AxisView along = ViewAlong(pts, u, Vec2::Zero());
+  const AxisView across = ViewAlong(pts, n, Vec2::Zero());
+  return {along.lo - c.dot(u), along.hi - c.dot(u), across.lo - c.dot(n), across.hi - c.dot(n)};
+}
+
+void BoxTracker::StoreEdges(const std::vector<Vec2>& pts) {
+  edges_ = EdgesFromCenter(pts);
+  edges_time_ = time_;
+  has_edges_ = true;
+}
+
+void BoxTracker::ChooseAnchors(const std::vector<Vec2>& pts, const Vec2& origin) {
+  // Edge rates: how fast each edge of the points moved on the object since the last update,
+  // i.e. its displacement minus the predicted motion of the object (x_ is the prediction here,
+  // edges_ the edges relative to the previous posterior). An object edge stays put on the
+  // object; a cut by the FOV limit or an occluder moves with the ego or the occluder. The
+  // posterior's own correction cancels: it is in both the stored edges and the prediction.
+  if (has_edges_ && time_ > edges_time_) {
+    const std::array<double, 4> now = EdgesFromCenter(pts);
+    const double dt = time_ - edges_time_;
+    for (int i = 0; i < 4; ++i)
+      edge_rate_[i] += options_.edge_rate_smoothing * ((now[i] - edges_[i]) / dt - edge_rate_[i]);
+  }
+  const Vec2 u(std::cos(x_(2)), std::sin(x_(2))), n(-u.y(), u.x());
+  const AxisView views[2] = {ViewAlong(pts, u, origin),
+                             ViewAlong(pts, n, origin)};
+  const double extents[2] = {length_, width_};
+  for (int a = 0; a < 2; ++a) {
+    const AxisView& v = views[a];
+    const BoxAnchor facing = FacingAnchor(v);
+    BoxAnchor& anchor = anchor_[a];
+    // Back to the edge facing the scanner once it gives the same center as the current anchor
+    // (the whole extent is in view again).
+    if (anchor != facing &&
+        std::abs(AnchoredCenter(v, facing, extents[a]) - AnchoredCenter(v, anchor, extents[a])) <=
+            options_.anchor_tolerance)
+      anchor = facing;
+    // Leave an edge that moves on the object for the other one, if that one's center is not
+    // further from the prediction than the current anchor's (by more than anchor_tolerance).
+    // The two edges of a thin view (a car's rear seen from behind) both belong to the one
+    // face: their rates differ by noise only, and a center anchored at the far one would be a
+    // car length off. Where a cut appears all at once (an occluded car reappears beyond the
+    // occluder) the cut edge's center is the one far off.
+    const double rate_lo = std::abs(edge_rate_[2 * a]), rate_hi = std::abs(edge_rate_[2 * a + 1]);
+    BoxAnchor other = anchor;
+    if (anchor != BoxAnchor::kHigh && rate_lo > rate_hi + options_.anchor_rate_tolerance)
+      other = BoxAnchor::kHigh;
+    else if (anchor != BoxAnchor::kLow && rate_hi > rate_lo + options_.anchor_rate_tolerance)
+      other = BoxAnchor::kLow;
+    const double predicted = (a == 0 ? u : n).dot(Vec2(x_(0), x_(1)));
+    if (other != anchor && std::abs(AnchoredCenter(v, other, extents[a]) - predicted) <=
+                               std::abs(AnchoredCenter(v, anchor, extents[a]) - predicted) +
+                                   options_.anchor_tolerance)
+      anchor = other;
   }
 }
 
