@@ -131,7 +131,7 @@ TEST(OptionFields, EveryNumericRangeAgreesWithValidate) {
     }
     if (!integer) {
       outside.push_back(std::numeric_limits<double>::quiet_NaN());
-      outside.push_back(std::numeric_limits<double>::infinity());
+      (r.inf_ok ? inside : outside).push_back(std::numeric_limits<double>::infinity());
     }
     // The key Validate() reports: the registry key itself (pipeline. prefix added above).
     for (double v : inside) {

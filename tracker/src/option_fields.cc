@@ -127,15 +127,29 @@ void BoxTrackerOptions::VisitFields(OptionVisitor& v) {
   v.Double("min_init_dt", min_init_dt, R::Above(0), "s; a second scan closer in time repeats the first init step");
   v.Double("init_baseline", init_baseline, R::AtLeast(0), "s; the second init step waits this long after the first");
   v.Double("min_init_speed", min_init_speed, R::AtLeast(0), "m/s; below, Psi0 is the box's long axis");
+  v.Double("init_axis_tolerance", init_axis_tolerance, R::Closed(0, M_PI / 4.0),
+           "rad; Psi0 snaps to the fitted box axis nearest the course only this close");
   v.Double("min_heading_extent", min_heading_extent, R::AtLeast(0),
            "m; smaller boxes (pedestrians) give no heading measurement");
+  v.Double("yaw_gate", yaw_gate, R::AboveOrInf(0), "gate of the box heading measurement, innovation sigmas (inf: none)");
+  v.Double("reseat_speed", reseat_speed, R::AboveOrInf(0),
+           "m/s; a course this fast and far off the heading re-seats it on the nearest box axis (inf: never)");
+  v.Double("reseat_margin", reseat_margin, R::ClosedOpen(0, M_PI / 4.0), "rad beyond pi/4 for the re-seat");
   v.Double("max_gap", max_gap, R::Above(0), "s; a longer Predict restarts the two-step initialization");
   v.Double("time_tolerance", time_tolerance, R::AtLeast(0),
            "s; a Predict this much into the past keeps the state, more throws");
   v.Double("flip_speed", flip_speed, R::AtLeast(0), "m/s; an estimated speed below -this flips the heading by pi");
   v.Double("extent_grow", extent_grow, R::OpenClosed(0, 1), "weight of a larger measured extent");
   v.Double("extent_shrink", extent_shrink, R::Closed(0, 1), "weight of a smaller measured extent");
-  v.Bool("anchor_corner", anchor_corner, "re-anchor the measured center at the box edges facing the scanner");
+  v.Bool("anchor_corner", anchor_corner, "anchor the measured center at the box edges (false: fitted center)");
+  v.Double("anchor_rate_tolerance", anchor_rate_tolerance, R::AtLeast(0),
+           "m/s; an anchored edge moving this fast on the object is a cut (FOV, occluder)");
+  v.Double("edge_rate_smoothing", edge_rate_smoothing, R::OpenClosed(0, 1),
+           "weight of the latest edge rate (exponential mean)");
+  v.Double("far_edge_view", far_edge_view, R::Closed(0, 1),
+           "a smaller view shrinks an extent only if its far edge is seen over this share");
+  v.Double("anchor_tolerance", anchor_tolerance, R::AtLeast(0),
+           "m; centers this close let the anchor return to the edge facing the scanner");
 }
 
 void TrackerOptions::VisitFields(OptionVisitor& v) {
@@ -451,6 +465,10 @@ class SetVisitor : public PathVisitor {
   void OnDouble(const OptionSpec& s, double& v) override {
     if (!Match(s)) return;
     double x = 0.0;
+    if (s.range.inf_ok && (Trim(text_) == "inf" || Trim(text_) == ".inf")) {
+      v = std::numeric_limits<double>::infinity();
+      return;
+    }
     if (!ParseDouble(text_, &x, &error)) return;
     if (!s.range.Contains(x)) {
       error = RangeMessage(x, s.range, false);
@@ -519,6 +537,7 @@ std::string LastSegment(const std::string& key) {
 }  // namespace
 
 bool OptionRange::Contains(double v) const {
+  if (inf_ok && v == std::numeric_limits<double>::infinity()) return true;
   if (!std::isfinite(v)) return false;
   const bool lo_ok = lo_open ? v > lo : v >= lo;
   const bool hi_ok = hi_open ? v < hi : v <= hi;
@@ -528,7 +547,7 @@ bool OptionRange::Contains(double v) const {
 std::string OptionRange::ToString() const {
   const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
   if (!has_lo && !has_hi) return "a finite number";
-  if (!has_hi) return std::string(lo_open ? "> " : ">= ") + BoundText(lo);
+  if (!has_hi) return std::string(lo_open ? "> " : ">= ") + BoundText(lo) + (inf_ok ? " or inf" : "");
   if (!has_lo) return std::string(hi_open ? "< " : "<= ") + BoundText(hi);
   return std::string("in ") + (lo_open ? "(" : "[") + BoundText(lo) + ", " + BoundText(hi) + (hi_open ? ")" : "]");
 }

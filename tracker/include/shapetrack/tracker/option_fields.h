@@ -42,10 +42,14 @@ struct OptionRange {
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false;
   bool hi_open = false;
+  /// +infinity is a valid value too (e.g. "inf: no gate"); written "inf" in text.
+  bool inf_ok = false;
 
   static OptionRange Any() { return {}; }  ///< any finite number
   static OptionRange AtLeast(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
   static OptionRange Above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, false}; }
+  /// > lo, or +infinity (a switch-off value).
+  static OptionRange AboveOrInf(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, false, true}; }
   static OptionRange Closed(double lo, double hi) { return {lo, hi, false, false}; }
   static OptionRange Open(double lo, double hi) { return {lo, hi, true, true}; }
   static OptionRange OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
