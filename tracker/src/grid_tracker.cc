@@ -62,6 +62,13 @@ std::string GridTrackerOptions::Validate() const {
         "must be in [0, 100] m");
   Check(e, Finite(free_length) && free_length >= 0.0 && free_length <= 100.0, "free_length",
         "must be in [0, 100] m");
+  Check(e, Finite(fov_extent_weight) && fov_extent_weight >= 0.0, "fov_extent_weight",
+        "must be finite and >= 0");
+  Check(e, Finite(fov_border_margin) && fov_border_margin >= 0.0 && fov_border_margin <= 1.0,
+        "fov_border_margin", "must be in [0, 1] rad");
+  Check(e, Finite(fov_extent_tolerance) && fov_extent_tolerance >= 0.0 && fov_extent_tolerance <= 1.0,
+        "fov_extent_tolerance", "must be in [0, 1] rad");
+  Check(e, Finite(fov_step) && fov_step > 0.0 && fov_step <= 1.0, "fov_step", "must be in (0, 1] rad");
   Check(e, Finite(pass_length) && pass_length >= 0.0 && pass_length <= 10.0, "pass_length",
         "must be in [0, 10] m");
   Check(e, Finite(pass_margin) && pass_margin >= 0.0 && pass_margin <= 10.0, "pass_margin",
@@ -77,6 +84,10 @@ std::string GridTrackerOptions::Validate() const {
         "must be finite and >= 0");
   Check(e, Finite(pivot_fraction) && pivot_fraction >= 0.0 && pivot_fraction <= 1.0,
         "pivot_fraction", "must be in [0, 1]");
+  Check(e, Finite(pivot_long_width) && pivot_long_width >= 0.0 && pivot_long_width <= 100.0,
+        "pivot_long_width", "must be in [0, 100] m");
+  Check(e, Finite(pivot_long_length) && pivot_long_length >= 0.0 && pivot_long_length <= 100.0,
+        "pivot_long_length", "must be in [0, 100] m");
   Check(e, Finite(pivot_min_length) && pivot_min_length >= 0.0 && pivot_min_length <= 100.0,
         "pivot_min_length", "must be in [0, 100] m");
   Check(e, Finite(init_window) && init_window >= 0.0 && init_window <= 10.0, "init_window",
@@ -243,6 +254,19 @@ class GridTrackerImpl {
 
   GridTrackerOptions opt;
   std::map<int, Vec2> sensor_origin;  ///< scanner id -> mount position, vehicle frame
+  std::map<int, SensorInfo> sensor_info;  ///< scanner id -> geometry (FOV, range)
+  /// fov_extent_weight: per scanner of this scan, the side whose extent is checked.
+  struct FovCheck {
+    Pose2 sensor_T_vehicle;
+    double limit = 0.0;   ///< azimuth of the returns' last one on the checked side
+    bool max_side = true; ///< checked side: true = larger azimuths
+    double max_range = 0.0;
+  };
+  std::vector<FovCheck> fov_checks;
+  std::vector<Vec2> fov_cells;  ///< occupied cell centres of the shared map (map frame)
+  /// fov_extent_weight: log-likelihood term of particle q (<= 0).
+  double FovLogLikelihood(const Particle& q) const;
+  void PrepareFov(const std::vector<ScanPoint>& points);
   uint64_t seed;
   int track_id;
   int stage = 0;
@@ -331,7 +355,7 @@ class GridTrackerImpl {
   BufferedScan Buffer(const std::vector<ScanPoint>& points, const std::vector<Vec2>& pts,
                       const Vec2& mean) const;
   /// shared_map: weigh every particle against the one map, resample, insert at the mean pose.
-  void UpdateShared();
+  void UpdateShared(const std::vector<ScanPoint>& points);
   /// Weighted mean anchor and circular mean yaw of the particles.
   Pose2 MeanAnchorPose() const;
   /// Rays of the prepared points in the map frame of `vehicle_T_anchor`.
@@ -348,11 +372,16 @@ class GridTrackerImpl {
   Vec2 PivotOf(const Vec2& offset, double x0, double y0, double x1, double y1, int quarter) const {
     if (!(opt.pivot_fraction > 0.0)) return offset;
     const double f = opt.pivot_fraction;
+    const bool along_x = (quarter & 1) == 0;
+    const double width = along_x ? y1 - y0 : x1 - x0;
+    const double min_length = opt.pivot_long_width > 0.0 && width >= opt.pivot_long_width
+                                  ? std::max(opt.pivot_min_length, opt.pivot_long_length)
+                                  : opt.pivot_min_length;
     switch (quarter & 3) {
-      case 0: return Vec2(x1 - f * std::max(x1 - x0, opt.pivot_min_length), offset.y());
-      case 1: return Vec2(offset.x(), y1 - f * std::max(y1 - y0, opt.pivot_min_length));
-      case 2: return Vec2(x0 + f * std::max(x1 - x0, opt.pivot_min_length), offset.y());
-      default: return Vec2(offset.x(), y0 + f * std::max(y1 - y0, opt.pivot_min_length));
+      case 0: return Vec2(x1 - f * std::max(x1 - x0, min_length), offset.y());
+      case 1: return Vec2(offset.x(), y1 - f * std::max(y1 - y0, min_length));
+      case 2: return Vec2(x0 + f * std::max(x1 - x0, min_length), offset.y());
+      default: return Vec2(offset.x(), y0 + f * std::max(y1 - y0, min_length));
     }
   }
   double MeanYaw(Vec2* velocity) const;
@@ -550,7 +579,8 @@ void GridTrackerImpl::PreparePoints(const std::vector<ScanPoint>& points,
     for (std::size_t k = 0; k < prepared.size(); ++k) {
       const int64_t ix = static_cast<int64_t>(std::floor(prepared[k].x * inv));
       const int64_t iy = static_cast<int64_t>(std::floor(prepared[k].y * inv));
-      key[k] = (iy << 32) ^ (ix & 0xffffffffLL);
+      key[k] = static_cast<int64_t>((static_cast<uint64_t>(iy) << 32) ^
+                                    (static_cast<uint64_t>(ix) & 0xffffffffULL));
       ++per_cell[key[k]];
     }
     for (std::size_t k = 0; k < prepared.size(); ++k)
@@ -1082,14 +1112,80 @@ double GridTrackerImpl::SharedLogLikelihood(const Particle& q, HitCell* hits) co
   return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
 }
 
-void GridTrackerImpl::UpdateShared() {
+void GridTrackerImpl::PrepareFov(const std::vector<ScanPoint>& points) {
+  fov_checks.clear();
+  fov_cells.clear();
+  if (!(opt.fov_extent_weight > 0.0) || !shared) return;
+  std::map<int, std::pair<double, double>> span;  // sensor -> azimuth min, max of the returns
+  for (const ScanPoint& sp : points) {
+    if (!std::isfinite(sp.azimuth) || !sp.p_vehicle.allFinite()) continue;
+    auto [it, fresh] = span.emplace(sp.sensor, std::make_pair(sp.azimuth, sp.azimuth));
+    if (!fresh) {
+      it->second.first = std::min(it->second.first, sp.azimuth);
+      it->second.second = std::max(it->second.second, sp.azimuth);
+    }
+  }
+  for (const auto& [id, s] : span) {
+    const auto info = sensor_info.find(id);
+    if (info == sensor_info.end()) continue;
+    const bool cut_min = s.first <= info->second.min_azimuth + opt.fov_border_margin;
+    const bool cut_max = s.second >= info->second.max_azimuth - opt.fov_border_margin;
+    if (cut_min == cut_max) continue;  // not cut, or cut on both sides: no real end known
+    FovCheck c;
+    c.sensor_T_vehicle = info->second.vehicle_T_sensor.Inverse();
+    c.max_side = cut_min;  // cut at the small azimuths: the large ones end at the object's end
+    c.limit = cut_min ? s.second : s.first;
+    c.max_range = info->second.max_range;
+    fov_checks.push_back(c);
+  }
+  if (fov_checks.empty()) return;
+  const LogOddsGrid& m = shared->grid();
+  const double cs = opt.cell_size;
+  for (int tj = 0; tj < m.tiles_y(); ++tj)
+    for (int ti = 0; ti < m.tiles_x(); ++ti) {
+      const int tx = m.tile_x0() + ti, ty = m.tile_y0() + tj;
+      const GridTile* t = m.TileAt(tx, ty);
+      if (!t || t == LogOddsGrid::ZeroTile().get()) continue;
+      for (int k = 0; k < kTileCells; ++k)
+        if (t->cells[k] >= hull_raw)
+          fov_cells.emplace_back((tx * kTileSize + (k & (kTileSize - 1)) + 0.5) * cs,
+                                 (ty * kTileSize + (k >> kTileShift) + 0.5) * cs);
+    }
+}
+
+double GridTrackerImpl::FovLogLikelihood(const Particle& q) const {
+  if (fov_checks.empty() || fov_cells.empty()) return 0.0;
+  const Pose2 vehicle_T_map{q.s.x, q.s.y, q.s.yaw};
+  double ll = 0.0;
+  for (const FovCheck& c : fov_checks) {
+    const Pose2 sensor_T_map = c.sensor_T_vehicle * vehicle_T_map;
+    double ext = c.max_side ? -INFINITY : INFINITY;
+    const double half = 0.71 * opt.cell_size;  // a cell reaches this far from its centre
+    for (const Vec2& cell : fov_cells) {
+      const Vec2 p = sensor_T_map * cell;
+      const double r2 = p.squaredNorm();
+      if (r2 > c.max_range * c.max_range || !(r2 > half * half)) continue;
+      // The cell's near edge in azimuth: a surface anywhere in it may end there.
+      const double az = std::atan2(p.y(), p.x()) + (c.max_side ? -1.0 : 1.0) * std::asin(half / std::sqrt(r2));
+      ext = c.max_side ? std::max(ext, az) : std::min(ext, az);
+    }
+    if (!std::isfinite(ext)) continue;
+    // The map reaching past the last return on the side where the object really ends.
+    const double excess = (c.max_side ? ext - c.limit : c.limit - ext) - opt.fov_extent_tolerance;
+    if (excess > 0.0) ll -= opt.fov_extent_weight * excess / opt.fov_step;
+  }
+  return ll;
+}
+
+void GridTrackerImpl::UpdateShared(const std::vector<ScanPoint>& points) {
   const int n = static_cast<int>(particles.size());
+  PrepareFov(points);
   std::vector<double> logw(n);
   ForParticles(n, [&](int i) {
     thread_local std::vector<HitCell> hits;
     hits.resize(prepared.size());
     Particle& q = particles[i];
-    const double ll = SharedLogLikelihood(q, hits.data());  // Eq. (23)
+    const double ll = SharedLogLikelihood(q, hits.data()) + FovLogLikelihood(q);  // Eq. (23)
     q.last_log_likelihood = ll;
     logw[i] = q.log_weight + ll;
   });
@@ -1178,7 +1274,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   const double yaw_ref = MeanYaw(&velocity);
   PreparePoints(points, pts, yaw_ref, MeanMotion());
   if (opt.shared_map) {
-    UpdateShared();
+    UpdateShared(points);
     return;
   }
 
@@ -1388,7 +1484,10 @@ GridTracker::GridTracker(const GridTrackerOptions& options, uint64_t seed, int t
       throw std::invalid_argument("grid tracker: sensor " + std::to_string(s.id) + " has a non-finite mount pose");
   impl_ = std::make_unique<GridTrackerImpl>(options, seed, track_id);
   for (const SensorInfo& s : sensors)
-    if (s.id >= 0) impl_->sensor_origin[s.id] = s.vehicle_T_sensor.Translation();
+    if (s.id >= 0) {
+      impl_->sensor_origin[s.id] = s.vehicle_T_sensor.Translation();
+      impl_->sensor_info[s.id] = s;
+    }
 }
 GridTracker::~GridTracker() = default;
 GridTracker::GridTracker(GridTracker&&) noexcept = default;

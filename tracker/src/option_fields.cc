@@ -61,6 +61,11 @@ void GridTrackerOptions::VisitFields(OptionVisitor& v) {
         "a scan with more hits weighs as this many (0 = every hit counts fully)");
   v.Double("likelihood_cell", likelihood_cell, R::Closed(0, 100),
            "m; each hit weighs 1/n of the n hits in its square of this size (0 = each counts once)");
+  v.Double("fov_extent_weight", fov_extent_weight, R::AtLeast(0),
+           "nats per angular step a map reaches past the returns' real end opposite a FOV cut (0 = off)");
+  v.Double("fov_border_margin", fov_border_margin, R::Closed(0, 1), "rad; returns this close to the FOV border are cut");
+  v.Double("fov_extent_tolerance", fov_extent_tolerance, R::Closed(0, 1), "rad the map may reach past them for free");
+  v.Double("fov_step", fov_step, R::OpenClosed(0, 1), "rad, the scanner's angular step (LD-MRS 0.25 deg)");
   v.Double("pass_length", pass_length, R::Closed(0, 10),
            "m of the ray before each hit weighed negatively (a beam model; 0 = off)");
   v.Double("pass_margin", pass_margin, R::Closed(0, 10), "m before the hit that this ray check leaves out");
@@ -80,6 +85,9 @@ void GridTrackerOptions::VisitFields(OptionVisitor& v) {
            "CTRV point this fraction of the length behind the box front (0 = cog, the paper)");
   v.Double("pivot_min_length", pivot_min_length, R::Closed(0, 100),
            "m; the length used for the pivot is at least this (partial views)");
+  v.Double("pivot_long_width", pivot_long_width, R::Closed(0, 100),
+           "m; objects at least this wide use pivot_long_length as that minimum (0 = off)");
+  v.Double("pivot_long_length", pivot_long_length, R::Closed(0, 100), "m, the minimum length of wide objects");
   v.Double("init_position_sigma", init_position_sigma, R::AtLeast(0),
            "m, prior spread of the anchor around the mean point (Sec. V)");
   v.Double("init_yaw_sigma", init_yaw_sigma, R::AtLeast(0), "rad, prior spread of Psi around Psi0");
@@ -260,6 +268,7 @@ const std::vector<Setting>& PaperSettings() {
       {"grid.normalize_likelihood", "false"},  // Eq. 21 with P(m|z) as the weights
       {"grid.max_likelihood_points", "0"},     // Eq. 18: every point independent
       {"grid.pass_length", "0"},      // Eq. 21: the hit's ellipse only
+      {"grid.fov_extent_weight", "0"},  // Sec. VI-B: the FOV borders are not modeled
       {"grid.likelihood_cell", "0"},  // Eq. 18: every point once
       {"grid.likelihood_map", "occupancy"},  // Eq. 21: P(m) of the map
       {"grid.pivot_fraction", "0"},   // Sec. IV-A: CTRV at the centre of gravity

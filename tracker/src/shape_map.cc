@@ -110,7 +110,9 @@ ShapeMap::ShapeMap(const GridTrackerOptions& options, bool share_tiles)
 
 namespace {
 inline int64_t CellKey(int ix, int iy) {
-  return (static_cast<int64_t>(iy) << 32) ^ static_cast<int64_t>(static_cast<uint32_t>(ix));
+  // Unsigned shift: shifting a negative signed value is undefined (UBSan flags it).
+  return static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(iy)) << 32) |
+                              static_cast<uint64_t>(static_cast<uint32_t>(ix)));
 }
 inline bool FiniteRay(const MapRay& r) {
   return r.hit.allFinite() && r.origin.allFinite() && std::isfinite(r.range);

@@ -95,6 +95,18 @@ struct GridTrackerOptions {
   double pass_length = 0.0;
   double pass_margin = 0.1;         ///< m before the hit that the ray's check leaves out
   double pass_weight = 0.5;         ///< total weight of the crossed cells (hit kernel: 1 normalized)
+  /// shared_map: the field of view in the likelihood, where the object leaves it. When a
+  /// scanner's returns on the object reach its FOV border on one side (within
+  /// fov_border_margin), the map's extent on the other side is its real end: a particle whose
+  /// map reaches further there (in azimuth, past the returns' last one) contradicts that no
+  /// return came from there, and loses fov_extent_weight per scanner angular step (fov_step)
+  /// beyond fov_extent_tolerance. Without it only points off the map are penalized, not map
+  /// without points, so the pose slides along a cut object (the leaving phase of Fig. 8).
+  /// 0 = off (the paper: "the borders of the field of view are not modeled").
+  double fov_extent_weight = 0.0;
+  double fov_border_margin = 0.01;  ///< rad
+  double fov_extent_tolerance = 0.005;  ///< rad
+  double fov_step = 0.0043633;      ///< rad, the scanner's angular step (LD-MRS: 0.25 deg)
   // --- offset C (Sec. IV-B2, Eq. 24) ---
   int offset_window = 10;           ///< L, moving-average length of the offset
   double offset_threshold = 0.8;    ///< cells with P(m) above this span the offset's bounding box
@@ -117,6 +129,11 @@ struct GridTrackerOptions {
   /// oncoming car) does not put the pivot on the front.
   double pivot_fraction = 0.0;
   double pivot_min_length = 4.5;    ///< m
+  /// m; an object at least this wide (a bus or truck face) has at least pivot_long_length as its
+  /// length for the pivot instead (0 = off): seen front-on, a 2.5 m wide bus turns about a point
+  /// about 9 m behind its front, a 1.8 m wide car about 3.5 m.
+  double pivot_long_width = 0.0;
+  double pivot_long_length = 10.0;  ///< m
   // --- two-step initialization (Sec. V): Gaussian prior around the anchor, v0, Psi0 ---
   double init_position_sigma = 0.1; ///< m, spread of the anchor around the mean point
   double init_yaw_sigma = 0.3;      ///< rad, spread of Psi around Psi0
