@@ -190,6 +190,7 @@ TEST(MonteCarloIdentity, Sha256OfKnownVectors) {
 TEST(MonteCarloIdentity, OptionsAndScenarioBytesAreTheIdentityThreadsAreNot) {
   ev::MonteCarloOptions o;
   o.run.scenario_path = "a/unit.yaml";
+  o.run.tracker_options.grid.num_particles = 100;
   o.runs = 4;
   const ev::BatchInfo base = ev::MakeBatchInfo(o, "unit", "name: unit\n");
   EXPECT_EQ(base.BatchId().size(), 64u);

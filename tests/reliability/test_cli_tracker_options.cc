@@ -69,7 +69,7 @@ TEST(CliTrackerOptions, EffectiveOptionsAreInRunJsonInTheDocumentedOrder) {
   nlohmann::json j = ReadJson(root + "/plain/run.json");
   EXPECT_EQ(j["preset"], "default");
   EXPECT_EQ(j["tracker_options"]["grid"]["alpha"], 0.05);
-  EXPECT_EQ(j["tracker_options"]["grid"]["num_particles"], 100);
+  EXPECT_EQ(j["tracker_options"]["grid"]["num_particles"], 300);  // the default
   EXPECT_FALSE(j["tracker_options"]["grid"].contains("num_threads"))
       << "execution settings would make run.json differ between thread counts";
   EXPECT_EQ(j["tracker_options"]["pipeline"]["gating"]["max_distance"], 3.0);
@@ -116,7 +116,7 @@ TEST(CliTrackerOptions, ResumingWithOtherOptionsOrAnEditedScenarioIsRefused) {
   ASSERT_EQ(first.exit_code, 0) << first.Describe();
   const std::string runs_csv = ReadFile(out + "/runs.csv");
   nlohmann::json mc = ReadJson(out + "/mc.json");
-  EXPECT_EQ(mc["tracker_options"]["grid"]["num_particles"], 100);
+  EXPECT_EQ(mc["tracker_options"]["grid"]["num_particles"], 300);  // the default
   EXPECT_FALSE(mc["tracker_options"]["grid"].contains("num_threads"));
   EXPECT_EQ(mc["scenario_sha256"].get<std::string>().size(), 64u);
   const std::string batch_id = mc["batch_id"];
@@ -125,7 +125,7 @@ TEST(CliTrackerOptions, ResumingWithOtherOptionsOrAnEditedScenarioIsRefused) {
   const ProcessResult particles = RunShapetrack(Mc(scenario, out, {"--particles", "50"}));
   EXPECT_EQ(particles.exit_code, 2) << particles.Describe();
   EXPECT_THAT(particles.err, HasSubstr(out + "/mc.json: the folder holds a different batch: "
-                                             "tracker_options.grid.num_particles: 100 in the folder, 50 in this command"));
+                                             "tracker_options.grid.num_particles: 300 in the folder, 50 in this command"));
   const ProcessResult set = RunShapetrack(Mc(scenario, out, {"--set", "pipeline.gating.max_distance=2"}));
   EXPECT_EQ(set.exit_code, 2) << set.Describe();
   EXPECT_THAT(set.err, HasSubstr("tracker_options.pipeline.gating.max_distance: 3.0 in the folder, 2.0 in this command"));

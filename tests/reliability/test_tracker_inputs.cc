@@ -175,9 +175,10 @@ TEST_P(EveryTracker, LongGapReinitializesInsteadOfPredictingSecondsAhead) {
     EXPECT_NEAR(e.reference.x(), x, 4.0) << GetParam() << " extrapolated over the gap";
     EXPECT_NEAR(e.reference.y(), 4.0, 2.0);
   }
-  // Three more scans of the standing object (0.12 s: past the box tracker's 0.1 s two-step
-  // initialization baseline): tracking again, near it, slow.
-  for (int k = 1; k <= 3; ++k) {
+  // Ten more scans of the standing object (0.4 s: past the box tracker's 0.1 s two-step
+  // initialization baseline and the grid tracker's 0.3 s init window): tracking again, near
+  // it, slow.
+  for (int k = 1; k <= 10; ++k) {
     const double tk = t + 0.04 * k;
     tr->Predict(tk, Standing(tk - 0.04, tk));
     tr->Update(BoxPoints(x, 4.0, tk, 60));

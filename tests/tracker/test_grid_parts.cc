@@ -257,12 +257,13 @@ TEST(ParticleFilter, StreamsAreReproducibleAndGaussian) {
   EXPECT_NEAR(s2 / n, 1.0, 0.04);
 }
 
-TEST(Options, DefaultsAreThePapersAndValid) {
+// The paper's values are the preset `paper` (test_option_fields.cc, Presets); the defaults are
+// the measured model of docs/accuracy.md, on the paper's Scenario 2 grid.
+TEST(Options, DefaultsAreValidOnThePapersGrid) {
   const st::GridTrackerOptions g;
-  EXPECT_EQ(g.num_particles, 100);
   EXPECT_DOUBLE_EQ(g.cell_size, 0.2);
-  EXPECT_DOUBLE_EQ(g.alpha, 0.03);
   EXPECT_EQ(g.offset_window, 10);
+  EXPECT_TRUE(g.shared_map);
   EXPECT_EQ(g.Validate(), "");
   EXPECT_EQ(st::KalmanOptions().Validate(), "");
   EXPECT_EQ(st::TrackerOptions().Validate(), "");

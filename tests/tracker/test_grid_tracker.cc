@@ -11,12 +11,25 @@
 #include "shapetrack/tracker/ctrv.h"
 #include "shapetrack/tracker/grid_tracker.h"
 #include "shapetrack/tracker/kalman.h"
+#include "shapetrack/tracker/option_fields.h"
+#include "shapetrack/tracker/pipeline.h"
+#include "shapetrack/tracker/tracker_options.h"
 #include "toy_scene.h"
 
 namespace st = shapetrack::tracker;
 namespace toy = shapetrack::toy;
 
 namespace {
+
+// The paper's model (preset `paper`): a map per particle and the two-step initialization.
+// The tests of those mechanics use it; the shipped defaults are tested end to end below.
+st::GridTrackerOptions PaperOptions() {
+  st::TrackerOptions t;
+  st::PipelineOptions p;
+  const std::string error = st::ApplyPreset(t, p, "paper");
+  if (!error.empty()) throw std::logic_error(error);
+  return t.grid;
+}
 
 toy::Scene CurveScene() {
   toy::Scene s;
@@ -82,7 +95,7 @@ std::vector<st::ScanPoint> Cluster(double x, double y, double t, int n) {
 }  // namespace
 
 TEST(GridTracker, TwoStepInitialization) {
-  st::GridTracker t(st::GridTrackerOptions{}, 1, 3);
+  st::GridTracker t(PaperOptions(), 1, 3);
   EXPECT_EQ(t.Name(), "grid");
   t.Predict(0.0, {});
   t.Update({});  // missed detection before anything: still nothing
@@ -164,7 +177,7 @@ TEST(GridTracker, SameSeedSameResultAnyThreadCount) {
 
 TEST(GridTracker, DeepCopyModeGivesTheSameEstimates) {
   const toy::Scene scene = CurveScene();
-  st::GridTrackerOptions o;
+  st::GridTrackerOptions o = PaperOptions();
   o.num_particles = 50;
   st::GridTracker shared(o, 8, 0);
   o.share_maps = false;
@@ -181,15 +194,11 @@ TEST(GridTracker, DeepCopyModeGivesTheSameEstimates) {
 namespace {
 
 // Runs the scene with the grid tracker and the mean-point EKF and checks the paper's claims.
-void CheckEndToEnd(uint64_t seed) {
+void CheckEndToEnd(uint64_t seed, const st::GridTrackerOptions& go, double max_spread) {
   SCOPED_TRACE("seed " + std::to_string(seed));
   const toy::Scene scene = CurveScene();
   const int scans = 38;  // the object leaves the field of view from about scan 34 on
-  st::GridTrackerOptions go;  // the paper's 100 particles and 0.2 m cells
-  // alpha scales O(z), whose magnitude grows with the cells a hit covers; at 0.2 m cells 0.1
-  // (rather than the paper's 0.01-0.05 at 5 cm cells) gives the shape enough weight.
-  go.alpha = 0.1;
-  st::GridTracker grid(go, seed, 1);
+  st::GridTracker grid(go, seed, 1, {scene.Sensor()});  // told the FOV, as the runner does
   st::MeanPointKalman kf(st::MeanPointKalman::Model::kCtrv, st::KalmanOptions{}, 2);
   const SceneRun g = RunScene(scene, grid, scans, seed + 77);
   const SceneRun k = RunScene(scene, kf, scans, seed + 77);
@@ -222,7 +231,7 @@ void CheckEndToEnd(uint64_t seed) {
                   g.estimates[i + 10].speed, g.estimates[i + 10].yaw_rate,
                   g.estimates[i + 10].num_points, g.estimates[i + 10].effective_sample_size);
   }
-  EXPECT_LT(grid_spread, 0.6);
+  EXPECT_LT(grid_spread, max_spread);
   // ... while the mean point drifts over the object as the visible part changes.
   EXPECT_GT(kf_spread, 1.5);
   EXPECT_GT(kf_spread, 3.0 * grid_spread);
@@ -251,13 +260,23 @@ void CheckEndToEnd(uint64_t seed) {
 
 }  // namespace
 
+// The shipped defaults (0.2 m cells): anchor spread 0.18-0.30 m on seeds 1-3.
 TEST(GridTracker, EndToEndConcaveObjectOnACurve) {
-  for (uint64_t seed : {1, 2, 3}) CheckEndToEnd(seed);
+  for (uint64_t seed : {1, 2, 3}) CheckEndToEnd(seed, st::GridTrackerOptions{}, 0.45);
+}
+
+// The paper's model still tracks the scene. alpha scales O(z), whose magnitude grows with the
+// cells a hit covers; at 0.2 m cells 0.1 (rather than the paper's 0.01-0.05 at 5 cm cells)
+// gives the shape enough weight.
+TEST(GridTracker, EndToEndPaperPresetOnACurve) {
+  st::GridTrackerOptions go = PaperOptions();
+  go.alpha = 0.1;
+  CheckEndToEnd(1, go, 0.6);
 }
 
 TEST(GridTracker, YawStatisticsAreCircularAcrossPi) {
   // Moving in -x: Psi0 = pi, the particles' yaws straddle +-pi.
-  st::GridTracker t(st::GridTrackerOptions{}, 9, 0);
+  st::GridTracker t(PaperOptions(), 9, 0);
   t.Predict(0.0, {});
   t.Update(Cluster(10, 0, 0.0, 10));
   t.Predict(0.1, {0.0, 0.1, 0.0, 0.0});
@@ -305,7 +324,7 @@ TEST(GridTracker, GridGrowsForABusAndMissedDetectionsPredict) {
 }
 
 TEST(GridTracker, BadPointsAreIgnored) {
-  st::GridTracker t(st::GridTrackerOptions{}, 5, 0);
+  st::GridTracker t(PaperOptions(), 5, 0);
   std::vector<st::ScanPoint> pts = Cluster(10, 0, 0.0, 10);
   pts[3].p_vehicle = st::Vec2(NAN, 1.0);
   pts[4].time = INFINITY;
@@ -322,7 +341,7 @@ TEST(GridTracker, BadPointsAreIgnored) {
 }
 
 TEST(GridTracker, TimeReversalAndLongGaps) {
-  st::GridTrackerOptions o;
+  st::GridTrackerOptions o = PaperOptions();
   o.num_particles = 30;
   st::GridTracker t(o, 5, 0);
   t.Predict(0.0, {});
@@ -355,7 +374,7 @@ TEST(GridTracker, TimeReversalAndLongGaps) {
 // back to the per-hit passes; both must give the same filter up to float summation order.
 TEST(GridTracker, AggregatedUpdateMatchesPerHitPasses) {
   const toy::Scene scene = CurveScene();
-  st::GridTrackerOptions o;
+  st::GridTrackerOptions o = PaperOptions();
   o.num_particles = 60;
   o.cell_size = 0.2;
   st::GridTracker aggregated(o, 5, 0), per_hit(o, 5, 0);

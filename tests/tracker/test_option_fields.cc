@@ -239,7 +239,7 @@ TEST(SetOption, RefusesBadTextAndLeavesTheValue) {
             "grid.num_particles: value 0 out of range: must be an integer in [1, 1000000]");
   EXPECT_EQ(st::SetOption(t, p, "grid.num_particles", "99999999999"),
             "grid.num_particles: integer out of range (got '99999999999')");
-  EXPECT_EQ(t.grid.num_particles, 100);
+  EXPECT_EQ(t.grid.num_particles, st::GridTrackerOptions{}.num_particles);
   EXPECT_EQ(st::SetOption(t, p, "grid.share_maps", "maybe"), "grid.share_maps: expected true or false (got 'maybe')");
   EXPECT_EQ(st::SetOption(t, p, "grid.resample_threshold", "1.5"),
             "grid.resample_threshold: value 1.5 out of range: must be in (0, 1]");
@@ -308,6 +308,16 @@ TEST(Presets, DefaultIsTheStructDefaultsAndPaperTheLiteralChoices) {
   EXPECT_GE(t.grid.alpha, 0.01);
   EXPECT_LE(t.grid.alpha, 0.05);
   EXPECT_EQ(t.grid.offset_window, 10);
+  // The paper's model, not the measured default: a map per particle, no free space, the
+  // two-step initialization, CTRV at the centre of gravity, no FOV term.
+  EXPECT_FALSE(t.grid.shared_map);
+  EXPECT_FALSE(t.grid.free_space);
+  EXPECT_EQ(t.grid.init_window, 0.0);
+  EXPECT_EQ(t.grid.pivot_fraction, 0.0);
+  EXPECT_EQ(t.grid.fov_extent_weight, 0.0);
+  EXPECT_EQ(t.grid.jerk_sigma, 0.0);
+  EXPECT_EQ(t.grid.likelihood_map, st::GridTrackerOptions::LikelihoodMap::kOccupancy);
+  EXPECT_NE(st::GridTrackerOptions{}.shared_map, t.grid.shared_map) << "default and paper are the same model";
   EXPECT_EQ(t.Validate(), "");
   for (const std::string& name : st::PresetNames())
     for (const auto& [key, value] : st::PresetSettings(name)) {

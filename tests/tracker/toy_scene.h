@@ -37,6 +37,15 @@ struct Scene {
   tracker::EgoMotion Ego(double t0, double t1) const {
     return tracker::EgoMotion{t0, t1, ego_speed, ego_yaw_rate};
   }
+  /// The scanner as a tracker is told about it: at the vehicle origin, this field of view.
+  tracker::SensorInfo Sensor() const {
+    tracker::SensorInfo s;
+    s.id = 0;
+    s.min_azimuth = -fov;
+    s.max_azimuth = fov;
+    s.range_sigma = range_sigma;
+    return s;
+  }
 
   /// One sweep starting at t0. Rays outside the object's angular span are skipped.
   std::vector<tracker::ScanPoint> Sweep(double t0, std::mt19937_64& rng) const {

@@ -1,11 +1,22 @@
 #include "run_args.h"
 
 #include <cstdio>
+#include <sstream>
+#include <string>
 
 #include "command.h"
+#include "shapetrack/tracker/grid_tracker.h"
 #include "shapetrack/tracker/option_fields.h"
 
 namespace shapetrack::tools {
+
+namespace {
+std::string FormatNumber(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+}  // namespace
 
 void AddTrackerOptionArgs(CLI::App& cmd, TrackerArgs& a) {
   std::string presets;
@@ -21,10 +32,12 @@ void AddTrackerOptionArgs(CLI::App& cmd, TrackerArgs& a) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd.add_option_function<int>(
       "--particles", [&a](const int& v) { a.particles = v, a.particles_given = true; },
-      "grid tracker: particles per track (= --set grid.num_particles=N; default 100)");
+      "grid tracker: particles per track (= --set grid.num_particles=N; default " +
+          std::to_string(tracker::GridTrackerOptions{}.num_particles) + ", preset paper 100)");
   cmd.add_option_function<double>(
       "--cell-size", [&a](const double& v) { a.cell_size = v, a.cell_size_given = true; },
-      "grid tracker: cell edge length in m (= --set grid.cell_size=M; default 0.2)");
+      "grid tracker: cell edge length in m (= --set grid.cell_size=M; default " +
+          FormatNumber(tracker::GridTrackerOptions{}.cell_size) + ")");
   cmd.add_option_function<int>(
       "--grid-threads", [&a](const int& v) { a.grid_threads = v, a.grid_threads_given = true; },
       "grid tracker: threads per track, 0 = all cores (= --set grid.num_threads=T)");

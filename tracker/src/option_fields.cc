@@ -272,8 +272,20 @@ const std::vector<Setting>& PaperSettings() {
       {"grid.likelihood_cell", "0"},  // Eq. 18: every point once
       {"grid.likelihood_map", "occupancy"},  // Eq. 21: P(m) of the map
       {"grid.pivot_fraction", "0"},   // Sec. IV-A: CTRV at the centre of gravity
+      {"grid.pivot_long_width", "0"},
       {"grid.lateral_jerk_sigma", "0"},
       {"grid.jerk_sigma", "0"},       // Sec. IV-A: CTRV, no acceleration state
+      // The paper gives no value for these; the preset keeps the values the first wave used
+      // with the paper's model (a03751a), so `paper` is the model the issue measured.
+      {"grid.hit_probability", "0.9"},   // Eq. 17: P(m|z) at the cell of a hit
+      {"grid.log_odds_min", "-4"},
+      {"grid.log_odds_max", "4"},
+      {"grid.bearing_sigma", "0.0022"},  // Fig. 4: the ellipse's bearing axis (0.125 deg)
+      {"grid.accel_sigma", "1"},         // Sec. IV-A: CTRV process noise
+      {"grid.yaw_accel_sigma", "1"},
+      {"grid.free_probability", "0.4"},  // unused without free space
+      {"grid.free_margin", "0.3"},
+      {"grid.free_length", "2"},
   };
   return s;
 }

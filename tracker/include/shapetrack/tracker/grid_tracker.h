@@ -27,32 +27,35 @@ namespace shapetrack::tracker {
 
 class OptionVisitor;  // option_fields.h
 
-/// Every parameter of the grid tracker. Defaults are the paper's values where it gives them
-/// (100 particles, 0.2 m cells of Scenario 2, alpha = 0.03 within 0.01..0.05, L = 10) and
-/// otherwise values that track cars, cyclists and pedestrians seen by an LD-MRS at 12.5-25 Hz.
+/// Every parameter of the grid tracker. The defaults are the measured model of docs/accuracy.md
+/// (issue 12): one shared map per track that counts hits and traces free space, weighed by
+/// normalized O(z) with the field of view modeled, a pivot near the rear axle and a windowed
+/// initialization. The preset `paper` (option_fields.cc, PaperSettings) restores the paper's
+/// literal model: a map per particle (Eq. 22), alpha = 0.03, 100 particles, the two-step
+/// initialization, CTRV at the centre of gravity.
 struct GridTrackerOptions {
   // --- particle filter (Sec. IV-D, Eq. 22-23) ---
-  int num_particles = 100;          ///< particles per track
+  int num_particles = 300;          ///< particles per track (paper: 100)
   double resample_threshold = 0.5;  ///< resample when ESS < threshold * num_particles (0..1]
   /// false: every particle carries its own map (the paper's Rao-Blackwellization, Eq. 22);
   /// true: one map per track, weighed by every particle and updated once per scan at the
   /// weighted-mean pose (docs/tracker.md).
-  bool shared_map = false;
+  bool shared_map = true;
   // --- shape grid (Sec. IV-B1, Eq. 13-17) ---
   double cell_size = 0.2;           ///< m, grid cell edge length
   double max_grid_extent = 40.0;    ///< m; hits farther than this from the anchor are dropped
-  double hit_probability = 0.9;     ///< inverse sensor model P(m|z) at the cell nearest a hit
-  double log_odds_min = -4.0;       ///< clamp of the cell log-odds (no free space: unused below 0)
-  double log_odds_max = 4.0;        ///< clamp of the cell log-odds (Eq. 17)
+  double hit_probability = 0.7;     ///< inverse sensor model P(m|z) at the cell nearest a hit
+  double log_odds_min = -2.0;       ///< clamp of the cell log-odds (no free space: unused below 0)
+  double log_odds_max = 6.0;        ///< clamp of the cell log-odds (Eq. 17)
   // --- measurement uncertainty: the ellipse of Fig. 4 ---
   double range_sigma = 0.1;         ///< m, 1-sigma range noise (LD-MRS)
-  double bearing_sigma = 0.0022;    ///< rad, 1-sigma bearing noise (~0.125 deg)
+  double bearing_sigma = 0.0007;    ///< rad, 1-sigma bearing noise (the LD-MRS's 0.04 deg jitter)
   double kernel_sigmas = 2.0;       ///< a hit covers the cells within this Mahalanobis radius
   /// Mahalanobis radius of the cells a hit adds evidence to (Eq. 17); kernel_sigmas is then only
   /// the radius over which it is weighed (Eq. 21). 0 = only the cell nearest the hit: the map
   /// counts hits, and the noise is accounted for once, when weighing. Used with shared_map;
   /// per-particle maps insert with the kernel they weigh with (the paper's one ellipse).
-  double insert_sigmas = 2.0;
+  double insert_sigmas = 0.0;
   /// How the rays of one scan update a cell (Eq. 17). false: every ray adds its evidence (the
   /// paper's update per measurement; with free space, each ray also adds a miss to every cell
   /// it crossed). true: each cell takes at most one update per scan, a hit before a miss
@@ -61,10 +64,10 @@ struct GridTrackerOptions {
   /// update per ray).
   bool per_scan_updates = false;
   // --- negative evidence along the ray (the paper's future work, Sec. IV-C; off = the paper) ---
-  bool free_space = false;          ///< cells a ray crossed before its hit become more free
-  double free_probability = 0.4;    ///< inverse sensor model P(m | z) of a crossed cell, (0, 0.5)
-  double free_margin = 0.3;         ///< m before the hit that get no free space (range noise)
-  double free_length = 2.0;         ///< m of ray before the margin that get free space
+  bool free_space = true;           ///< cells a ray crossed before its hit become more free
+  double free_probability = 0.35;   ///< inverse sensor model P(m | z) of a crossed cell, (0, 0.5)
+  double free_margin = 0.1;         ///< m before the hit that get no free space (range noise)
+  double free_length = 1.0;         ///< m of ray before the margin that get free space
   /// What a shared map's particles are weighed against in O(z) (Eq. 21):
   ///  kOccupancy: P(m) of the map, with its free space (the paper's Eq. 21);
   ///  kHits: P(m) of the hits alone (the free space shapes only the extracted shapes);
@@ -73,15 +76,15 @@ struct GridTrackerOptions {
   ///    its noise band (a saturated band, or one whose sensor side free space cleared, lets the
   ///    pose slide; measured in docs/accuracy.md). Per-particle maps always use kOccupancy.
   enum class LikelihoodMap { kOccupancy, kHits, kHitCounts };
-  LikelihoodMap likelihood_map = LikelihoodMap::kOccupancy;
+  LikelihoodMap likelihood_map = LikelihoodMap::kHits;
   // --- likelihood (Eq. 18-21) ---
-  double alpha = 0.03;              ///< p(z|X,S) = exp(alpha * O(z)) (Eq. 19)
+  double alpha = 1.0;               ///< p(z|X,S) = exp(alpha * O(z)) (Eq. 19)
   /// Divide each hit's kernel weights by their sum, so O(z) of Eq. (21) is the map's occupancy
   /// around z in [0, 1] whatever the cell size and range (alpha is then per point).
-  bool normalize_likelihood = false;
+  bool normalize_likelihood = true;
   /// Scans with more hits than this weigh as this many (alpha * this / n per hit): the hits of
   /// one scan are not independent (Eq. 18 assumes they are). 0 = every hit counts fully.
-  int max_likelihood_points = 0;
+  int max_likelihood_points = 30;
   /// m; > 0: each hit weighs 1/n, n = the hits of the scan in its square of this size (vehicle
   /// frame), so every patch of surface counts once whatever its point density: the few returns
   /// on a car's front or back, which fix its position along the road, are not outvoted by the
@@ -103,7 +106,7 @@ struct GridTrackerOptions {
   /// beyond fov_extent_tolerance. Without it only points off the map are penalized, not map
   /// without points, so the pose slides along a cut object (the leaving phase of Fig. 8).
   /// 0 = off (the paper: "the borders of the field of view are not modeled").
-  double fov_extent_weight = 0.0;
+  double fov_extent_weight = 1.0;
   double fov_border_margin = 0.01;  ///< rad
   double fov_extent_tolerance = 0.005;  ///< rad
   double fov_step = 0.0043633;      ///< rad, the scanner's angular step (LD-MRS: 0.25 deg)
@@ -113,12 +116,12 @@ struct GridTrackerOptions {
   // --- abstract shape (Sec. V) ---
   double hull_threshold = 0.8;      ///< convex hull / box of cells with P(m) above this
   // --- process noise of the CTRV model (Sec. IV-A) ---
-  double accel_sigma = 1.0;         ///< m/s^2, white acceleration noise
+  double accel_sigma = 2.0;         ///< m/s^2, white acceleration noise
   /// m/s^3; > 0 gives every particle an acceleration that random-walks with this jerk (a
   /// constant-acceleration extension of the CTRV model, Eq. 3-12: a car pulling out or braking
   /// is not lagged by a constant-speed model); 0 = CTRV as in the paper.
-  double jerk_sigma = 0.0;
-  double yaw_accel_sigma = 1.0;     ///< rad/s^2, white yaw acceleration noise
+  double jerk_sigma = 3.0;
+  double yaw_accel_sigma = 2.0;     ///< rad/s^2, white yaw acceleration noise
   /// m/s^3; > 0 caps the yaw acceleration noise at lateral_jerk_sigma / v, so a fast car cannot
   /// swerve faster than a slow one (0 = the constant yaw_accel_sigma).
   double lateral_jerk_sigma = 0.0;
@@ -127,13 +130,13 @@ struct GridTrackerOptions {
   /// (a car or bus turns without slip about its rear axle, about 0.75 of its length behind the
   /// front). The length is at least pivot_min_length: a partial view (only the front face of an
   /// oncoming car) does not put the pivot on the front.
-  double pivot_fraction = 0.0;
+  double pivot_fraction = 0.75;
   double pivot_min_length = 4.5;    ///< m
   /// m; an object at least this wide (a bus or truck face) has at least pivot_long_length as its
   /// length for the pivot instead (0 = off): seen front-on, a 2.5 m wide bus turns about a point
   /// about 9 m behind its front, a 1.8 m wide car about 3.5 m.
-  double pivot_long_width = 0.0;
-  double pivot_long_length = 10.0;  ///< m
+  double pivot_long_width = 2.3;
+  double pivot_long_length = 12.0;  ///< m
   // --- two-step initialization (Sec. V): Gaussian prior around the anchor, v0, Psi0 ---
   double init_position_sigma = 0.1; ///< m, spread of the anchor around the mean point
   double init_yaw_sigma = 0.3;      ///< rad, spread of Psi around Psi0
@@ -143,7 +146,7 @@ struct GridTrackerOptions {
   /// s; 0 = the paper's two-step initialization (two consecutive scans). > 0: the scans of this
   /// long a window are kept, v0 and Psi0 come from a straight-line fit of their mean points, and
   /// they are inserted into the map at the fitted poses (delayed insertion).
-  double init_window = 0.0;
+  double init_window = 0.3;
   /// m/s; with init_window > 0, a fitted speed below this takes Psi0 from the points' rectangle
   /// (the long axis of an L-shape fit) instead of the motion direction.
   double init_min_speed = 1.0;
