@@ -265,6 +265,29 @@ TEST(GridTracker, EndToEndConcaveObjectOnACurve) {
   for (uint64_t seed : {1, 2, 3}) CheckEndToEnd(seed, st::GridTrackerOptions{}, 0.45);
 }
 
+// The FOV term (fov_extent_weight): the object leaves the field of view from scan 34 on; told
+// the FOV, the tracker keeps its anchor where the term is on (spread 0.18-0.30 m on seeds 1-3)
+// and lets it slide back along the cut object where it is off (0.47-0.85 m).
+TEST(GridTracker, FovTermKeepsTheAnchorOfAnObjectLeavingTheFieldOfView) {
+  const toy::Scene scene = CurveScene();
+  double with = 0.0, without = 0.0;
+  for (uint64_t seed : {1, 2, 3}) {
+    for (double weight : {0.0, 1.0}) {
+      st::GridTrackerOptions o;
+      o.fov_extent_weight = weight;
+      st::GridTracker grid(o, seed, 1, {scene.Sensor()});
+      const SceneRun g = RunScene(scene, grid, 38, seed + 77);
+      std::vector<st::Vec2> anchor;
+      for (int i = 10; i < 38; ++i)
+        if (g.estimates[i].num_points > 0) anchor.push_back(InObject(scene, g.times[i], g.estimates[i].anchor));
+      (weight > 0.0 ? with : without) += Spread(anchor) / 3.0;
+    }
+  }
+  std::printf("mean anchor spread: FOV term on %.3f m, off %.3f m\n", with, without);
+  EXPECT_LT(with, 0.4);
+  EXPECT_GT(without, 1.5 * with) << "mean anchor spread with the FOV term " << with << " m, without " << without;
+}
+
 // The paper's model still tracks the scene. alpha scales O(z), whose magnitude grows with the
 // cells a hit covers; at 0.2 m cells 0.1 (rather than the paper's 0.01-0.05 at 5 cm cells)
 // gives the shape enough weight.

@@ -94,6 +94,8 @@ std::string GridTrackerOptions::Validate() const {
         "must be in [0, 10] s");
   Check(e, Finite(init_min_speed) && init_min_speed >= 0.0, "init_min_speed",
         "must be finite and >= 0");
+  Check(e, Finite(course_window) && course_window >= 0.0 && course_window <= 10.0, "course_window",
+        "must be in [0, 10] s");
   Check(e, Finite(insert_sigmas) && insert_sigmas >= 0.0 && insert_sigmas <= 5.0, "insert_sigmas",
         "must be in [0, 5]");
   if (free_space && !shared_map)
@@ -301,6 +303,13 @@ class GridTrackerImpl {
   std::vector<Particle> next;  ///< resampling buffer, kept to reuse its tile tables
   std::vector<Vec2> next_hist;
   bool last_resampled = false;
+  /// A slow object's heading is still open between the four sides of its rectangle (quarters):
+  /// resampling keeps every quarter alive (a mixture of four filters) until the motion decides.
+  bool quarters_open = false;
+  /// While quarters_open: (time, mean point) of the recent scans, in the current vehicle frame.
+  std::vector<std::pair<double, Vec2>> course;
+  /// course_window: decides the open quarters by the mean points' course (see the option).
+  void DecideQuartersByCourse(const Vec2& mean);
 
   // --- shared_map: one map per track, updated at the weighted-mean pose ---
   std::unique_ptr<ShapeMap> shared;
@@ -485,6 +494,7 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
       n.yaw = WrapAngle(n.yaw + new_T_old.yaw);
       q.s = n;
     });
+    for (auto& c : course) c.second = new_T_old * c.second;
     if (shared) {
       shared_pose = new_T_old * shared_pose;
     }
@@ -1026,6 +1036,8 @@ void GridTrackerImpl::InitializeFromWindow() {
   init_scans.clear();
   last_ess = n;
   last_resampled = false;
+  quarters_open = slow;
+  course.clear();
   stage = 2;
   if (opt.shared_map) {
     shared = std::move(map);
@@ -1269,6 +1281,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
     return;
   }
 
+  if (quarters_open && opt.course_window > 0.0) DecideQuartersByCourse(mean);
   const int n = static_cast<int>(particles.size());
   Vec2 velocity;
   const double yaw_ref = MeanYaw(&velocity);
@@ -1287,15 +1300,132 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   ResampleIfNeeded(w);
 }
 
+void GridTrackerImpl::DecideQuartersByCourse(const Vec2& mean) {
+  course.emplace_back(time, mean);
+  while (course.size() > 2 && time - course[1].first >= opt.course_window - 1e-9) course.erase(course.begin());
+  const int k = static_cast<int>(course.size());
+  if (k < 3 || time - course.front().first < opt.course_window - 1e-9) return;
+  // Least-squares velocity of the mean points over the window (as the windowed initialization).
+  double tm = 0.0;
+  Vec2 mm = Vec2::Zero();
+  for (const auto& c : course) tm += c.first, mm += c.second;
+  tm /= k;
+  mm /= k;
+  double stt = 0.0;
+  Vec2 stm = Vec2::Zero();
+  for (const auto& c : course) {
+    stt += (c.first - tm) * (c.first - tm);
+    stm += (c.first - tm) * (c.second - mm);
+  }
+  if (!(stt > 0.0)) return;
+  const Vec2 vel = stm / stt;
+  if (!(vel.norm() >= opt.init_min_speed)) return;
+  const double course_yaw = std::atan2(vel.y(), vel.x());
+  // The side whose particles head closest to the course keeps them all.
+  double sc[4] = {0, 0, 0, 0}, ss[4] = {0, 0, 0, 0};
+  int members[4] = {0, 0, 0, 0};
+  for (const Particle& q : particles) {
+    const double heading = q.s.yaw + q.quarter * (0.5 * M_PI);
+    sc[q.quarter & 3] += std::cos(heading);
+    ss[q.quarter & 3] += std::sin(heading);
+    ++members[q.quarter & 3];
+  }
+  int best = -1;
+  double best_cos = -2.0;
+  for (int q = 0; q < 4; ++q) {
+    if (members[q] == 0) continue;
+    const double c = std::cos(std::atan2(ss[q], sc[q]) - course_yaw);
+    if (c > best_cos) best_cos = c, best = q;
+  }
+  if (best < 0) return;
+  double top = -std::numeric_limits<double>::infinity();
+  for (const Particle& q : particles)
+    if ((q.quarter & 3) == best) top = std::max(top, q.log_weight);
+  // Its particles, standing until now, take the course's speed along their heading (spread
+  // by a third of it): weighed against the standing map they could not have picked it up.
+  const double speed = vel.norm();
+  const uint64_t s0 = DeriveSeed(seed, "grid-course");
+  for (int i = 0; i < static_cast<int>(particles.size()); ++i) {
+    Particle& q = particles[i];
+    if ((q.quarter & 3) != best) {
+      q.log_weight = top - 1000.0;  // out at the next resampling
+      continue;
+    }
+    StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(i)));
+    const double heading = q.s.yaw + q.quarter * (0.5 * M_PI);
+    q.s.speed = speed * std::cos(heading - course_yaw) + speed / 3.0 * rng.Gaussian();
+  }
+  quarters_open = false;
+  course.clear();
+}
+
 void GridTrackerImpl::ResampleIfNeeded(const std::vector<double>& w) {
   const int n = static_cast<int>(particles.size());
   const int L = opt.offset_window;
+  // Quarters (a slow object's four candidate headings): the weight of each, and whether the
+  // motion has decided (one side holds all but 1e-3 of the weight and moves at init_min_speed).
+  double qw[4] = {0, 0, 0, 0}, qv[4] = {0, 0, 0, 0};
+  if (quarters_open) {
+    for (int i = 0; i < n; ++i) {
+      qw[particles[i].quarter & 3] += w[i];
+      qv[particles[i].quarter & 3] += w[i] * particles[i].s.speed;
+    }
+    for (int k = 0; k < 4; ++k)
+      if (qw[k] > 1.0 - 1e-3 && std::abs(qv[k] / qw[k]) >= opt.init_min_speed) quarters_open = false;
+  }
   if (!(last_ess < opt.resample_threshold * n)) {
     for (int i = 0; i < n; ++i) particles[i].log_weight = std::log(w[i]);  // carried over
     return;
   }
   StreamRng rng(StreamSeed(seed ^ kResampleSalt, step, 0));
-  const std::vector<int> ancestors = SystematicResample(w, rng.Uniform());
+  std::vector<int> ancestors;
+  std::vector<double> child_log_w(n, -std::log(static_cast<double>(n)));
+  if (!quarters_open) {
+    ancestors = SystematicResample(w, rng.Uniform());
+  } else {
+    // Mixture resampling (Vermaak et al., "Maintaining multi-modality through mixture
+    // tracking", ICCV 2003): each quarter is resampled on its own, into at least n/16 particles,
+    // and keeps its total weight, so a standing object, whose scans cannot tell its heading,
+    // does not lose the right side to resampling noise before it moves off. A quarter keeps at
+    // least 1e-4 of the weight while open: a standing object's scans are no evidence against it.
+    const int floor_n = std::max(1, n / 16);
+    int members[4] = {0, 0, 0, 0};
+    for (int i = 0; i < n; ++i) ++members[particles[i].quarter & 3];
+    double wsum = 0.0;
+    for (int k = 0; k < 4; ++k)
+      if (members[k] > 0) wsum += (qw[k] = std::max(qw[k], 1e-4));
+    int count[4] = {0, 0, 0, 0}, assigned = 0, last = -1;
+    for (int k = 0; k < 4; ++k) {
+      if (members[k] == 0) continue;
+      qw[k] /= wsum;
+      count[k] = std::max(floor_n, static_cast<int>(std::floor(qw[k] * n)));
+      assigned += count[k];
+      if (last < 0 || qw[k] > qw[last]) last = k;
+    }
+    count[last] += n - assigned;  // the heaviest quarter takes the rounding (may give some back)
+    for (int k = 0; k < 4 && count[last] < floor_n; ++k)
+      while (k != last && count[k] > floor_n && count[last] < floor_n) --count[k], ++count[last];
+    const double u = rng.Uniform();
+    for (int k = 0; k < 4; ++k) {
+      if (count[k] <= 0) continue;
+      std::vector<int> idx;
+      std::vector<double> wk;
+      for (int i = 0; i < n; ++i)
+        if ((particles[i].quarter & 3) == k) idx.push_back(i), wk.push_back(w[i]);
+      double sk = 0.0;
+      for (double x : wk) sk += x;
+      for (double& x : wk) x = sk > 0.0 ? x / sk : 1.0 / static_cast<double>(wk.size());
+      // Systematic resampling of the quarter's own weights into count[k] children.
+      double cumulative = wk[0];
+      int j = 0;
+      for (int c = 0; c < count[k]; ++c) {
+        const double target = (u + c) / count[k];
+        while (target >= cumulative && j < static_cast<int>(wk.size()) - 1) cumulative += wk[++j];
+        child_log_w[ancestors.size()] = std::log(qw[k] / count[k]);
+        ancestors.push_back(idx[j]);
+      }
+    }
+  }
   ++resample_count;
   last_resampled = true;
   // Children of one ancestor are identical until the next prediction: they share its tiles.
@@ -1305,7 +1435,6 @@ void GridTrackerImpl::ResampleIfNeeded(const std::vector<double>& w) {
   run_start.push_back(n);
   next.resize(n);
   next_hist.resize(offset_hist.size());
-  const double uniform_log_w = -std::log(static_cast<double>(n));
   const int runs = static_cast<int>(run_start.size()) - 1;
   if (opt.share_maps) {
     // Particles that are nobody's ancestor release their tiles now (before the copies below add
@@ -1325,7 +1454,7 @@ void GridTrackerImpl::ResampleIfNeeded(const std::vector<double>& w) {
     } else {
       next[k0] = particles[a];
     }
-    next[k0].log_weight = uniform_log_w;
+    next[k0].log_weight = child_log_w[k0];
     std::copy_n(offset_hist.begin() + static_cast<std::ptrdiff_t>(a) * L, L,
                 next_hist.begin() + static_cast<std::ptrdiff_t>(k0) * L);
     for (int k = k0 + 1; k < k1; ++k) {
@@ -1389,14 +1518,19 @@ TrackEstimate GridTrackerImpl::Estimate() const {
   mean(2) = std::atan2(ss, sc);
   const double map_yaw = std::atan2(ms, mc);  // the map frame's yaw (= the heading unless quarters)
   {
-    // Heading of a slow object not yet decided between the sides of its rectangle: that of the
-    // side most of the weight is on (ties: the first, the rectangle's long axis), not the mean
-    // over all four.
+    // Heading of a slow object not yet decided between the sides of its rectangle: while the
+    // quarters are open (standing: the scans cannot tell), the rectangle's long axis (quarter 0,
+    // turned to the side of the small motion at the initialization); once decided, the side
+    // most of the weight is on (ties: the first). Never the mean over the four.
     double qw[4] = {0, 0, 0, 0};
     for (int i = 0; i < n; ++i) qw[particles[i].quarter & 3] += w[i];
     int best_q = 0;
-    for (int k = 1; k < 4; ++k)
-      if (qw[k] > qw[best_q] + 1e-12) best_q = k;
+    if (!quarters_open)
+      for (int k = 1; k < 4; ++k)
+        if (qw[k] > qw[best_q] + 1e-12) best_q = k;
+    if (qw[best_q] <= 0.0)
+      for (int k = 1; k < 4; ++k)
+        if (qw[k] > qw[best_q]) best_q = k;
     if (qw[best_q] < 1.0 - 1e-12) {
       double bc = 0.0, bs = 0.0;
       for (int i = 0; i < n; ++i)

@@ -150,6 +150,12 @@ struct GridTrackerOptions {
   /// m/s; with init_window > 0, a fitted speed below this takes Psi0 from the points' rectangle
   /// (the long axis of an L-shape fit) instead of the motion direction.
   double init_min_speed = 1.0;
+  /// s; > 0: while a slow object's heading is open between its rectangle's four sides, the
+  /// course of its mean points over this window decides it once that course is faster than
+  /// init_min_speed (the side closest to the course keeps the particles): a parked car pulling
+  /// out moves its points along its heading long before its scans alone tell the particles'
+  /// sides apart (docs/accuracy.md). 0 = only the particle weights decide.
+  double course_window = 0.5;
   /// s; a Predict further ahead than this drops the track state and starts the two-step
   /// initialization again (predicting a car seconds ahead at its old speed helps nobody).
   double max_gap = 3.0;
