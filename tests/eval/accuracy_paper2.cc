@@ -2,7 +2,8 @@
 // oracle association (the paper's own assumption): while the oncoming car leaves the field of
 // view, the mean-point Kalman filter's speed error grows by metres per second (its mean point
 // moves at about half the speed) while the grid tracker's stays small, and the grid tracker
-// shows less apparent lateral motion toward the ego. Measured values: docs/accuracy.md.
+// shows less apparent lateral motion toward the ego; over the whole track its speed and anchor
+// beat the mean point's. Default options. Measured values: docs/accuracy.md.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -68,8 +69,11 @@ TEST(AccuracyPaper2, GridKeepsSpeedWhileLeavingTheFovMeanPointDoesNot) {
     ASSERT_GE(k.samples, 8) << "seed " << seed;
     // The mean point slows down by metres per second; the grid tracker does not.
     EXPECT_GT(k.speed_error_max, 1.5) << "seed " << seed;
-    EXPECT_LT(g.speed_error_max, 1.0) << "seed " << seed;
-    EXPECT_GT(k.speed_error_max - g.speed_error_max, 1.2) << "seed " << seed;
+    EXPECT_LT(g.speed_error_max, 0.7) << "seed " << seed;
+    EXPECT_GT(k.speed_error_max - g.speed_error_max, 1.5) << "seed " << seed;
+    // Over the whole track the grid tracker's speed and anchor beat the mean point's.
+    EXPECT_LT(grid.metrics.at("speed_rmse"), kf.metrics.at("speed_rmse")) << "seed " << seed;
+    EXPECT_LT(grid.metrics.at("anchor_drift_std"), 0.5 * kf.metrics.at("anchor_drift_std")) << "seed " << seed;
     grid_leave.push_back(g.speed_error_max);
     kf_leave.push_back(k.speed_error_max);
     // The mean point slides toward the ego in every run (the side becomes visible as the front
@@ -89,19 +93,20 @@ TEST(AccuracyPaper2, GridKeepsSpeedWhileLeavingTheFovMeanPointDoesNot) {
               "kf %.3f +- %.3f\n",
               gv.n, gv.mean, gv.std, *std::max_element(grid_leave.begin(), grid_leave.end()), kv.mean,
               kv.std);
-  EXPECT_LT(gv.mean, 0.6);
+  EXPECT_LT(gv.mean, 0.4);
   EXPECT_GT(kv.mean, 2.0);
   std::printf("paper-2 over %d seeds: lateral velocity toward the ego while leaving: grid %.3f +- %.3f "
               "(95%% CI %.3f..%.3f), kf %.3f +- %.3f\n",
               gl.n, gl.mean, gl.std, gl.ci95_low, gl.ci95_high, kl.mean, kl.std);
   // No systematic apparent motion toward the ego for the grid tracker: its mean over the seeds
   // stays below the mean point's.
-  EXPECT_LT(gl.mean, 0.35);
-  EXPECT_LT(gl.mean, kl.mean);
+  EXPECT_LT(gl.mean, 0.3);
+  EXPECT_LT(gl.ci95_high, kl.mean);
   std::printf("paper-2 over %d seeds: speed_rmse grid %.3f +- %.3f, kf %.3f +- %.3f; grid "
               "anchor_drift_std %.3f +- %.3f\n",
               gs.n, gs.mean, gs.std, ks.mean, ks.std, gd.mean, gd.std);
-  // Whole-track speed RMSE: the issue aims at 0.3 m/s; docs/accuracy.md says what it gets and
-  // why. This bound only catches a tracker that loses the car's speed altogether.
-  EXPECT_LT(gs.mean, 1.2);
+  // Whole-track speed RMSE and anchor drift: the aims of issue 12 were 0.3 m/s and 0.1 m
+  // (measured 0.16 m/s and 0.12 m, docs/accuracy.md).
+  EXPECT_LT(gs.mean, 0.3);
+  EXPECT_LT(gd.mean, 0.2);
 }
