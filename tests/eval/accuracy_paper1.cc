@@ -67,16 +67,17 @@ TEST(AccuracyPaper1, DefaultModelBeatsThePaperPresetOnTheSameSeeds) {
       o.scenario_path = SHAPETRACK_SOURCE_DIR "/scenarios/paper-1.yaml";
       o.seed = seed;
       o.trackers = {"grid"};
+      shapetrack::tracker::PipelineOptions unused;
       if (preset == 1) {
-        shapetrack::tracker::PipelineOptions unused;
-        ASSERT_EQ(shapetrack::tracker::ApplyPreset(o.tracker_options, unused, "paper"), "");
+        const std::string error = shapetrack::tracker::ApplyPreset(o.tracker_options, unused, "paper");
+        ASSERT_TRUE(error.empty()) << error;
       }
       o.tracker_options.grid.cell_size = 0.05;
       o.timing = false;
       const ev::RunResult r = ev::RunScenario(o);
       const ev::MetricMap& g = r.Get("grid", "estate").metrics;
       iou[preset] = g.at("hull_iou");
-      if (preset == 1) EXPECT_EQ(g.at("track_losses"), 0) << "paper preset, seed " << seed;
+      EXPECT_EQ(g.at("track_losses"), 0) << (preset == 1 ? "paper preset" : "default") << ", seed " << seed;
     }
     std::printf("paper-1 seed %d: hull_iou default %.3f, preset paper %.3f\n", seed, iou[0], iou[1]);
     diff.push_back(iou[0] - iou[1]);

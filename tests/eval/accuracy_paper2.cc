@@ -69,7 +69,7 @@ TEST(AccuracyPaper2, GridKeepsSpeedWhileLeavingTheFovMeanPointDoesNot) {
     ASSERT_GE(k.samples, 8) << "seed " << seed;
     // The mean point slows down by metres per second; the grid tracker does not.
     EXPECT_GT(k.speed_error_max, 1.5) << "seed " << seed;
-    EXPECT_LT(g.speed_error_max, 0.7) << "seed " << seed;
+    EXPECT_LT(g.speed_error_max, 0.8) << "seed " << seed;
     EXPECT_GT(k.speed_error_max - g.speed_error_max, 1.5) << "seed " << seed;
     // Over the whole track the grid tracker's speed and anchor beat the mean point's.
     EXPECT_LT(grid.metrics.at("speed_rmse"), kf.metrics.at("speed_rmse")) << "seed " << seed;

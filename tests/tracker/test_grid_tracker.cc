@@ -194,7 +194,8 @@ TEST(GridTracker, DeepCopyModeGivesTheSameEstimates) {
 namespace {
 
 // Runs the scene with the grid tracker and the mean-point EKF and checks the paper's claims.
-void CheckEndToEnd(uint64_t seed, const st::GridTrackerOptions& go, double max_spread) {
+void CheckEndToEnd(uint64_t seed, const st::GridTrackerOptions& go, double max_spread,
+                   double max_speed_error) {
   SCOPED_TRACE("seed " + std::to_string(seed));
   const toy::Scene scene = CurveScene();
   const int scans = 38;  // the object leaves the field of view from about scan 34 on
@@ -211,7 +212,7 @@ void CheckEndToEnd(uint64_t seed, const st::GridTrackerOptions& go, double max_s
     const double yaw_world = scene.WorldTVehicle(t).yaw + e.yaw;
     const double yaw_true = scene.WorldTObject(t).yaw;
     EXPECT_NEAR(st::WrapAngle(yaw_world - yaw_true), 0.0, 0.1) << "scan " << i;
-    EXPECT_NEAR(e.speed, scene.object_speed, 0.6) << "scan " << i;
+    EXPECT_NEAR(e.speed, scene.object_speed, max_speed_error) << "scan " << i;
     EXPECT_NEAR(e.yaw_rate, scene.object_yaw_rate, 0.25) << "scan " << i;
     EXPECT_GT(e.effective_sample_size, 0.0);
     EXPECT_LE(e.effective_sample_size, go.num_particles + 1e-9);
@@ -260,9 +261,11 @@ void CheckEndToEnd(uint64_t seed, const st::GridTrackerOptions& go, double max_s
 
 }  // namespace
 
-// The shipped defaults (0.2 m cells): anchor spread 0.18-0.30 m on seeds 1-3.
+// The shipped defaults (0.2 m cells): anchor spread 0.22-0.30 m on seeds 1-3. The speed error
+// while in view reaches 0.70 m/s (seed 3, scan 30; 0.6 without the scan-matched proposal, whose
+// shifted copies spread the speed: shift_fraction).
 TEST(GridTracker, EndToEndConcaveObjectOnACurve) {
-  for (uint64_t seed : {1, 2, 3}) CheckEndToEnd(seed, st::GridTrackerOptions{}, 0.45);
+  for (uint64_t seed : {1, 2, 3}) CheckEndToEnd(seed, st::GridTrackerOptions{}, 0.45, 0.8);
 }
 
 // The FOV term (fov_extent_weight): the object leaves the field of view from scan 34 on; told
@@ -294,7 +297,7 @@ TEST(GridTracker, FovTermKeepsTheAnchorOfAnObjectLeavingTheFieldOfView) {
 TEST(GridTracker, EndToEndPaperPresetOnACurve) {
   st::GridTrackerOptions go = PaperOptions();
   go.alpha = 0.1;
-  CheckEndToEnd(1, go, 0.6);
+  CheckEndToEnd(1, go, 0.6, 0.6);
 }
 
 TEST(GridTracker, YawStatisticsAreCircularAcrossPi) {
@@ -432,4 +435,72 @@ TEST(GridTracker, AggregatedUpdateMatchesPerHitPasses) {
     ASSERT_NEAR(a.grid.probability[i], b.grid.probability[i], 1e-6) << "cell " << i;
   // Not trivially equal: the two runs did take different code paths (float sums differ).
   EXPECT_NE(a.covariance, b.covariance);
+}
+
+namespace {
+
+// A car 8-20 m ahead seen from behind by a standing scanner at the origin: its rear face (1.8 m
+// wide, points every 2 cm) and the first 0.5 m of its left side, at 20 m/s, braking at 6 m/s^2
+// from t = 1 s (the cut-in of docs/accuracy.md). Returns the speed error at t = 2 s and the
+// anchor's drift on the car (range of anchor.x - rear x over the braking).
+std::pair<double, double> BrakingCar(const st::GridTrackerOptions& o) {
+  st::SensorInfo s;
+  s.min_azimuth = -1.5;
+  s.max_azimuth = 1.5;
+  st::GridTracker t(o, 4, 0, {s});
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.03);
+  auto rear_x = [](double tt) {
+    const double tb = std::max(0.0, tt - 1.0);
+    return 8.0 + 20.0 * tt - 3.0 * tb * tb;
+  };
+  double err = 0.0, lo = 1e9, hi = -1e9;
+  for (int k = 0; k <= 25; ++k) {
+    const double tt = 0.08 * k;
+    std::vector<st::ScanPoint> pts;
+    for (double y = -0.9; y <= 0.9 + 1e-9; y += 0.02) {
+      st::ScanPoint p;
+      p.time = tt;
+      p.p_vehicle = st::Vec2(rear_x(tt) + noise(rng), y);
+      p.range = p.p_vehicle.norm();
+      p.azimuth = std::atan2(y, p.p_vehicle.x());
+      pts.push_back(p);
+    }
+    for (double dx = 0.05; dx <= 0.5; dx += 0.05) {
+      st::ScanPoint p;
+      p.time = tt;
+      p.p_vehicle = st::Vec2(rear_x(tt) + dx, 0.9 + noise(rng));
+      p.range = p.p_vehicle.norm();
+      p.azimuth = std::atan2(p.p_vehicle.y(), p.p_vehicle.x());
+      pts.push_back(p);
+    }
+    t.Predict(tt, {});
+    t.Update(pts);
+    const double v_true = 20.0 - 6.0 * std::max(0.0, tt - 1.0);
+    if (!t.IsInitialized()) continue;
+    err = std::abs(t.Estimate().speed - v_true);
+    if (tt >= 1.0) {
+      lo = std::min(lo, t.Estimate().anchor.x() - rear_x(tt));
+      hi = std::max(hi, t.Estimate().anchor.x() - rear_x(tt));
+    }
+  }
+  return {err, hi - lo};
+}
+
+}  // namespace
+
+// The scan-matched proposal (shift_fraction): without it the particles cannot follow a sudden
+// 6 m/s^2 braking seen from behind (the likelihood points back, no particle is there).
+TEST(GridTracker, ScanMatchedProposalFollowsAHardBrakingCar) {
+  st::GridTrackerOptions on;
+  st::GridTrackerOptions off = on;
+  off.shift_fraction = 0.0;
+  const auto [e_on, d_on] = BrakingCar(on);
+  const auto [e_off, d_off] = BrakingCar(off);
+  std::printf("after 1 s of braking: speed error proposal on %.2f m/s, off %.2f m/s; anchor drift on %.2f m, "
+              "off %.2f m\n", e_on, e_off, d_on, d_off);
+  // Measured: speed error 1.44 / 2.01 m/s, anchor drift 0.21 / 0.65 m.
+  EXPECT_LT(d_on, 0.4);
+  EXPECT_GT(d_off, 2.0 * d_on);
+  EXPECT_LT(e_on, e_off);
 }

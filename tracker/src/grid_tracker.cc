@@ -96,6 +96,10 @@ std::string GridTrackerOptions::Validate() const {
         "must be finite and >= 0");
   Check(e, Finite(course_window) && course_window >= 0.0 && course_window <= 10.0, "course_window",
         "must be in [0, 10] s");
+  Check(e, Finite(shift_fraction) && shift_fraction >= 0.0 && shift_fraction <= 0.5, "shift_fraction",
+        "must be in [0, 0.5]");
+  Check(e, Finite(shift_max) && shift_max > 0.0 && shift_max <= 10.0, "shift_max", "must be in (0, 10] m");
+  Check(e, Finite(shift_gain) && shift_gain >= 0.0, "shift_gain", "must be finite and >= 0");
   Check(e, Finite(insert_sigmas) && insert_sigmas >= 0.0 && insert_sigmas <= 5.0, "insert_sigmas",
         "must be in [0, 5]");
   if (free_space && !shared_map)
@@ -310,6 +314,8 @@ class GridTrackerImpl {
   std::vector<std::pair<double, Vec2>> course;
   /// course_window: decides the open quarters by the mean points' course (see the option).
   void DecideQuartersByCourse(const Vec2& mean);
+  /// shift_fraction: the scan-matched proposal (see the option), before weighing.
+  void ShiftProposal();
 
   // --- shared_map: one map per track, updated at the weighted-mean pose ---
   std::unique_ptr<ShapeMap> shared;
@@ -1189,9 +1195,80 @@ double GridTrackerImpl::FovLogLikelihood(const Particle& q) const {
   return ll;
 }
 
+void GridTrackerImpl::ShiftProposal() {
+  const int n = static_cast<int>(particles.size());
+  const int m = static_cast<int>(std::floor(opt.shift_fraction * n));
+  if (m < 1 || prepared.empty()) return;
+  int best = 0;
+  for (int i = 1; i < n; ++i)
+    if (particles[i].log_weight > particles[best].log_weight) best = i;
+  std::vector<HitCell> hits(prepared.size());
+  const Particle& b = particles[best];
+  const double heading = b.s.yaw + b.quarter * (0.5 * M_PI);
+  const Vec2 along(std::cos(heading), std::sin(heading)), across(-along.y(), along.x());
+  auto ll_at = [&](const Vec2& d) {
+    Particle q = b;
+    q.s.x += d.x();
+    q.s.y += d.y();
+    // The map term only: the FOV term penalizes every particle alike while an object leaves the
+    // field of view, and a shift that escapes it is no evidence of a better pose.
+    return SharedLogLikelihood(q, hits.data());
+  };
+  const double base = ll_at(Vec2::Zero());
+  const double step = 0.5 * opt.cell_size;
+  const int k = std::max(1, static_cast<int>(std::floor(opt.shift_max / step)));
+  // Two line searches: along the heading, then across it from the best along.
+  double best_ll = base, best_a = 0.0, best_c = 0.0;
+  for (int j = -k; j <= k; ++j) {
+    if (j == 0) continue;
+    const double ll = ll_at(along * (j * step));
+    if (ll > best_ll) best_ll = ll, best_a = j * step;
+  }
+  for (int j = -k / 2; j <= k / 2; ++j) {
+    if (j == 0) continue;
+    const double ll = ll_at(along * best_a + across * (j * step));
+    if (ll > best_ll) best_ll = ll, best_c = j * step;
+  }
+  if (!(best_ll - base >= opt.shift_gain)) return;
+  const Vec2 shift = along * best_a + across * best_c;
+  // The m lowest-weight particles become shifted copies of particles drawn by weight
+  // (systematically), with the mean weight: they are weighed with the others below.
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int c) { return particles[a].log_weight < particles[c].log_weight; });
+  std::vector<double> l(n);
+  for (int i = 0; i < n; ++i) l[i] = particles[i].log_weight;
+  const std::vector<double> w = NormalizeLogWeights(l);
+  const uint64_t s0 = DeriveSeed(seed, "grid-shift");
+  StreamRng pick(StreamSeed(s0, step, static_cast<uint64_t>(n)));
+  const std::vector<int> parents = SystematicResample(w, pick.Uniform());
+  const double mean_log_w = -std::log(static_cast<double>(n));
+  const double speed_sigma = shift.norm() / 0.25;
+  const std::vector<Particle> before = particles;
+  for (int r = 0; r < m; ++r) {
+    const int dst = order[r];
+    const int src = parents[(static_cast<std::size_t>(r) * n) / m];
+    StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(r)));
+    Particle q = before[src];
+    q.s.x += shift.x() + 0.25 * step * rng.Gaussian();
+    q.s.y += shift.y() + 0.25 * step * rng.Gaussian();
+    q.s.speed += speed_sigma * rng.Gaussian();
+    q.log_weight = mean_log_w;
+    particles[dst] = std::move(q);
+    std::copy_n(offset_hist.begin() + static_cast<std::ptrdiff_t>(src) * opt.offset_window, opt.offset_window,
+                offset_hist.begin() + static_cast<std::ptrdiff_t>(dst) * opt.offset_window);
+  }
+  // Renormalize: the copies took the place of the lightest particles.
+  for (int i = 0; i < n; ++i) l[i] = particles[i].log_weight;
+  const std::vector<double> w2 = NormalizeLogWeights(l);
+  for (int i = 0; i < n; ++i) particles[i].log_weight = std::log(std::max(w2[i], 1e-300));
+}
+
 void GridTrackerImpl::UpdateShared(const std::vector<ScanPoint>& points) {
   const int n = static_cast<int>(particles.size());
   PrepareFov(points);
+  if (opt.shift_fraction > 0.0) ShiftProposal();
   std::vector<double> logw(n);
   ForParticles(n, [&](int i) {
     thread_local std::vector<HitCell> hits;

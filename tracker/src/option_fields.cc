@@ -98,6 +98,10 @@ void GridTrackerOptions::VisitFields(OptionVisitor& v) {
            "s; 0 = two-step initialization, > 0 = line fit over this window + delayed insertion");
   v.Double("init_min_speed", init_min_speed, R::AtLeast(0),
            "m/s; a slower fitted speed takes Psi0 from the points' rectangle (init_window > 0)");
+  v.Double("shift_fraction", shift_fraction, R::Closed(0, 0.5),
+           "shared_map: share of particles replaced by scan-matched shifted copies (0 = off)");
+  v.Double("shift_max", shift_max, R::OpenClosed(0, 10), "m, largest shift the scan match tries");
+  v.Double("shift_gain", shift_gain, R::AtLeast(0), "log-likelihood gain of the best shift that triggers the copies");
   v.Double("course_window", course_window, R::Closed(0, 10),
            "s; the mean points' course over this window decides a slow object's heading (0 = off)");
   v.Double("max_gap", max_gap, R::Above(0), "s; a longer Predict restarts the two-step initialization");
@@ -276,6 +280,7 @@ const std::vector<Setting>& PaperSettings() {
       {"grid.pivot_fraction", "0"},   // Sec. IV-A: CTRV at the centre of gravity
       {"grid.pivot_long_width", "0"},
       {"grid.course_window", "0"},    // Sec. V: the particle weights alone
+      {"grid.shift_fraction", "0"},   // Sec. IV-D: samples from the motion model only
       {"grid.lateral_jerk_sigma", "0"},
       {"grid.jerk_sigma", "0"},       // Sec. IV-A: CTRV, no acceleration state
       // The paper gives no value for these; the preset keeps the values the first wave used

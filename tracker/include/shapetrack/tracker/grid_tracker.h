@@ -110,6 +110,17 @@ struct GridTrackerOptions {
   double fov_border_margin = 0.01;  ///< rad
   double fov_extent_tolerance = 0.005;  ///< rad
   double fov_step = 0.0043633;      ///< rad, the scanner's angular step (LD-MRS: 0.25 deg)
+  /// shared_map: a scan-matched proposal (as the improved proposal of grid SLAM, Grisetti et
+  /// al. 2007, and the sensor-based samples of Mixture-MCL, Thrun et al. 2001). Each scan the
+  /// highest-weight particle's pose is shifted along and across its heading (steps of half a
+  /// cell, up to shift_max); if a shift raises its log-likelihood by shift_gain or more, this
+  /// fraction of the particles (the lowest-weight ones) is replaced by shifted copies, their
+  /// speed spread by |shift| / 0.25 s. Without it a braking car seen from behind runs out of
+  /// the cloud: the likelihood points 0.5 m back, but no particle is there (cut-in,
+  /// docs/accuracy.md). 0 = off (the paper: samples from the motion model only).
+  double shift_fraction = 0.1;
+  double shift_max = 1.0;           ///< m
+  double shift_gain = 2.0;          ///< log-likelihood gain that triggers the shifted copies
   // --- offset C (Sec. IV-B2, Eq. 24) ---
   int offset_window = 10;           ///< L, moving-average length of the offset
   double offset_threshold = 0.8;    ///< cells with P(m) above this span the offset's bounding box
