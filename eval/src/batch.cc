@@ -183,6 +183,7 @@ ordered_json IdentityFields(const BatchInfo& b) {
   j["gospa_c"] = b.gospa_c;
   j["gospa_p"] = b.gospa_p;
   j["preset"] = b.preset;
+  j["collision"] = {{"horizon", b.warn_horizon}, {"step", b.warn_step}, {"margin", b.warn_margin}};
   j["tracker_options"] = b.tracker_options;
   return j;
 }
@@ -217,18 +218,20 @@ std::vector<BatchDifference> DiffBatches(const BatchInfo& a, const BatchInfo& b)
   const ordered_json ja = IdentityFields(a), jb = IdentityFields(b);
   for (auto it = ja.begin(); it != ja.end(); ++it) {
     const ordered_json& vb = jb.at(it.key());
-    if (it.key() != "tracker_options") {
+    if (!it->is_object()) {
       if (*it != vb) out.push_back({it.key(), it->dump(), vb.dump()});
       continue;
     }
+    // Objects (tracker_options, collision): key by key.
+    const std::string prefix = it.key() + ".";
     const ordered_json fa = it->flatten(), fb = vb.flatten();
     for (auto f = fa.begin(); f != fa.end(); ++f) {
-      const std::string name = "tracker_options." + DottedPointer(f.key());
+      const std::string name = prefix + DottedPointer(f.key());
       if (!fb.contains(f.key())) out.push_back({name, f->dump(), "absent"});
       else if (*f != fb.at(f.key())) out.push_back({name, f->dump(), fb.at(f.key()).dump()});
     }
     for (auto f = fb.begin(); f != fb.end(); ++f)
-      if (!fa.contains(f.key())) out.push_back({"tracker_options." + DottedPointer(f.key()), "absent", f->dump()});
+      if (!fa.contains(f.key())) out.push_back({prefix + DottedPointer(f.key()), "absent", f->dump()});
   }
   return out;
 }
@@ -255,6 +258,9 @@ BatchInfo MakeBatchInfo(const MonteCarloOptions& options, const std::string& sce
   info.trackers = options.run.trackers;
   info.association = options.run.association;
   info.max_misses = options.run.max_misses;
+  info.warn_horizon = options.run.collision.horizon;
+  info.warn_step = options.run.collision.step;
+  info.warn_margin = options.run.collision.margin;
   info.gospa_c = options.run.gospa_c;
   info.gospa_p = options.run.gospa_p;
   info.preset = options.run.preset;
@@ -280,6 +286,7 @@ std::string BatchInfoJson(const BatchInfo& info) {
   j["gospa_c"] = info.gospa_c;
   j["gospa_p"] = info.gospa_p;
   j["preset"] = info.preset;
+  j["collision"] = {{"horizon", info.warn_horizon}, {"step", info.warn_step}, {"margin", info.warn_margin}};
   j["tracker_options"] = info.tracker_options;
   j["batch_id"] = info.BatchId();
   return j.dump(2) + "\n";
@@ -306,6 +313,11 @@ BatchInfo ParseBatchInfo(const std::string& text, const std::string& path) {
   b.gospa_c = Get<double>(j, "gospa_c", path);
   b.gospa_p = Get<double>(j, "gospa_p", path);
   b.preset = Get<std::string>(j, "preset", path);
+  if (!j.contains("collision") || !j.at("collision").is_object())
+    throw tracker::InputError(path, 0, "collision: expected an object {horizon, step, margin}");
+  b.warn_horizon = Get<double>(j.at("collision"), "horizon", path + ": collision");
+  b.warn_step = Get<double>(j.at("collision"), "step", path + ": collision");
+  b.warn_margin = Get<double>(j.at("collision"), "margin", path + ": collision");
   // Registry order, as written (json would sort the keys).
   const ordered_json oj = ordered_json::parse(text);
   if (!oj.contains("tracker_options") || !oj.at("tracker_options").is_object())

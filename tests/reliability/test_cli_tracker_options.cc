@@ -132,6 +132,14 @@ TEST(CliTrackerOptions, ResumingWithOtherOptionsOrAnEditedScenarioIsRefused) {
   const ProcessResult preset = RunShapetrack(Mc(scenario, out, {"--preset", "paper"}));
   EXPECT_EQ(preset.exit_code, 2) << preset.Describe();
   EXPECT_THAT(preset.err, HasSubstr("preset: \"default\" in the folder, \"paper\" in this command"));
+  // The collision predictor's settings are part of the batch too (warn_* metrics depend on them).
+  EXPECT_EQ(mc["collision"]["margin"], 0.2);
+  const ProcessResult margin = RunShapetrack(Mc(scenario, out, {"--warn-margin", "0.5"}));
+  EXPECT_EQ(margin.exit_code, 2) << margin.Describe();
+  EXPECT_THAT(margin.err, HasSubstr("collision.margin: 0.2 in the folder, 0.5 in this command"));
+  const ProcessResult bad_step = RunShapetrack(Mc(scenario, out, {"--warn-step", "3"}));
+  EXPECT_EQ(bad_step.exit_code, 2) << bad_step.Describe();
+  EXPECT_THAT(bad_step.err, HasSubstr("--warn-step: must be in [0.001, horizon] s (got 3)"));
 
   // Execution settings are not part of the identity: the batch resumes (nothing left to run).
   const ProcessResult threads = RunShapetrack(Mc(scenario, out, {"--grid-threads", "2"}));

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "command.h"
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/sim/tracker_config.h"
 #include "shapetrack/tracker/factory.h"
@@ -25,6 +26,7 @@ struct TrackerArgs {
   double cell_size = -1.0;
   int grid_threads = -1;
   int max_misses = -1;
+  double warn_horizon = -1.0, warn_step = -1.0, warn_margin = -1.0;  ///< < 0: the defaults
   bool particles_given = false, cell_size_given = false, grid_threads_given = false;
   std::string tracker_config;     ///< --tracker-config FILE.yaml
   std::string preset;             ///< --preset NAME ("" = not given)
@@ -40,6 +42,12 @@ void AddTrackerOptionArgs(CLI::App& cmd, TrackerArgs& a);
 /// The effective tracker and pipeline options of the arguments. Throws BadInput listing every
 /// problem (config file, flags, --set, Validate()), one a line, each with its location.
 sim::TrackerConfig ResolveTrackerOptions(const TrackerArgs& a);
+
+inline std::string FormatArg(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
 
 inline std::vector<std::string> SplitList(const std::string& s) {
   std::vector<std::string> out;
@@ -65,6 +73,14 @@ inline void AddTrackerArgs(CLI::App& cmd, TrackerArgs& a, bool with_perturb) {
   AddTrackerOptionArgs(cmd, a);
   cmd.add_option("--max-misses", a.max_misses,
                  "oracle association: drop a track after this many scans without points (default 10)");
+  const eval::CollisionOptions c;
+  cmd.add_option("--warn-horizon", a.warn_horizon,
+                 "collision warnings: predictor look-ahead in s (default " + FormatArg(c.horizon) + ")");
+  cmd.add_option("--warn-step", a.warn_step,
+                 "collision warnings: predictor time step in s (default " + FormatArg(c.step) + ")");
+  cmd.add_option("--warn-margin", a.warn_margin,
+                 "collision warnings: warn when the outlines come this close, m (default " +
+                     FormatArg(c.margin) + ")");
 }
 
 inline void ApplyTrackerArgs(const TrackerArgs& a, eval::RunOptions& o) {
@@ -76,6 +92,17 @@ inline void ApplyTrackerArgs(const TrackerArgs& a, eval::RunOptions& o) {
   o.pipeline_options = config.pipeline;
   o.preset = config.preset;
   if (a.max_misses >= 0) o.max_misses = a.max_misses;
+  if (a.warn_horizon >= 0.0) o.collision.horizon = a.warn_horizon;
+  if (a.warn_step >= 0.0) o.collision.step = a.warn_step;
+  if (a.warn_margin >= 0.0) o.collision.margin = a.warn_margin;
+  std::string bad;
+  if (!(std::isfinite(o.collision.horizon) && o.collision.horizon > 0.0 && o.collision.horizon <= 60.0))
+    bad += "--warn-horizon: must be in (0, 60] s (got " + FormatArg(o.collision.horizon) + ")\n";
+  if (!(std::isfinite(o.collision.step) && o.collision.step >= 1e-3 && o.collision.step <= o.collision.horizon))
+    bad += "--warn-step: must be in [0.001, horizon] s (got " + FormatArg(o.collision.step) + ")\n";
+  if (!(std::isfinite(o.collision.margin) && o.collision.margin >= 0.0 && o.collision.margin <= 10.0))
+    bad += "--warn-margin: must be in [0, 10] m (got " + FormatArg(o.collision.margin) + ")\n";
+  if (!bad.empty()) throw BadInput(bad.substr(0, bad.size() - 1));
 }
 
 /// A short human-readable table of the headline metrics on stdout.

@@ -70,6 +70,8 @@ struct BatchInfo {
   double gospa_c = 3.0;       ///< RunOptions::gospa_c, gospa_p
   double gospa_p = 2.0;
   std::string preset = "default";
+  /// The collision predictor's settings (RunOptions::collision): horizon, step, margin, s / m.
+  double warn_horizon = 2.0, warn_step = 0.05, warn_margin = 0.2;
   /// OptionsToJson(tracker, pipeline, identity_only = true): the effective options.
   nlohmann::ordered_json tracker_options = nlohmann::ordered_json::object();
   int shard_index = 0;
