@@ -33,6 +33,9 @@
 #include "shapetrack/tracker/factory.h"
 #include "shapetrack/tracker/grid_tracker.h"
 #include "shapetrack/tracker/kalman.h"
+#include "shapetrack/tracker/option_fields.h"
+#include "shapetrack/tracker/pipeline.h"
+#include "shapetrack/tracker/tracker_options.h"
 
 namespace st = shapetrack::tracker;
 
@@ -74,8 +77,15 @@ class CarScans {
   double y_;
 };
 
-st::GridTrackerOptions Options(const benchmark::State& state, bool share, int threads) {
+st::GridTrackerOptions Options(const benchmark::State& state, bool share, int threads,
+                               bool paper = false) {
   st::GridTrackerOptions o;
+  if (paper) {  // the preset `paper`: the first wave's model, the cost baseline of issue 12
+    st::TrackerOptions t;
+    st::PipelineOptions p;
+    st::ApplyPreset(t, p, "paper");
+    o = t.grid;
+  }
   o.num_particles = static_cast<int>(state.range(0));
   o.cell_size = state.range(1) / 1000.0;
   o.share_maps = share;
@@ -83,8 +93,14 @@ st::GridTrackerOptions Options(const benchmark::State& state, bool share, int th
   return o;
 }
 
-/// Initializes a tracker and runs a few scans so the map holds the visible contour.
+/// Initializes a tracker (the default's 0.3 s init window takes 8 scans at 25 Hz) and then runs
+/// a few scans so the map holds the visible contour.
 void WarmUp(st::ObjectTracker& t, CarScans& scans, double* time, int steps = 4) {
+  for (int k = 0; k < 50 && !t.IsInitialized(); ++k) {
+    *time += kPeriod;
+    t.Predict(*time, scans.Ego(*time));
+    t.Update(scans.At(*time));
+  }
   for (int k = 0; k < steps; ++k) {
     *time += kPeriod;
     t.Predict(*time, scans.Ego(*time));
@@ -118,9 +134,9 @@ struct GridRun {
   int used = 0;  ///< updates of the window done
 };
 
-void RunGrid(benchmark::State& state, bool share, int threads, bool ratio) {
+void RunGrid(benchmark::State& state, bool share, int threads, bool ratio, bool paper = false) {
   const int points = static_cast<int>(state.range(2));
-  const st::GridTrackerOptions o = Options(state, share, threads);
+  const st::GridTrackerOptions o = Options(state, share, threads, paper);
   std::unique_ptr<GridRun> run;
   int64_t updates = 0, resamples = 0;
   double memory = 0.0, tiles = 0.0;
@@ -194,6 +210,10 @@ void GridArgs(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_GridTrackerUpdate)->Apply(GridArgs);
+// The same updates with the preset `paper` (a map per particle): the cost of the default model
+// against the paper's at the same N, cells and points (docs/performance.md).
+void BM_GridTrackerUpdatePaper(benchmark::State& state) { RunGrid(state, true, 1, false, true); }
+BENCHMARK(BM_GridTrackerUpdatePaper)->Apply(GridArgs);
 BENCHMARK(BM_GridTrackerUpdateDeepCopy)->Apply(GridArgs);
 BENCHMARK(BM_GridTrackerUpdateParallel)->Apply(GridArgs);
 
