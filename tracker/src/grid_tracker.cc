@@ -155,6 +155,35 @@ struct Particle {
   double accel = 0.0;       ///< m/s^2 along the heading (jerk_sigma > 0), over ground
 };
 
+/// Least-squares straight line p(t) = mean + velocity (t - time) through (time, point) samples:
+/// the windowed initialization and the course of a standing object's mean points.
+struct LineFit {
+  double time = 0.0;                 ///< mean time
+  Vec2 mean = Vec2::Zero();          ///< mean point
+  double stt = 0.0;                  ///< sum of (t - time)^2; 0: all samples at one time
+  Vec2 velocity = Vec2::Zero();      ///< zero if stt = 0
+};
+template <class Range, class TimeOf, class PointOf>
+LineFit FitLine(const Range& samples, TimeOf time_of, PointOf point_of) {
+  LineFit f;
+  int k = 0;
+  for (const auto& s : samples) {
+    f.time += time_of(s);
+    f.mean += point_of(s);
+    ++k;
+  }
+  if (k == 0) return f;
+  f.time /= k;
+  f.mean /= k;
+  Vec2 stm = Vec2::Zero();
+  for (const auto& s : samples) {
+    f.stt += (time_of(s) - f.time) * (time_of(s) - f.time);
+    stm += (time_of(s) - f.time) * (point_of(s) - f.mean);
+  }
+  if (f.stt > 0.0) f.velocity = stm / f.stt;
+  return f;
+}
+
 /// Cells above the offset threshold never fall back (hits only add), so marking a cell that is
 /// above it again is harmless: the bounding box only grows to include it.
 void MarkOffsetCell(Particle& q, int cx, int cy) {
@@ -975,21 +1004,10 @@ void GridTrackerImpl::InitializeFromWindow() {
   // kept scans (a longer baseline than the paper's two scans: at 300 m a 40 ms baseline gives
   // v0 errors of metres per second), and the kept scans inserted at the fitted poses.
   const int k = static_cast<int>(init_scans.size());
-  double tm = 0.0;
-  Vec2 mm = Vec2::Zero();
-  for (const BufferedScan& b : init_scans) {
-    tm += b.time;
-    mm += b.mean;
-  }
-  tm /= k;
-  mm /= k;
-  double stt = 0.0;
-  Vec2 stm = Vec2::Zero();
-  for (const BufferedScan& b : init_scans) {
-    stt += (b.time - tm) * (b.time - tm);
-    stm += (b.time - tm) * (b.mean - mm);
-  }
-  const Vec2 vel = stt > 0.0 ? Vec2(stm / stt) : Vec2(Vec2::Zero());
+  const LineFit fit_line = FitLine(
+      init_scans, [](const BufferedScan& b) { return b.time; }, [](const BufferedScan& b) { return b.mean; });
+  const double tm = fit_line.time, stt = fit_line.stt;
+  const Vec2 mm = fit_line.mean, vel = fit_line.velocity;
   double res = 0.0;
   for (const BufferedScan& b : init_scans) res += (b.mean - (mm + vel * (b.time - tm))).squaredNorm();
   // Standard error of each velocity component from the residuals (2 parameters per axis).
@@ -1383,19 +1401,11 @@ void GridTrackerImpl::DecideQuartersByCourse(const Vec2& mean) {
   const int k = static_cast<int>(course.size());
   if (k < 3 || time - course.front().first < opt.course_window - 1e-9) return;
   // Least-squares velocity of the mean points over the window (as the windowed initialization).
-  double tm = 0.0;
-  Vec2 mm = Vec2::Zero();
-  for (const auto& c : course) tm += c.first, mm += c.second;
-  tm /= k;
-  mm /= k;
-  double stt = 0.0;
-  Vec2 stm = Vec2::Zero();
-  for (const auto& c : course) {
-    stt += (c.first - tm) * (c.first - tm);
-    stm += (c.first - tm) * (c.second - mm);
-  }
-  if (!(stt > 0.0)) return;
-  const Vec2 vel = stm / stt;
+  const LineFit fit = FitLine(
+      course, [](const std::pair<double, Vec2>& c) { return c.first; },
+      [](const std::pair<double, Vec2>& c) { return c.second; });
+  if (!(fit.stt > 0.0)) return;
+  const Vec2 vel = fit.velocity;
   if (!(vel.norm() >= opt.init_min_speed)) return;
   const double course_yaw = std::atan2(vel.y(), vel.x());
   // The side whose particles head closest to the course keeps them all.
