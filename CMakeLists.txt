@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
 project(shapetrack VERSION 0.1.0 LANGUAGES CXX)
 
-# Libraries point one way: tracker <- sim <- eval <- render <- tools (see docs/ and DESIGN).
+# Libraries point one way: sim and render use tracker, eval uses sim (and so tracker), and the
+# shapetrack program in tools/ uses them all; tracker needs Eigen only (docs/tracker.md).
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

@@ -10,10 +10,7 @@
 #include "command.h"
 #include "run_args.h"
 #include "shapetrack/eval/montecarlo.h"
-#if __has_include("shapetrack/render/report.h")
 #include "shapetrack/render/report.h"
-#define SHAPETRACK_HAVE_REPORT 1
-#endif
 
 namespace shapetrack::tools {
 namespace {
@@ -73,9 +70,7 @@ void AddMc(CLI::App& app, int& exit_code) {
       throw BadInput(std::string("mc: ") + e.what());
     }
     const eval::MonteCarloSummary s = eval::RunMonteCarlo(o);
-#ifdef SHAPETRACK_HAVE_REPORT
     if (o.shard_count == 1) render::WriteMonteCarloReport(args->out);
-#endif
     std::fprintf(stderr, "mc: shard %d/%d: %d runs (%d resumed, %d run now, %d failed) in %.1f s -> %s\n",
                  o.shard_index, o.shard_count, s.planned, s.skipped, s.ran, s.failed, s.wall_seconds,
                  args->out.c_str());

@@ -7,10 +7,7 @@
 
 #include "command.h"
 #include "shapetrack/eval/montecarlo.h"
-#if __has_include("shapetrack/render/report.h")
 #include "shapetrack/render/report.h"
-#define SHAPETRACK_HAVE_REPORT 1
-#endif
 
 namespace shapetrack::tools {
 namespace {
@@ -30,9 +27,7 @@ void AddMcMerge(CLI::App& app, int& exit_code) {
   cmd->add_flag("--partial", args->partial, "merge even if runs are missing");
   cmd->callback([args, &exit_code]() {
     eval::MergeMonteCarlo(args->dirs, args->out, args->partial);
-#ifdef SHAPETRACK_HAVE_REPORT
     render::WriteMonteCarloReport(args->out);
-#endif
     std::fprintf(stderr, "mc-merge: %zu folders -> %s\n", args->dirs.size(), args->out.c_str());
     exit_code = 0;
   });

@@ -11,10 +11,7 @@
 #include "command.h"
 #include "run_args.h"
 #include "shapetrack/eval/runner.h"
-#if __has_include("shapetrack/render/report.h")
 #include "shapetrack/render/report.h"
-#define SHAPETRACK_HAVE_REPORT 1
-#endif
 
 namespace shapetrack::tools {
 namespace {
@@ -49,9 +46,7 @@ void AddRun(CLI::App& app, int& exit_code) {
       throw BadInput(std::string("run: ") + e.what());
     }
     const eval::RunResult result = eval::RunScenario(options);
-#ifdef SHAPETRACK_HAVE_REPORT
     render::WriteRunReport(args->out);
-#endif
     std::fprintf(stderr, "run: %s seed %llu, %d scans in %.1f s -> %s\n", result.scenario.c_str(),
                  static_cast<unsigned long long>(result.seed), result.scans, result.wall_seconds,
                  args->out.c_str());
