@@ -165,6 +165,21 @@ std::vector<Step> RunScene(const testing::SyntheticWorld& w, double duration, bo
   return steps;
 }
 
+/// Largest heading and speed errors of the steps from `from` s on; every one must be initialized.
+struct Worst {
+  double yaw = 0.0, speed = 0.0;
+};
+Worst WorstFrom(const std::vector<Step>& steps, double from) {
+  Worst w;
+  for (const Step& s : steps) {
+    if (s.estimate.time < from) continue;
+    EXPECT_TRUE(s.estimate.initialized) << "t = " << s.estimate.time;
+    w.yaw = std::max(w.yaw, std::abs(WrapAngle(s.estimate.yaw - s.truth_yaw)));
+    w.speed = std::max(w.speed, std::abs(s.estimate.speed - s.truth_speed));
+  }
+  return w;
+}
+
 // The ego (15 m/s) overtakes a car (10 m/s) in the left lane. While it passes, the left
 // scanner's FOV limit cuts the car: first its rear, then ever more of its side is outside the
 // FOV, and the visible part's rear end moves forward with the ego, not with the car. The
@@ -207,16 +222,9 @@ TEST(BoxTracker, CarDrivingOffFromAStopAheadGetsItsHeading) {
     car.speed = 5.0;
     car.start = 1.0;
     w.objects = {car};
-    const std::vector<Step> steps = RunScene(w, 4.0, origins);
-    double worst_yaw = 0.0, worst_speed = 0.0;
-    for (const Step& s : steps) {
-      if (s.estimate.time < 2.5) continue;  // 1.5 s to see it drive off
-      ASSERT_TRUE(s.estimate.initialized);
-      worst_yaw = std::max(worst_yaw, std::abs(WrapAngle(s.estimate.yaw - s.truth_yaw)));
-      worst_speed = std::max(worst_speed, std::abs(s.estimate.speed - s.truth_speed));
-    }
-    EXPECT_LT(worst_yaw, 0.1) << "sensor origins " << origins;
-    EXPECT_LT(worst_speed, 1.0) << "sensor origins " << origins;
+    const Worst worst = WorstFrom(RunScene(w, 4.0, origins), 2.5);  // 1.5 s to see it drive off
+    EXPECT_LT(worst.yaw, 0.1) << "sensor origins " << origins;
+    EXPECT_LT(worst.speed, 1.0) << "sensor origins " << origins;
   }
 }
 
@@ -234,16 +242,10 @@ TEST(BoxTracker, OncomingCarSeenFrontOnKeepsItsHeading) {
     car.world_T_start = Pose2{70.0 + 3.0 * run, 3.5, M_PI};
     car.speed = 15.0;
     w.objects = {car};
-    const std::vector<Step> steps = RunScene(w, 2.0, true);
-    double worst = 0.0, worst_speed = 0.0;
-    for (const Step& s : steps) {
-      if (s.estimate.time < 1.0) continue;  // 0.9 s to settle after the initialization
-      ASSERT_TRUE(s.estimate.initialized);
-      worst = std::max(worst, std::abs(WrapAngle(s.estimate.yaw - s.truth_yaw)));
-      worst_speed = std::max(worst_speed, std::abs(s.estimate.speed - s.truth_speed));
-    }
-    EXPECT_LT(worst, 0.15) << "run " << run;
-    EXPECT_LT(worst_speed, 1.0) << "run " << run;
+    // 0.9 s to settle after the initialization
+    const Worst worst = WorstFrom(RunScene(w, 2.0, true), 1.0);
+    EXPECT_LT(worst.yaw, 0.15) << "run " << run;
+    EXPECT_LT(worst.speed, 1.0) << "run " << run;
   }
 }
 
