@@ -1,7 +1,15 @@
 # shapetrack::tracker — the product: scans in, tracks with shapes out. Eigen only.
-file(GLOB TRACKER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+# Sources and headers are grouped by concept (docs/architecture.md):
+#   grid/       the paper's method: RBPF grid tracker, shape map, occupancy grid, CTRV, particles
+#   baselines/  the trackers it is compared with: Kalman filters (kf, ekf), box fitting
+#   pipeline/   scans to tracks: scan merge, ground/segmentation, DBSCAN, assignment, track manager
+#   core/       the contracts: scan and estimate types, tracker interface, factory, options
+#   common/     infrastructure: geometry, convex hull, random streams, thread pool
+file(GLOB_RECURSE TRACKER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(shapetrack_tracker STATIC ${TRACKER_SOURCES})
 add_library(shapetrack::tracker ALIAS shapetrack_tracker)
-target_include_directories(shapetrack_tracker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(shapetrack_tracker
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(shapetrack_tracker PUBLIC Eigen3::Eigen Threads::Threads)
 shapetrack_warnings(shapetrack_tracker)

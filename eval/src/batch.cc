@@ -17,7 +17,7 @@
 #include "shapetrack/eval/statistics.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/tracker/io.h"
-#include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::eval {
 namespace fs = std::filesystem;

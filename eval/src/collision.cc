@@ -19,7 +19,7 @@
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
 
-#include "shapetrack/tracker/hull.h"
+#include "shapetrack/tracker/common/hull.h"
 
 namespace shapetrack::eval {
 namespace bg = boost::geometry;

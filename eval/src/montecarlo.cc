@@ -21,7 +21,7 @@
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/tracker/io.h"
-#include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::eval {
 namespace fs = std::filesystem;

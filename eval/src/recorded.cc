@@ -15,9 +15,9 @@
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/sim/simulation.h"
-#include "shapetrack/tracker/factory.h"
+#include "shapetrack/tracker/core/factory.h"
 #include "shapetrack/tracker/io.h"
-#include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::eval {
 namespace fs = std::filesystem;

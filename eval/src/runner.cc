@@ -19,11 +19,11 @@
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/recorder.h"
 #include "shapetrack/sim/simulation.h"
-#include "shapetrack/tracker/factory.h"
+#include "shapetrack/tracker/core/factory.h"
 #include "shapetrack/tracker/gospa.h"
 #include "shapetrack/tracker/io.h"
-#include "shapetrack/tracker/random.h"
-#include "shapetrack/tracker/shape_map.h"
+#include "shapetrack/tracker/common/random.h"
+#include "shapetrack/tracker/grid/shape_map.h"
 
 namespace shapetrack::eval {
 using tracker::Pose2;

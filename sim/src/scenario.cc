@@ -22,7 +22,7 @@
 #include "shapetrack/sim/polygon.h"
 #include "shapetrack/sim/simulation.h"
 #include "text_check.h"
-#include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::sim {
 using tracker::Polygon;

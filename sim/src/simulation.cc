@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "shapetrack/sim/polygon.h"
-#include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::sim {
 using tracker::Polygon;

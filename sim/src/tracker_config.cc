@@ -14,7 +14,7 @@
 #include <set>
 #include <sstream>
 
-#include "shapetrack/tracker/option_fields.h"
+#include "shapetrack/tracker/core/option_fields.h"
 #include "text_check.h"
 
 namespace shapetrack::sim {

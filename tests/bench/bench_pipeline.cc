@@ -5,10 +5,10 @@
 #include <cmath>
 #include <random>
 
-#include "shapetrack/tracker/assignment.h"
-#include "shapetrack/tracker/box_tracker.h"
-#include "shapetrack/tracker/dbscan.h"
-#include "shapetrack/tracker/pipeline.h"
+#include "shapetrack/tracker/pipeline/assignment.h"
+#include "shapetrack/tracker/baselines/box_tracker.h"
+#include "shapetrack/tracker/pipeline/dbscan.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
 
 namespace shapetrack::tracker {
 namespace {

@@ -30,12 +30,12 @@
 #include <thread>
 #include <vector>
 
-#include "shapetrack/tracker/factory.h"
-#include "shapetrack/tracker/grid_tracker.h"
-#include "shapetrack/tracker/kalman.h"
-#include "shapetrack/tracker/option_fields.h"
-#include "shapetrack/tracker/pipeline.h"
-#include "shapetrack/tracker/tracker_options.h"
+#include "shapetrack/tracker/core/factory.h"
+#include "shapetrack/tracker/grid/grid_tracker.h"
+#include "shapetrack/tracker/baselines/kalman.h"
+#include "shapetrack/tracker/core/option_fields.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
+#include "shapetrack/tracker/core/tracker_options.h"
 
 namespace st = shapetrack::tracker;
 

@@ -11,8 +11,8 @@
 #include <cstdio>
 
 #include "shapetrack/eval/runner.h"
-#include "shapetrack/tracker/option_fields.h"
-#include "shapetrack/tracker/pipeline.h"
+#include "shapetrack/tracker/core/option_fields.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
 #include "shapetrack/eval/statistics.h"
 
 namespace ev = shapetrack::eval;

@@ -16,7 +16,7 @@
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/eval/warnings.h"
 #include "shapetrack/sim/scenario.h"
-#include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/common/random.h"
 
 namespace ev = shapetrack::eval;
 namespace sim = shapetrack::sim;

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "shapetrack/tracker/geometry.h"
-#include "shapetrack/tracker/scan.h"
+#include "shapetrack/tracker/common/geometry.h"
+#include "shapetrack/tracker/core/scan.h"
 
 namespace shapetrack::tracker::testing {
 

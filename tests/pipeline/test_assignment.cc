@@ -7,7 +7,7 @@
 #include <limits>
 #include <random>
 
-#include "shapetrack/tracker/assignment.h"
+#include "shapetrack/tracker/pipeline/assignment.h"
 #include "shapetrack/tracker/gospa.h"
 
 namespace shapetrack::tracker {

@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "shapetrack/tracker/box_tracker.h"
+#include "shapetrack/tracker/baselines/box_tracker.h"
 #include "synthetic.h"
 
 namespace shapetrack::tracker {

@@ -10,9 +10,9 @@
 #include <random>
 #include <set>
 
-#include "shapetrack/tracker/factory.h"
-#include "shapetrack/tracker/pipeline.h"
-#include "shapetrack/tracker/scan_merge.h"
+#include "shapetrack/tracker/core/factory.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
+#include "shapetrack/tracker/pipeline/scan_merge.h"
 #include "synthetic.h"
 
 namespace shapetrack::tracker {

@@ -8,9 +8,9 @@
 #include <random>
 #include <stdexcept>
 
-#include "shapetrack/tracker/dbscan.h"
-#include "shapetrack/tracker/scan_merge.h"
-#include "shapetrack/tracker/segment.h"
+#include "shapetrack/tracker/pipeline/dbscan.h"
+#include "shapetrack/tracker/pipeline/scan_merge.h"
+#include "shapetrack/tracker/pipeline/segment.h"
 
 namespace shapetrack::tracker {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "shapetrack/tracker/factory.h"
-#include "shapetrack/tracker/track_manager.h"
+#include "shapetrack/tracker/core/factory.h"
+#include "shapetrack/tracker/pipeline/track_manager.h"
 #include "synthetic.h"
 
 namespace shapetrack::tracker {

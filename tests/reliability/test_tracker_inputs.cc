@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "shapetrack/tracker/factory.h"
-#include "shapetrack/tracker/grid_tracker.h"
-#include "shapetrack/tracker/particle_filter.h"
-#include "shapetrack/tracker/pipeline.h"
+#include "shapetrack/tracker/core/factory.h"
+#include "shapetrack/tracker/grid/grid_tracker.h"
+#include "shapetrack/tracker/grid/particle_filter.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
 
 namespace shapetrack::tracker {
 namespace {

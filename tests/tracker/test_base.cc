@@ -6,9 +6,9 @@
 #include <fstream>
 #include <random>
 
-#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/common/geometry.h"
 #include "shapetrack/tracker/io.h"
-#include "shapetrack/tracker/random.h"
+#include "shapetrack/tracker/common/random.h"
 
 namespace st = shapetrack::tracker;
 

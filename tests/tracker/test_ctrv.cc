@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "shapetrack/tracker/ctrv.h"
-#include "shapetrack/tracker/particle_filter.h"
+#include "shapetrack/tracker/grid/ctrv.h"
+#include "shapetrack/tracker/grid/particle_filter.h"
 
 namespace st = shapetrack::tracker;
 

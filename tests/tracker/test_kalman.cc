@@ -5,8 +5,8 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
-#include "shapetrack/tracker/ctrv.h"
-#include "shapetrack/tracker/kalman.h"
+#include "shapetrack/tracker/grid/ctrv.h"
+#include "shapetrack/tracker/baselines/kalman.h"
 
 namespace st = shapetrack::tracker;
 

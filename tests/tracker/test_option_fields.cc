@@ -1,7 +1,7 @@
 // The option registry (option_fields.h): every documented range agrees with the struct's own
 // Validate(), SetOption parses each type and refuses bad text with "key.path: message", and the
 // presets apply.
-#include "shapetrack/tracker/option_fields.h"
+#include "shapetrack/tracker/core/option_fields.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -16,8 +16,8 @@
 #include <set>
 #include <string>
 
-#include "shapetrack/tracker/pipeline.h"
-#include "shapetrack/tracker/tracker_options.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
+#include "shapetrack/tracker/core/tracker_options.h"
 
 namespace st = shapetrack::tracker;
 using ::testing::HasSubstr;

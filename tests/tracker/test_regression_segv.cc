@@ -4,7 +4,7 @@
 // dereferences every slot. This pins the invariant the hot loops rely on.
 #include <gtest/gtest.h>
 
-#include "shapetrack/tracker/occupancy_grid.h"
+#include "shapetrack/tracker/grid/occupancy_grid.h"
 
 namespace st = shapetrack::tracker;
 

@@ -8,12 +8,12 @@
 #include <utility>
 #include <vector>
 
-#include "shapetrack/tracker/grid_tracker.h"
-#include "shapetrack/tracker/occupancy_grid.h"
-#include "shapetrack/tracker/option_fields.h"
-#include "shapetrack/tracker/pipeline.h"
-#include "shapetrack/tracker/shape_map.h"
-#include "shapetrack/tracker/tracker_options.h"
+#include "shapetrack/tracker/grid/grid_tracker.h"
+#include "shapetrack/tracker/grid/occupancy_grid.h"
+#include "shapetrack/tracker/core/option_fields.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
+#include "shapetrack/tracker/grid/shape_map.h"
+#include "shapetrack/tracker/core/tracker_options.h"
 
 namespace st = shapetrack::tracker;
 

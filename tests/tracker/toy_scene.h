@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include "shapetrack/tracker/geometry.h"
-#include "shapetrack/tracker/scan.h"
+#include "shapetrack/tracker/common/geometry.h"
+#include "shapetrack/tracker/core/scan.h"
 
 namespace shapetrack::toy {
 

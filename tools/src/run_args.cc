@@ -5,8 +5,8 @@
 #include <string>
 
 #include "command.h"
-#include "shapetrack/tracker/grid_tracker.h"
-#include "shapetrack/tracker/option_fields.h"
+#include "shapetrack/tracker/grid/grid_tracker.h"
+#include "shapetrack/tracker/core/option_fields.h"
 
 namespace shapetrack::tools {
 

@@ -14,7 +14,7 @@
 #include "command.h"
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/sim/tracker_config.h"
-#include "shapetrack/tracker/factory.h"
+#include "shapetrack/tracker/core/factory.h"
 
 namespace shapetrack::tools {
 

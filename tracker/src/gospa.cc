@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "shapetrack/tracker/assignment.h"
+#include "shapetrack/tracker/pipeline/assignment.h"
 
 namespace shapetrack::tracker {
 

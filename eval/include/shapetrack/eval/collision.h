@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "shapetrack/tracker/estimate.h"
-#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/core/estimate.h"
+#include "shapetrack/tracker/common/geometry.h"
 
 namespace shapetrack::eval {
 

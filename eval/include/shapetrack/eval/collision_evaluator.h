@@ -25,7 +25,7 @@
 #include "shapetrack/eval/metrics.h"
 #include "shapetrack/eval/warnings.h"
 #include "shapetrack/sim/simulation.h"
-#include "shapetrack/tracker/estimate.h"
+#include "shapetrack/tracker/core/estimate.h"
 
 namespace shapetrack::eval {
 

@@ -4,8 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "shapetrack/tracker/pipeline.h"
-#include "shapetrack/tracker/tracker_options.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
+#include "shapetrack/tracker/core/tracker_options.h"
 
 namespace shapetrack::eval {
 

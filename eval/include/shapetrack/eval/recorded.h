@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "shapetrack/tracker/pipeline.h"
-#include "shapetrack/tracker/scan.h"
-#include "shapetrack/tracker/tracker_options.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
+#include "shapetrack/tracker/core/scan.h"
+#include "shapetrack/tracker/core/tracker_options.h"
 
 namespace shapetrack::eval {
 

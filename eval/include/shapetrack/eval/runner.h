@@ -17,9 +17,9 @@
 #include "shapetrack/eval/collision.h"
 #include "shapetrack/eval/metrics.h"
 #include "shapetrack/sim/scenario.h"
-#include "shapetrack/tracker/estimate.h"
-#include "shapetrack/tracker/pipeline.h"
-#include "shapetrack/tracker/tracker_options.h"
+#include "shapetrack/tracker/core/estimate.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
+#include "shapetrack/tracker/core/tracker_options.h"
 
 namespace shapetrack::eval {
 

@@ -2,8 +2,8 @@
 // normally the world frame). Polygon clipping is Boost.Geometry's.
 #pragma once
 
-#include "shapetrack/tracker/estimate.h"
-#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/core/estimate.h"
+#include "shapetrack/tracker/common/geometry.h"
 
 namespace shapetrack::eval {
 

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "shapetrack/eval/metrics.h"
-#include "shapetrack/tracker/estimate.h"
-#include "shapetrack/tracker/scan.h"
+#include "shapetrack/tracker/core/estimate.h"
+#include "shapetrack/tracker/core/scan.h"
 
 namespace shapetrack::eval {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "shapetrack/render/image.h"
-#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/common/geometry.h"
 
 namespace shapetrack::render {
 

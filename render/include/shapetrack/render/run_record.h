@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/common/geometry.h"
 
 namespace shapetrack::render {
 

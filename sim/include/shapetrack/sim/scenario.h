@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/common/geometry.h"
 
 namespace shapetrack::sim {
 

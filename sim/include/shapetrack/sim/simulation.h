@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "shapetrack/sim/scenario.h"
-#include "shapetrack/tracker/geometry.h"
-#include "shapetrack/tracker/scan.h"
+#include "shapetrack/tracker/common/geometry.h"
+#include "shapetrack/tracker/core/scan.h"
 
 namespace shapetrack::sim {
 

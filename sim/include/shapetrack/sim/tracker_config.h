@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "shapetrack/sim/scenario.h"
-#include "shapetrack/tracker/pipeline.h"
-#include "shapetrack/tracker/tracker_options.h"
+#include "shapetrack/tracker/pipeline/pipeline.h"
+#include "shapetrack/tracker/core/tracker_options.h"
 
 namespace shapetrack::sim {
 

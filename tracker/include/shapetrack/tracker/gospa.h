@@ -8,7 +8,7 @@
 
 #include <vector>
 
-#include "shapetrack/tracker/geometry.h"
+#include "shapetrack/tracker/common/geometry.h"
 
 namespace shapetrack::tracker {
 

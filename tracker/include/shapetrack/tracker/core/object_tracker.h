@@ -1,0 +1,35 @@
+// The interface every single-object tracker implements (grid RBPF, mean-point Kalman, box).
+// Association is done outside: the caller hands each tracker the points of its object.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "shapetrack/tracker/core/estimate.h"
+#include "shapetrack/tracker/core/scan.h"
+
+namespace shapetrack::tracker {
+
+class ObjectTracker {
+ public:
+  virtual ~ObjectTracker() = default;
+
+  /// Short name used in outputs and on the command line: "grid", "kf", "ekf", "box".
+  virtual std::string Name() const = 0;
+
+  /// Moves the estimate to time `t` (s). `ego` is the ego motion since the previous call:
+  /// the state is predicted over ground and then expressed in the vehicle frame of time `t`.
+  virtual void Predict(double t, const EgoMotion& ego) = 0;
+
+  /// Incorporates the points associated with this object at the time of the last Predict,
+  /// in the vehicle frame of that time. An empty vector is a missed detection.
+  virtual void Update(const std::vector<ScanPoint>& points) = 0;
+
+  /// True once the two-step initialization is complete.
+  virtual bool IsInitialized() const = 0;
+
+  virtual TrackEstimate Estimate() const = 0;
+};
+
+}  // namespace shapetrack::tracker

@@ -1,0 +1,634 @@
+#include "shapetrack/tracker/pipeline/track_manager.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <deque>
+#include <functional>
+#include <set>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "shapetrack/tracker/pipeline/assignment.h"
+#include "shapetrack/tracker/common/random.h"
+
+namespace shapetrack::tracker {
+namespace {
+
+std::string Join(std::ostringstream& e) {
+  std::string s = e.str();
+  if (s.size() >= 2) s.resize(s.size() - 2);
+  return s;
+}
+
+struct Checker {
+  std::ostringstream e;
+  void Positive(const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) e << name << ": must be a positive number; ";
+  }
+  void NonNegative(const char* name, double v) {
+    if (!(v >= 0.0) || !std::isfinite(v)) e << name << ": must be >= 0; ";
+  }
+  void Fraction(const char* name, double v) {
+    if (!(v >= 0.0 && v <= 1.0)) e << name << ": must be in [0, 1]; ";
+  }
+  void AtLeast(const char* name, int v, int lo) {
+    if (v < lo) e << name << ": must be >= " << lo << "; ";
+  }
+};
+
+// Distance from p to a simple polygon: 0 inside, else to the nearest edge.
+double PolygonDistance(const Vec2& p, const std::vector<Vec2>& poly) {
+  const std::size_t n = poly.size();
+  if (n < 3) return std::numeric_limits<double>::infinity();
+  bool inside = false;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const Vec2& a = poly[j];
+    const Vec2& b = poly[i];
+    if ((b.y() > p.y()) != (a.y() > p.y()) &&
+        p.x() < (a.x() - b.x()) * (p.y() - b.y()) / (a.y() - b.y()) + b.x())
+      inside = !inside;
+    const Vec2 e = b - a;
+    const double len2 = e.squaredNorm();
+    const double u = len2 > 0.0 ? std::clamp((p - a).dot(e) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + u * e - p).norm());
+  }
+  return inside ? 0.0 : best;
+}
+
+// Keeps at most `max` elements, evenly spread (deterministic).
+std::vector<Vec2> Thin(std::vector<Vec2> v, int max) {
+  if (static_cast<int>(v.size()) <= max) return v;
+  std::vector<Vec2> out;
+  out.reserve(static_cast<std::size_t>(max));
+  for (int k = 0; k < max; ++k)
+    out.push_back(v[static_cast<std::size_t>(static_cast<double>(k) * v.size() / max)]);
+  return out;
+}
+
+struct Box2 {
+  Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity());
+  Vec2 hi = Vec2::Constant(-std::numeric_limits<double>::infinity());
+  void Add(const Vec2& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  bool Overlaps(const Box2& o, double margin) const {
+    return lo.x() - margin <= o.hi.x() && o.lo.x() <= hi.x() + margin &&
+           lo.y() - margin <= o.hi.y() && o.lo.y() <= hi.y() + margin;
+  }
+};
+
+}  // namespace
+
+std::string GatingOptions::Validate() const {
+  Checker c;
+  c.Positive("base_distance", base_distance);
+  c.NonNegative("sigma_factor", sigma_factor);
+  c.Positive("max_distance", max_distance);
+  if (max_distance < base_distance) c.e << "max_distance: must be >= base_distance; ";
+  c.NonNegative("tentative_max_speed", tentative_max_speed);
+  c.NonNegative("coast_gate_rate", coast_gate_rate);
+  c.Fraction("min_inlier_fraction", min_inlier_fraction);
+  c.Fraction("split_min_fraction", split_min_fraction);
+  c.AtLeast("split_min_points", split_min_points, 1);
+  c.AtLeast("max_shape_points", max_shape_points, 1);
+  c.NonNegative("shape_memory_time", shape_memory_time);
+  return Join(c.e);
+}
+
+std::string TrackManagementOptions::Validate() const {
+  Checker c;
+  c.AtLeast("min_birth_points", min_birth_points, 1);
+  c.AtLeast("confirm_hits", confirm_hits, 1);
+  c.AtLeast("confirm_window", confirm_window, 1);
+  if (confirm_window < confirm_hits) c.e << "confirm_window: must be >= confirm_hits; ";
+  c.AtLeast("tentative_max_misses", tentative_max_misses, 1);
+  c.AtLeast("max_init_sweeps", max_init_sweeps, 0);
+  c.Positive("max_coast_time", max_coast_time);
+  c.NonNegative("fov_margin", fov_margin);
+  c.NonNegative("range_margin", range_margin);
+  c.NonNegative("duplicate_distance", duplicate_distance);
+  c.NonNegative("birth_merge_distance", birth_merge_distance);
+  return Join(c.e);
+}
+
+std::string MotionClassOptions::Validate() const {
+  Checker c;
+  c.NonNegative("moving_speed", moving_speed);
+  c.NonNegative("min_displacement", min_displacement);
+  c.AtLeast("min_moving_updates", min_moving_updates, 1);
+  c.NonNegative("static_speed", static_speed);
+  if (static_speed > moving_speed) c.e << "static_speed: must be <= moving_speed; ";
+  c.AtLeast("min_static_updates", min_static_updates, 1);
+  c.Positive("max_moving_extent", max_moving_extent);
+  c.NonNegative("line_max_width", line_max_width);
+  c.NonNegative("line_min_length", line_min_length);
+  c.AtLeast("min_beams", min_beams, 1);
+  c.Positive("motion_window", motion_window);
+  c.AtLeast("registration_points", registration_points, 1);
+  c.Positive("registration_clip", registration_clip);
+  c.NonNegative("registration_static_distance", registration_static_distance);
+  if (!(registration_ratio > 0.0 && registration_ratio <= 1.0)) c.e << "registration_ratio: must be in (0, 1]; ";
+  return Join(c.e);
+}
+
+struct TrackManager::Impl {
+  struct Track {
+    int id = -1;
+    std::unique_ptr<ObjectTracker> tracker;
+    TrackEstimate estimate;      ///< after the last Step
+    double time = 0.0;           ///< track time of `estimate`
+    // Shape relative to the reference point, vehicle-frame axes at `time`: rotated on with the
+    // predicted yaw change rather than re-read from a (noisy, at low speed) heading.
+    /// Points of the last hits in the (dead-reckoned) world frame, newest last: the shape the
+    /// association gates against, moved on with the track's velocity over ground.
+    struct Memory {
+      double time = 0.0;
+      std::vector<Vec2> world;
+    };
+    std::deque<Memory> memory;
+    std::vector<Vec2> hull_world;  ///< estimate.hull at `time`, world frame
+    int sweeps = 0, hits = 0, misses = 0;
+    int last_hit_points = 0;           ///< points of the last update that had points
+    double last_hit_time = 0.0;
+    bool confirmed = false, moving = false, too_large = false;
+    bool line_like = false;             ///< last points form a thin line (aperture rule)
+    int beams = 0;                      ///< distinct beams (sensor, azimuth) in the last points
+    /// World-frame centroid of the points of recent hits: the motion the points themselves show,
+    /// independent of the tracker's estimate.
+    std::deque<std::pair<double, Vec2>> centroids;
+    Vec2 line_normal = Vec2::UnitY();   ///< across that line
+    bool has_birth_world = false;
+    Vec2 birth_world = Vec2::Zero();
+    int moving_count = 0, static_count = 0;
+    std::vector<int> point_indices;
+    // Prediction to the sweep time, recomputed every Step.
+    std::vector<Vec2> pred_shape, pred_hull;
+    Box2 pred_box;
+    double gate = 0.0;
+  };
+
+  TrackerFactory factory;
+  GatingOptions gating;
+  TrackManagementOptions management;
+  MotionClassOptions motion;
+  std::vector<SensorInfo> sensors;
+  uint64_t seed = 0;
+  std::vector<Track> tracks;
+  int next_id = 0;
+  bool has_odometry = false;
+  double odometry_time = 0.0;
+  Pose2 world_T_vehicle;  ///< dead-reckoned ego pose, only for displacement over ground
+  std::vector<ManagedTrackView> views;
+
+  /// Dead-reckoned ego pose at time `t` (within the current sweep's ego interval).
+  Pose2 WorldTVehicleAt(double t, const EgoMotion& ego) const {
+    return world_T_vehicle * CtrvDelta(ego.speed, ego.yaw_rate, t - odometry_time);
+  }
+
+  void PredictShape(Track& t, double sweep_time, const EgoMotion& ego) const {
+    const double dt = sweep_time - t.time;
+    const TrackEstimate& e = t.estimate;
+    // Velocity over ground in world axes; constant-velocity extrapolation is plenty for a gate.
+    // A track that has been static for min_static_updates hits keeps its shape in place: a
+    // mean-point filter on a parked car passed at close range reports the sliding visible part
+    // as speed, and a shape moved with it would reach the next parked car. (A starting car is
+    // slow at first: its last hit's points still gate it until it is classified moving.)
+    const bool settled_static = !t.moving && t.hits >= motion.min_static_updates;
+    const Vec2 v_world = e.initialized && !settled_static ? Rotate(e.velocity, WorldTVehicleAt(t.time, ego).yaw)
+                                                          : Vec2::Zero();
+    const Pose2 vehicle_T_world = world_T_vehicle.Inverse();
+    t.pred_shape.clear();
+    t.pred_hull.clear();
+    t.pred_box = Box2{};
+    std::vector<Vec2> all;
+    for (auto it = t.memory.rbegin(); it != t.memory.rend(); ++it)
+      for (const Vec2& p : it->world) all.push_back(vehicle_T_world * (p + v_world * (sweep_time - it->time)));
+    t.pred_shape = Thin(std::move(all), gating.max_shape_points);
+    for (const Vec2& p : t.pred_shape) t.pred_box.Add(p);
+    for (const Vec2& h : t.hull_world) {
+      t.pred_hull.push_back(vehicle_T_world * (h + v_world * dt));
+      t.pred_box.Add(t.pred_hull.back());
+    }
+    if (e.initialized) {
+      const Eigen::Matrix2d pos = e.covariance.topLeftCorner<2, 2>();
+      const double var = std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(pos).eigenvalues().maxCoeff());
+      t.gate = gating.base_distance + gating.sigma_factor * std::sqrt(std::isfinite(var) ? var : 0.0);
+    } else {
+      t.gate = gating.base_distance + gating.tentative_max_speed * std::abs(dt);
+    }
+    if (t.hits > 0) t.gate += gating.coast_gate_rate * std::max(0.0, t.time - t.last_hit_time);
+    t.gate = std::min(t.gate, gating.max_distance);
+  }
+
+  double PointDistance(const Track& t, const Vec2& p) const {
+    double best = PolygonDistance(p, t.pred_hull);
+    for (const Vec2& q : t.pred_shape) best = std::min(best, (q - p).norm());
+    return best;
+  }
+
+  bool InsideFov(const Vec2& p_vehicle) const {
+    if (sensors.empty()) return true;
+    for (const SensorInfo& s : sensors) {
+      const Vec2 p = s.vehicle_T_sensor.Inverse() * p_vehicle;
+      const double az = std::atan2(p.y(), p.x());
+      if (az >= s.min_azimuth + management.fov_margin && az <= s.max_azimuth - management.fov_margin &&
+          p.norm() <= s.max_range + management.range_margin)
+        return true;
+    }
+    return false;
+  }
+};
+
+TrackManager::TrackManager(TrackerFactory factory, const GatingOptions& gating,
+                           const TrackManagementOptions& management,
+                           const MotionClassOptions& motion, std::vector<SensorInfo> sensors,
+                           uint64_t seed)
+    : impl_(std::make_unique<Impl>()) {
+  if (!factory) throw std::invalid_argument("TrackManager: empty tracker factory");
+  std::string problems;
+  for (const auto& [prefix, p] : {std::pair<std::string, std::string>{"gating", gating.Validate()},
+                                  {"management", management.Validate()},
+                                  {"motion", motion.Validate()}})
+    if (!p.empty()) problems += (problems.empty() ? "" : "; ") + prefix + ": " + p;
+  if (!problems.empty()) throw std::invalid_argument("track manager options: " + problems);
+  impl_->factory = std::move(factory);
+  impl_->gating = gating;
+  impl_->management = management;
+  impl_->motion = motion;
+  impl_->sensors = std::move(sensors);
+  impl_->seed = seed;
+}
+
+TrackManager::~TrackManager() = default;
+TrackManager::TrackManager(TrackManager&&) noexcept = default;
+TrackManager& TrackManager::operator=(TrackManager&&) noexcept = default;
+
+const std::vector<ManagedTrackView>& TrackManager::tracks() const { return impl_->views; }
+int TrackManager::num_ids() const { return impl_->next_id; }
+
+std::vector<ManagedTrackView> TrackManager::Step(const std::vector<ScanPoint>& points,
+                                                 const std::vector<Segment>& segments,
+                                                 double sweep_time, const EgoMotion& ego) {
+  Impl& m = *impl_;
+  const GatingOptions& g = m.gating;
+  if (!m.has_odometry) {
+    m.has_odometry = true;
+    m.odometry_time = sweep_time;
+  } else {
+    m.world_T_vehicle = m.world_T_vehicle * CtrvDelta(ego.speed, ego.yaw_rate, sweep_time - m.odometry_time);
+    m.odometry_time = sweep_time;
+  }
+
+  // 1. Predicted shapes and gates.
+  for (Impl::Track& t : m.tracks) m.PredictShape(t, sweep_time, ego);
+  const int num_tracks = static_cast<int>(m.tracks.size());
+
+  auto distances = [&](const std::vector<int>& idx, const Impl::Track& t, const Box2& box) {
+    std::vector<double> d(idx.size(), std::numeric_limits<double>::infinity());
+    if (!box.Overlaps(t.pred_box, t.gate)) return d;
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      d[k] = m.PointDistance(t, points[static_cast<std::size_t>(idx[k])].p_vehicle);
+    return d;
+  };
+  auto bounds = [&](const std::vector<int>& idx) {
+    Box2 b;
+    for (int i : idx) b.Add(points[static_cast<std::size_t>(i)].p_vehicle);
+    return b;
+  };
+
+  // 2. Split segments that several initialized tracks share, by the nearest predicted shape.
+  std::vector<std::vector<int>> measurements;
+  for (const Segment& s : segments) {
+    const Box2 box = bounds(s.indices);
+    std::vector<int> touching;
+    std::vector<std::vector<double>> dist;
+    if (g.split_segments) {
+      for (int ti = 0; ti < num_tracks; ++ti) {
+        const Impl::Track& t = m.tracks[static_cast<std::size_t>(ti)];
+        if (!t.estimate.initialized) continue;
+        // The fraction is of the smaller of the segment and the track's last hit: a small far
+        // car merged into the segment of a big near one (parked cars seen along the row) is
+        // still a substantial part of its own track, and must not be handed to the near one.
+        const double base = static_cast<double>(std::min<std::size_t>(
+            s.indices.size(), static_cast<std::size_t>(std::max(1, t.last_hit_points))));
+        const double need = std::max<double>(g.split_min_points, g.split_min_fraction * base);
+        std::vector<double> d = distances(s.indices, t, box);
+        const auto in = std::count_if(d.begin(), d.end(), [&](double v) { return v <= t.gate; });
+        if (static_cast<double>(in) >= need) {
+          touching.push_back(ti);
+          dist.push_back(std::move(d));
+        }
+      }
+    }
+    if (touching.size() < 2) {
+      measurements.push_back(s.indices);
+      continue;
+    }
+    std::vector<std::vector<int>> parts(touching.size());
+    for (std::size_t k = 0; k < s.indices.size(); ++k) {
+      std::size_t best = 0;
+      for (std::size_t j = 1; j < touching.size(); ++j)
+        if (dist[j][k] < dist[best][k]) best = j;
+      parts[best].push_back(s.indices[k]);
+    }
+    for (auto& p : parts)
+      if (!p.empty()) measurements.push_back(std::move(p));
+  }
+
+  // 3. Gated costs and the GNN assignment (Hungarian).
+  const int num_meas = static_cast<int>(measurements.size());
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(num_meas, num_tracks, std::numeric_limits<double>::infinity());
+  for (int mi = 0; mi < num_meas; ++mi) {
+    const std::vector<int>& idx = measurements[static_cast<std::size_t>(mi)];
+    const Box2 box = bounds(idx);
+    for (int ti = 0; ti < num_tracks; ++ti) {
+      const Impl::Track& t = m.tracks[static_cast<std::size_t>(ti)];
+      const std::vector<double> d = distances(idx, t, box);
+      int in = 0;
+      double sum = 0.0;
+      for (double v : d) {
+        if (v <= t.gate) ++in;
+        sum += std::min(v, t.gate);
+      }
+      if (in > 0 && static_cast<double>(in) >= g.min_inlier_fraction * static_cast<double>(idx.size()))
+        cost(mi, ti) = sum / static_cast<double>(idx.size());
+    }
+  }
+  const AssignmentResult assignment = SolveAssignment(cost);
+
+  // 4. Leftover measurements join their best gated track; the rest are births.
+  std::vector<std::vector<int>> track_points(static_cast<std::size_t>(num_tracks));
+  std::vector<std::vector<int>> births;
+  for (int mi = 0; mi < num_meas; ++mi) {
+    int ti = assignment.row_to_col[static_cast<std::size_t>(mi)];
+    if (ti < 0) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int tj = 0; tj < num_tracks; ++tj)
+        if (cost(mi, tj) < best) {
+          best = cost(mi, tj);
+          ti = tj;
+        }
+    }
+    const std::vector<int>& idx = measurements[static_cast<std::size_t>(mi)];
+    if (ti >= 0) {
+      auto& tp = track_points[static_cast<std::size_t>(ti)];
+      tp.insert(tp.end(), idx.begin(), idx.end());
+    } else {
+      births.push_back(idx);
+    }
+  }
+
+  // Segments born in the same sweep this close together are one object seen in pieces (a
+  // truck's cab and box, a car cut by an occluder at first sight): one birth.
+  if (births.size() > 1 && m.management.birth_merge_distance > 0.0) {
+    const double r = m.management.birth_merge_distance;
+    std::vector<int> parent(births.size());
+    for (std::size_t i = 0; i < births.size(); ++i) parent[i] = static_cast<int>(i);
+    std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    std::vector<Box2> boxes;
+    for (const auto& b : births) boxes.push_back(bounds(b));
+    for (std::size_t i = 0; i < births.size(); ++i)
+      for (std::size_t j = i + 1; j < births.size(); ++j) {
+        if (!boxes[i].Overlaps(boxes[j], r)) continue;
+        bool close = false;
+        for (int a : births[i]) {
+          for (int b : births[j])
+            if ((points[static_cast<std::size_t>(a)].p_vehicle - points[static_cast<std::size_t>(b)].p_vehicle).norm() <= r) {
+              close = true;
+              break;
+            }
+          if (close) break;
+        }
+        if (close) parent[static_cast<std::size_t>(find(static_cast<int>(j)))] = find(static_cast<int>(i));
+      }
+    std::vector<std::vector<int>> merged(births.size());
+    for (std::size_t i = 0; i < births.size(); ++i) {
+      auto& dst = merged[static_cast<std::size_t>(find(static_cast<int>(i)))];
+      dst.insert(dst.end(), births[i].begin(), births[i].end());
+    }
+    births.clear();
+    for (auto& b : merged)
+      if (!b.empty()) births.push_back(std::move(b));
+  }
+  births.erase(std::remove_if(births.begin(), births.end(),
+                              [&](const std::vector<int>& b) {
+                                return static_cast<int>(b.size()) < m.management.min_birth_points;
+                              }),
+               births.end());
+
+  // 5. Update the existing tracks, then start the new ones.
+  auto update = [&](Impl::Track& t, std::vector<int> idx, bool birth) {
+    bool registered_static = false;  // this sweep's points fit the past points without motion
+    std::sort(idx.begin(), idx.end());
+    std::vector<ScanPoint> pts;
+    pts.reserve(idx.size());
+    double tsum = 0.0;
+    for (int i : idx) {
+      pts.push_back(points[static_cast<std::size_t>(i)]);
+      tsum += pts.back().time;
+    }
+    double t_track = pts.empty() ? sweep_time : tsum / static_cast<double>(pts.size());
+    if (!birth) {
+      t_track = std::max(t_track, t.time);
+      t.tracker->Predict(t_track, ego);
+    }
+    t.tracker->Update(pts);
+    t.estimate = t.tracker->Estimate();
+    t.estimate.track = t.id;
+    t.time = t_track;
+    const Pose2 world_T_now = m.WorldTVehicleAt(t_track, ego);
+    ++t.sweeps;
+    t.point_indices = idx;
+    if (!pts.empty()) {
+      ++t.hits;
+      t.misses = 0;
+      t.last_hit_points = static_cast<int>(pts.size());
+      t.last_hit_time = t_track;
+      std::vector<Vec2> shape;
+      shape.reserve(pts.size());
+      Box2 extent;
+      for (const ScanPoint& p : pts) {
+        const Vec2 q = CtrvDelta(ego.speed, ego.yaw_rate, p.time - t_track) * p.p_vehicle;
+        shape.push_back(q - t.estimate.reference);
+        extent.Add(q);
+      }
+      // Principal axes of the points, for the aperture rule.
+      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+      Vec2 mean = Vec2::Zero();
+      for (const Vec2& s : shape) mean += s;
+      mean /= static_cast<double>(shape.size());
+      for (const Vec2& s : shape) cov += (s - mean) * (s - mean).transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> pca(cov);
+      const Vec2 minor = pca.eigenvectors().col(0), major = pca.eigenvectors().col(1);
+      double lo_minor = 1e300, hi_minor = -1e300, lo_major = 1e300, hi_major = -1e300;
+      for (const Vec2& s : shape) {
+        lo_minor = std::min(lo_minor, s.dot(minor));
+        hi_minor = std::max(hi_minor, s.dot(minor));
+        lo_major = std::min(lo_major, s.dot(major));
+        hi_major = std::max(hi_major, s.dot(major));
+      }
+      t.line_like = hi_minor - lo_minor < m.motion.line_max_width && hi_major - lo_major > m.motion.line_min_length;
+      t.line_normal = minor;
+      std::set<std::pair<int, long long>> beams;
+      for (const ScanPoint& p : pts) beams.emplace(p.sensor, std::llround(p.azimuth * 1e5));
+      t.beams = static_cast<int>(beams.size());
+      t.centroids.emplace_back(t_track, world_T_now * (mean + t.estimate.reference));
+      while (t.centroids.size() > 1 && t.centroids.front().first < t_track - m.motion.motion_window)
+        t.centroids.pop_front();
+      // Registration evidence for the motion class: do this sweep's points lie where the points
+      // of ~motion_window ago were (static), or where they were moved to with the track's (or
+      // the points' centroid) velocity? A parked car passed at close range shows a sliding
+      // visible part (its centroid and a mean-point filter "move") but its points stay put.
+      registered_static = false;
+      if (!t.moving && t.estimate.initialized && std::abs(t.estimate.speed) >= m.motion.moving_speed &&
+          !t.memory.empty()) {
+        const Impl::Track::Memory* past = nullptr;
+        for (const Impl::Track::Memory& e : t.memory)
+          if (e.time >= t_track - m.motion.motion_window) {
+            past = &e;
+            break;
+          }
+        const double dt = past ? t_track - past->time : 0.0;
+        if (past && !past->world.empty() && dt >= 0.5 * m.motion.motion_window) {
+          std::vector<Vec2> now_world;
+          for (const Vec2& s : Thin(shape, m.motion.registration_points))
+            now_world.push_back(world_T_now * (s + t.estimate.reference));
+          auto misfit = [&](const Vec2& shift) {
+            double sum = 0.0;
+            for (const Vec2& p : now_world) {
+              double best = m.motion.registration_clip;
+              for (const Vec2& q : past->world) best = std::min(best, (q + shift - p).norm());
+              sum += best;
+            }
+            return sum / static_cast<double>(now_world.size());
+          };
+          const Vec2 v_track = Rotate(t.estimate.velocity, world_T_now.yaw);
+          Vec2 v_centroid = Vec2::Zero();
+          const double span = t_track - t.centroids.front().first;
+          if (span > 0.0) v_centroid = (world_T_now * (mean + t.estimate.reference) - t.centroids.front().second) / span;
+          const double still = misfit(Vec2::Zero());
+          const double moved = std::min(misfit(v_track * dt), misfit(v_centroid * dt));
+          registered_static = still <= m.motion.registration_static_distance ||
+                              !(moved < m.motion.registration_ratio * still);
+        }
+      }
+      Impl::Track::Memory entry;
+      entry.time = t_track;
+      for (const Vec2& s : Thin(std::move(shape), g.max_shape_points))
+        entry.world.push_back(world_T_now * (s + t.estimate.reference));
+      t.memory.push_back(std::move(entry));
+      while (!t.memory.empty() && t.memory.front().time < t_track - g.shape_memory_time) t.memory.pop_front();
+      if ((extent.hi - extent.lo).norm() > m.motion.max_moving_extent) t.too_large = true;
+    } else {
+      ++t.misses;
+    }
+    t.hull_world.clear();
+    for (const Vec2& h : t.estimate.hull) t.hull_world.push_back(world_T_now * h);
+
+    // Static vs moving, from the motion over ground.
+    if (!pts.empty() && t.estimate.initialized) {
+      const Vec2 world = world_T_now * t.estimate.reference;
+      if (!t.has_birth_world) {
+        t.has_birth_world = true;
+        t.birth_world = world;
+      }
+      const double speed = std::abs(t.estimate.speed);
+      const double moved = (world - t.birth_world).norm();
+      if (!t.moving) {
+        // Too few beams say nothing about the motion (a lone return sliding along a wall):
+        // such an update neither counts for nor against moving.
+        // The points must move too: the centroid of the points over the last motion_window,
+        // over ground (a diverged tracker can report any speed). Aperture rule on that motion.
+        const double span = t.centroids.back().first - t.centroids.front().first;
+        const bool informative = t.beams >= m.motion.min_beams && span >= 0.5 * m.motion.motion_window;
+        Vec2 v_points = Vec2::Zero();
+        if (span > 0.0) v_points = (t.centroids.back().second - t.centroids.front().second) / span;
+        const Vec2 normal_world = Rotate(t.line_normal, world_T_now.yaw);
+        const bool observable = !t.line_like || std::abs(v_points.dot(normal_world)) >= m.motion.moving_speed;
+        const bool fast = speed >= m.motion.moving_speed && v_points.norm() >= m.motion.moving_speed &&
+                          moved >= m.motion.min_displacement && !t.too_large && observable &&
+                          !registered_static;
+        if (informative) t.moving_count = fast ? t.moving_count + 1 : 0;
+        if (t.moving_count >= m.motion.min_moving_updates) {
+          t.moving = true;
+          t.static_count = 0;
+        }
+      } else {
+        t.static_count = speed < m.motion.static_speed ? t.static_count + 1 : 0;
+        if (t.static_count >= m.motion.min_static_updates || t.too_large) {
+          t.moving = false;
+          t.moving_count = 0;
+        }
+      }
+    }
+  };
+
+  for (int ti = 0; ti < num_tracks; ++ti)
+    update(m.tracks[static_cast<std::size_t>(ti)], std::move(track_points[static_cast<std::size_t>(ti)]), false);
+  for (std::vector<int>& idx : births) {
+    Impl::Track t;
+    t.id = m.next_id++;
+    t.tracker = m.factory(t.id, DeriveSeed(m.seed, "track", static_cast<uint64_t>(t.id)));
+    if (!t.tracker) throw std::runtime_error("TrackManager: the tracker factory returned null");
+    t.time = sweep_time;
+    update(t, std::move(idx), true);
+    m.tracks.push_back(std::move(t));
+  }
+
+  // 6. Confirmation and deletion.
+  const TrackManagementOptions& mg = m.management;
+  std::vector<Impl::Track> kept;
+  kept.reserve(m.tracks.size());
+  for (Impl::Track& t : m.tracks) {
+    bool drop = false;
+    if (!t.confirmed) {
+      if (t.hits >= mg.confirm_hits && t.estimate.initialized) {
+        t.confirmed = true;
+      } else if (t.misses >= mg.tentative_max_misses ||
+                 (t.sweeps >= mg.confirm_window && t.hits < mg.confirm_hits) ||
+                 t.sweeps >= mg.confirm_window + mg.max_init_sweeps) {
+        drop = true;
+      }
+    }
+    if (t.confirmed) {
+      if (sweep_time - t.last_hit_time > mg.max_coast_time) drop = true;
+      if (t.misses > 0 && !m.InsideFov(t.estimate.reference)) drop = true;
+    }
+    if (!drop) {
+      // Older tracks come first (id order): a younger one sitting on an older one is a duplicate.
+      for (const Impl::Track& older : kept) {
+        // A younger confirmed static track inside an older moving one's hull is another object
+        // (a parked car the moving one passes closely, whose hull grew over it), not a
+        // duplicate. (A younger moving track on an older static one is one: a parked car that
+        // starts and got a second track.)
+        if (t.confirmed && older.confirmed && !t.moving && older.moving) continue;
+        const bool inside = PolygonDistance(t.estimate.reference, older.estimate.hull) == 0.0;
+        if (inside || (t.estimate.reference - older.estimate.reference).norm() < mg.duplicate_distance) {
+          drop = true;
+          break;
+        }
+      }
+    }
+    if (!drop) kept.push_back(std::move(t));
+  }
+  m.tracks = std::move(kept);
+
+  m.views.clear();
+  for (const Impl::Track& t : m.tracks) {
+    ManagedTrackView v;
+    v.id = t.id;
+    v.confirmed = t.confirmed;
+    v.moving = t.moving;
+    v.updated = t.misses == 0;
+    v.estimate = t.estimate;
+    v.point_indices = t.point_indices;
+    m.views.push_back(std::move(v));
+  }
+  return m.views;
+}
+
+}  // namespace shapetrack::tracker
