@@ -41,6 +41,7 @@ endfunction()
 include(CTest)
 
 add_subdirectory(tracker)
+add_subdirectory(io)
 foreach(dir sim eval render tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

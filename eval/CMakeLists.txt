@@ -7,7 +7,7 @@ target_include_directories(shapetrack_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 # OpenSSL (libssl-dev): SHA-256 of scenario files and batch identities (mc.json, run files).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(shapetrack_eval
-  PUBLIC shapetrack::tracker nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC shapetrack::tracker shapetrack::io nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE Boost::headers OpenSSL::Crypto)
 if(TARGET shapetrack_sim)
   target_link_libraries(shapetrack_eval PUBLIC shapetrack::sim)

@@ -6,7 +6,7 @@ add_library(shapetrack::render ALIAS shapetrack_render)
 target_include_directories(shapetrack_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(shapetrack_render SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(shapetrack_render
-  PUBLIC shapetrack::tracker nlohmann_json::nlohmann_json
+  PUBLIC shapetrack::tracker shapetrack::io nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::OSMESA)
 target_compile_definitions(shapetrack_render PRIVATE
   SHAPETRACK_FONT_DIR="/usr/share/fonts/truetype/dejavu")

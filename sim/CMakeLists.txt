@@ -5,7 +5,7 @@ add_library(shapetrack_sim STATIC ${SIM_SOURCES})
 add_library(shapetrack::sim ALIAS shapetrack_sim)
 target_include_directories(shapetrack_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(shapetrack_sim
-  PUBLIC shapetrack::tracker
+  PUBLIC shapetrack::tracker shapetrack::io
   PRIVATE box2d::box2d yaml-cpp Boost::boost nlohmann_json::nlohmann_json)
 shapetrack_warnings(shapetrack_sim)
 # Boost.Geometry's union_ trips a known GCC 12 false positive (rescale_policy.hpp 'factor').

@@ -1,7 +1,7 @@
 # The `shapetrack` command: one file per subcommand (src/cmd_*.cc), each registering itself.
 file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_executable(shapetrack ${TOOL_SOURCES})
-target_link_libraries(shapetrack PRIVATE shapetrack::tracker CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(shapetrack PRIVATE shapetrack::tracker shapetrack::io CLI11::CLI11 nlohmann_json::nlohmann_json)
 foreach(lib sim eval render)
   if(TARGET shapetrack_${lib})
     target_link_libraries(shapetrack PRIVATE shapetrack_${lib})

@@ -16,7 +16,7 @@
 #include "shapetrack/eval/options_json.h"
 #include "shapetrack/eval/statistics.h"
 #include "shapetrack/eval/writers.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 #include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::eval {
@@ -26,14 +26,6 @@ using nlohmann::ordered_json;
 
 namespace internal {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw tracker::InputError(path, 0, "cannot read file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string RunFileName(int run) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "run-%06d.json", run);
@@ -42,7 +34,7 @@ std::string RunFileName(int run) {
 
 }  // namespace internal
 
-using internal::ReadFile;
+using io::ReadFile;
 using internal::RunFileName;
 
 uint64_t MonteCarloRunSeed(uint64_t batch_seed, int index) {
@@ -59,17 +51,17 @@ json ParseJson(const std::string& text, const std::string& path) {
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
-    throw tracker::InputError(path, 0, std::string("invalid JSON: ") + e.what());
+    throw io::InputError(path, 0, std::string("invalid JSON: ") + e.what());
   }
 }
 
 template <typename T>
 T Get(const json& j, const char* key, const std::string& path) {
-  if (!j.contains(key)) throw tracker::InputError(path, 0, std::string("missing key '") + key + "'");
+  if (!j.contains(key)) throw io::InputError(path, 0, std::string("missing key '") + key + "'");
   try {
     return j.at(key).get<T>();
   } catch (const json::exception& e) {
-    throw tracker::InputError(path, 0, std::string("key '") + key + "': " + e.what());
+    throw io::InputError(path, 0, std::string("key '") + key + "': " + e.what());
   }
 }
 
@@ -108,26 +100,26 @@ std::string RunRecordJson(const RunRecord& r) {
 
 RunRecord ParseRunRecord(const std::string& text, const std::string& path) {
   const json j = ParseJson(text, path);
-  if (!j.is_object()) throw tracker::InputError(path, 0, "expected a JSON object");
+  if (!j.is_object()) throw io::InputError(path, 0, "expected a JSON object");
   RunRecord r;
   r.run = Get<int>(j, "run", path);
   r.seed = Get<uint64_t>(j, "seed", path);
   if (j.contains("batch")) r.batch = Get<std::string>(j, "batch", path);  // absent: older version
   r.status = Get<std::string>(j, "status", path);
   if (r.status != "ok" && r.status != "error")
-    throw tracker::InputError(path, 0, "status: '" + r.status + "' is not ok or error");
+    throw io::InputError(path, 0, "status: '" + r.status + "' is not ok or error");
   r.error = Get<std::string>(j, "error", path);
   const json& m = j.contains("metrics") ? j.at("metrics") : json::object();
-  if (!m.is_object()) throw tracker::InputError(path, 0, "metrics: expected an object");
+  if (!m.is_object()) throw io::InputError(path, 0, "metrics: expected an object");
   for (auto t = m.begin(); t != m.end(); ++t) {
     if (!t->is_object())
-      throw tracker::InputError(path, 0, "metrics." + t.key() + ": expected an object");
+      throw io::InputError(path, 0, "metrics." + t.key() + ": expected an object");
     auto& objects = r.metrics[t.key()];
     for (auto o = t->begin(); o != t->end(); ++o) {
       try {
         objects[o.key()] = MetricsFromJson(*o);
       } catch (const std::invalid_argument& e) {
-        throw tracker::InputError(path, 0, "metrics." + t.key() + "." + o.key() + ": " + e.what());
+        throw io::InputError(path, 0, "metrics." + t.key() + "." + o.key() + ": " + e.what());
       }
     }
   }
@@ -294,9 +286,9 @@ std::string BatchInfoJson(const BatchInfo& info) {
 
 BatchInfo ParseBatchInfo(const std::string& text, const std::string& path) {
   const json j = ParseJson(text, path);
-  if (!j.is_object()) throw tracker::InputError(path, 0, "expected a JSON object");
+  if (!j.is_object()) throw io::InputError(path, 0, "expected a JSON object");
   if (!j.contains("batch_id"))
-    throw tracker::InputError(path, 0,
+    throw io::InputError(path, 0,
                               "no batch_id: written by an older shapetrack, whose batches did not record "
                               "their tracker options and scenario hash; start a new --out folder");
   BatchInfo b;
@@ -314,18 +306,18 @@ BatchInfo ParseBatchInfo(const std::string& text, const std::string& path) {
   b.gospa_p = Get<double>(j, "gospa_p", path);
   b.preset = Get<std::string>(j, "preset", path);
   if (!j.contains("collision") || !j.at("collision").is_object())
-    throw tracker::InputError(path, 0, "collision: expected an object {horizon, step, margin}");
+    throw io::InputError(path, 0, "collision: expected an object {horizon, step, margin}");
   b.warn_horizon = Get<double>(j.at("collision"), "horizon", path + ": collision");
   b.warn_step = Get<double>(j.at("collision"), "step", path + ": collision");
   b.warn_margin = Get<double>(j.at("collision"), "margin", path + ": collision");
   // Registry order, as written (json would sort the keys).
   const ordered_json oj = ordered_json::parse(text);
   if (!oj.contains("tracker_options") || !oj.at("tracker_options").is_object())
-    throw tracker::InputError(path, 0, "tracker_options: expected an object");
+    throw io::InputError(path, 0, "tracker_options: expected an object");
   b.tracker_options = oj.at("tracker_options");
   const std::string stored = Get<std::string>(j, "batch_id", path);
   if (stored != b.BatchId())
-    throw tracker::InputError(path, 0,
+    throw io::InputError(path, 0,
                               "batch_id " + ShortId(stored) + " does not match the file's contents (" +
                                   ShortId(b.BatchId()) + "): mc.json was edited by hand");
   return b;
@@ -341,11 +333,11 @@ std::string RunsCsv(const std::vector<RunRecord>& records) {
   for (const std::string& n : names) out += "," + n;
   out += "\n";
   auto row = [&](const RunRecord& r, const std::string& t, const std::string& o, const MetricMap* m) {
-    out += std::to_string(r.run) + "," + std::to_string(r.seed) + "," + tracker::CsvEscape(t) + "," +
-           tracker::CsvEscape(o) + "," + r.status + "," + tracker::CsvEscape(r.error);
+    out += std::to_string(r.run) + "," + std::to_string(r.seed) + "," + io::CsvEscape(t) + "," +
+           io::CsvEscape(o) + "," + r.status + "," + io::CsvEscape(r.error);
     for (const std::string& n : names) {
       out += ",";
-      if (m && m->count(n)) out += tracker::FormatFixed(m->at(n), 6);
+      if (m && m->count(n)) out += io::FormatFixed(m->at(n), 6);
     }
     out += "\n";
   };
@@ -443,7 +435,7 @@ std::vector<std::string> RunFiles(const std::string& dir) {
 RunRecord ReadRunFile(const std::string& f) {
   RunRecord r = ParseRunRecord(ReadFile(f), f);
   if (fs::path(f).filename().string() != RunFileName(r.run))
-    throw tracker::InputError(f, 0, "holds run " + std::to_string(r.run));
+    throw io::InputError(f, 0, "holds run " + std::to_string(r.run));
   return r;
 }
 
@@ -468,7 +460,7 @@ std::vector<RunRecord> ReadRunRecords(const std::string& dir, const std::string&
                            ShortId(batch_id) + ")");
       else
         records.push_back(std::move(r));
-    } catch (const tracker::InputError& e) {
+    } catch (const io::InputError& e) {
       problems.push_back(std::string(e.what()) + " (corrupt run file)");
     }
   }
@@ -477,37 +469,37 @@ std::vector<RunRecord> ReadRunRecords(const std::string& dir, const std::string&
                       " corrupt or from another batch; move " + (problems.size() == 1 ? "it" : "them") +
                       " away (or delete to re-run) and try again:";
     for (const std::string& p : problems) msg += "\n  " + p;
-    throw tracker::InputError(dir + "/runs", 0, msg);
+    throw io::InputError(dir + "/runs", 0, msg);
   }
   return records;
 }
 
 void WriteBatchOutputs(const std::string& dir, const BatchInfo& info,
                        const std::vector<RunRecord>& records) {
-  tracker::WriteFileAtomic(dir + "/runs.csv", RunsCsv(records));
-  tracker::WriteFileAtomic(dir + "/summary.json", SummaryJson(info, records));
+  io::WriteFileAtomic(dir + "/runs.csv", RunsCsv(records));
+  io::WriteFileAtomic(dir + "/summary.json", SummaryJson(info, records));
 }
 
 void MergeMonteCarlo(const std::vector<std::string>& dirs, const std::string& out_dir,
                      bool allow_partial) {
-  if (dirs.empty()) throw tracker::InputError("mc-merge", 0, "no shard folders given");
+  if (dirs.empty()) throw io::InputError("mc-merge", 0, "no shard folders given");
   std::optional<BatchInfo> info;
   std::map<int, std::string> texts;  // run -> canonical JSON
   std::map<int, RunRecord> records;
   for (const std::string& d : dirs) {
     const std::string path = d + "/mc.json";
     if (!fs::exists(path))
-      throw tracker::InputError(path, 0, "not a Monte-Carlo folder (no mc.json)");
+      throw io::InputError(path, 0, "not a Monte-Carlo folder (no mc.json)");
     const BatchInfo b = ParseBatchInfo(ReadFile(path), path);
     if (info && !info->SameBatch(b))
-      throw tracker::InputError(path, 0,
+      throw io::InputError(path, 0,
                                 "not a shard of the same batch as " + dirs.front() + ": " +
                                     DescribeDifferences(DiffBatches(*info, b), dirs.front(), d));
     if (!info) info = b;
     for (RunRecord& r : ReadRunRecords(d, b.BatchId())) {
       const std::string text = RunRecordJson(r);
       if (texts.count(r.run) && texts.at(r.run) != text)
-        throw tracker::InputError(d + "/runs/" + RunFileName(r.run), 0,
+        throw io::InputError(d + "/runs/" + RunFileName(r.run), 0,
                                   "differs from the same run in another folder");
       texts[r.run] = text;
       records[r.run] = std::move(r);
@@ -521,17 +513,17 @@ void MergeMonteCarlo(const std::vector<std::string>& dirs, const std::string& ou
     for (std::size_t k = 0; k < missing.size() && k < 10; ++k)
       list += (k ? ", " : "") + std::to_string(missing[k]);
     if (missing.size() > 10) list += ", ...";
-    throw tracker::InputError("mc-merge", 0,
+    throw io::InputError("mc-merge", 0,
                               std::to_string(missing.size()) + " of " + std::to_string(info->runs) +
                                   " runs missing (" + list + "); pass --partial to merge anyway");
   }
   fs::create_directories(fs::path(out_dir) / "runs");
   for (const auto& [run, text] : texts)
-    tracker::WriteFileAtomic(out_dir + "/runs/" + RunFileName(run), text);
+    io::WriteFileAtomic(out_dir + "/runs/" + RunFileName(run), text);
   BatchInfo merged = *info;
   merged.shard_index = 0;
   merged.shard_count = 1;
-  tracker::WriteFileAtomic(out_dir + "/mc.json", BatchInfoJson(merged));
+  io::WriteFileAtomic(out_dir + "/mc.json", BatchInfoJson(merged));
   std::vector<RunRecord> sorted;
   for (auto& [run, r] : records) sorted.push_back(std::move(r));
   WriteBatchOutputs(out_dir, merged, sorted);

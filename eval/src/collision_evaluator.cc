@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace shapetrack::eval {
 using tracker::Polygon;
@@ -189,7 +189,7 @@ TrueGap TrueMinimumGap(const sim::Simulation& sim, const std::string& object, do
 
 void CollisionEvaluator::Write(const std::string& dir) const {
   if (!options_.enabled) return;
-  tracker::WriteFileAtomic(dir + "/warnings.csv", csv_);
+  io::WriteFileAtomic(dir + "/warnings.csv", csv_);
 }
 
 }  // namespace shapetrack::eval

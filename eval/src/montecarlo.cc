@@ -20,7 +20,7 @@
 #include "shapetrack/eval/statistics.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/scenario.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 #include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::eval {
@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using nlohmann::ordered_json;
 
-using internal::ReadFile;
+using io::ReadFile;
 using internal::RunFileName;
 
 void MonteCarloOptions::Validate() const {
@@ -123,17 +123,17 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
       diffs.push_back({"shard", std::to_string(old.shard_index) + "/" + std::to_string(old.shard_count),
                        std::to_string(info.shard_index) + "/" + std::to_string(info.shard_count)});
     if (!diffs.empty())
-      throw tracker::InputError(info_path, 0,
+      throw io::InputError(info_path, 0,
                                 "the folder holds a different batch: " +
                                     DescribeDifferences(diffs, "the folder", "this command") +
                                     "; use a new --out folder, or the folder's own settings to resume it");
   }
-  tracker::WriteFileAtomic(info_path, BatchInfoJson(info));
+  io::WriteFileAtomic(info_path, BatchInfoJson(info));
 
   std::set<int> done;
   for (const RunRecord& r : ReadRunRecords(dir, batch_id)) {
     if (r.run >= options.runs || r.run % options.shard_count != options.shard_index)
-      throw tracker::InputError(dir + "/runs/" + RunFileName(r.run), 0,
+      throw io::InputError(dir + "/runs/" + RunFileName(r.run), 0,
                                 "run is not part of this batch or shard");
     done.insert(r.run);
   }
@@ -178,7 +178,7 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
         for (const std::string& t : options.run.trackers) record.metrics[t];
       }
       try {
-        tracker::WriteFileAtomic(dir + "/runs/" + RunFileName(i), RunRecordJson(record));
+        io::WriteFileAtomic(dir + "/runs/" + RunFileName(i), RunRecordJson(record));
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mu);
         if (io_error.empty()) io_error = e.what();

@@ -16,15 +16,15 @@
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/sim/simulation.h"
 #include "shapetrack/tracker/core/factory.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 #include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::eval {
 namespace fs = std::filesystem;
 
 RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego_csv) {
-  const tracker::CsvTable ego = tracker::CsvTable::Read(ego_csv, {"time", "speed", "yaw_rate"});
-  if (ego.rows() == 0) throw tracker::InputError(ego_csv, 0, "no ego motion rows");
+  const io::CsvTable ego = io::CsvTable::Read(ego_csv, {"time", "speed", "yaw_rate"});
+  if (ego.rows() == 0) throw io::InputError(ego_csv, 0, "no ego motion rows");
   RecordedLog log;
   std::vector<double> ends;
   for (std::size_t r = 0; r < ego.rows(); ++r) {
@@ -32,10 +32,10 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
     const double v = ego.Number(r, "speed");
     const double w = ego.Number(r, "yaw_rate");
     if (!std::isfinite(t) || !std::isfinite(v) || !std::isfinite(w))
-      throw tracker::InputError(ego_csv, ego.Line(r), "time, speed and yaw_rate must be finite");
+      throw io::InputError(ego_csv, ego.Line(r), "time, speed and yaw_rate must be finite");
     if (!ends.empty() && !(t > ends.back()))
-      throw tracker::InputError(ego_csv, ego.Line(r), "time must increase (previous row " +
-                                                          tracker::FormatFixed(ends.back(), 6) + ")");
+      throw io::InputError(ego_csv, ego.Line(r), "time must increase (previous row " +
+                                                          io::FormatFixed(ends.back(), 6) + ")");
     ends.push_back(t);
     RecordedSweep s;
     s.end_time = t;
@@ -50,11 +50,11 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
     log.sweeps[i].start_time = log.sweeps[i].ego.start_time = start;
   }
 
-  const tracker::CsvTable scans = tracker::CsvTable::Read(
+  const io::CsvTable scans = io::CsvTable::Read(
       scans_csv, {"time", "sensor", "layer", "azimuth", "range", "x", "y"});
   // One ego row gives no sweep period: its sweep would be empty and every point silently dropped.
   if (ends.size() < 2)
-    throw tracker::InputError(ego_csv, ego.Line(0),
+    throw io::InputError(ego_csv, ego.Line(0),
                               "only one ego row: at least 2 are needed (the sweep period is the time between rows)");
   std::set<int> ids;
   std::vector<std::map<int, std::vector<tracker::ScanPoint>>> by_sweep(log.sweeps.size());
@@ -67,7 +67,7 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
     p.range = scans.Number(r, "range");
     p.p_vehicle = tracker::Vec2(scans.Number(r, "x"), scans.Number(r, "y"));
     if (!std::isfinite(p.time))
-      throw tracker::InputError(scans_csv, scans.Line(r), "column 'time': not finite");
+      throw io::InputError(scans_csv, scans.Line(r), "column 'time': not finite");
     ids.insert(p.sensor);
     ++log.points;
     // Sweep i holds [start_i, end_i): the first end strictly greater than the time.
@@ -100,15 +100,15 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
 
 std::vector<tracker::SensorInfo> ReadSensorsFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw tracker::InputError(path, 0, "cannot read file");
+  if (!in) throw io::InputError(path, 0, "cannot read file");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
-    throw tracker::InputError(path, 0, std::string("invalid JSON: ") + e.what());
+    throw io::InputError(path, 0, std::string("invalid JSON: ") + e.what());
   }
   if (j.is_object()) {
-    if (!j.contains("sensors")) throw tracker::InputError(path, 0, "no \"sensors\" key");
+    if (!j.contains("sensors")) throw io::InputError(path, 0, "no \"sensors\" key");
     return SensorsFromJson(j.at("sensors"), path);
   }
   return SensorsFromJson(j, path);
@@ -147,18 +147,18 @@ TrackRecordedResult TrackRecorded(const TrackRecordedOptions& options) {
     if (!loaded.scenario) {
       std::string msg = "cannot take the sensors from it:";
       for (const auto& d : loaded.errors) msg += "\n  " + d.ToString();
-      throw tracker::InputError(result.sensors_from, 0, msg);
+      throw io::InputError(result.sensors_from, 0, msg);
     }
     sensors = sim::Simulation(*loaded.scenario, 0).Sensors();
   } else {
-    throw tracker::InputError(options.scans_path, 0,
+    throw io::InputError(options.scans_path, 0,
                               "no sensors: pass --sensors FILE (or keep run.json or scenario.yaml "
                               "next to the scans)");
   }
   const RecordedLog log = ReadRecordedLog(options.scans_path, options.ego_path);
   for (int id : log.sensor_ids)
     if (std::none_of(sensors.begin(), sensors.end(), [&](const auto& s) { return s.id == id; }))
-      throw tracker::InputError(options.scans_path, 0,
+      throw io::InputError(options.scans_path, 0,
                                 "sensor " + std::to_string(id) + " has no entry in " + result.sensors_from);
   result.sweeps = static_cast<int>(log.sweeps.size());
   result.points = log.points;
@@ -207,7 +207,7 @@ TrackRecordedResult TrackRecorded(const TrackRecordedOptions& options) {
   j["sensors"] = SensorsToJson(sensors);
   j["preset"] = options.preset;
   j["tracker_options"] = OptionsToJson(options.tracker_options, options.pipeline_options, true);
-  tracker::WriteFileAtomic(options.out_dir + "/run.json", j.dump(2) + "\n");
+  io::WriteFileAtomic(options.out_dir + "/run.json", j.dump(2) + "\n");
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -20,8 +20,8 @@
 #include "shapetrack/sim/recorder.h"
 #include "shapetrack/sim/simulation.h"
 #include "shapetrack/tracker/core/factory.h"
-#include "shapetrack/tracker/gospa.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/eval/gospa.h"
+#include "shapetrack/io/files.h"
 #include "shapetrack/tracker/common/random.h"
 #include "shapetrack/tracker/grid/shape_map.h"
 
@@ -67,7 +67,7 @@ sim::ScenarioSpec LoadScenarioOrThrow(const std::string& path) {
     std::string msg = "invalid scenario (" + std::to_string(loaded.errors.size()) + " error" +
                       (loaded.errors.size() == 1 ? "" : "s") + ")";
     for (const sim::Diagnostic& d : loaded.errors) msg += "\n  " + d.ToString();
-    throw tracker::InputError(path, 0, msg);
+    throw io::InputError(path, 0, msg);
   }
   return *loaded.scenario;
 }
@@ -318,7 +318,7 @@ class Runner {
       const sim::TruthState t = sim_.TruthAt(id, time);
       if (t.present && returns_[id] >= 3) truths.push_back(t.cog_world);
     }
-    const tracker::GospaResult g = tracker::Gospa(estimates, truths, options_.gospa_c, options_.gospa_p);
+    const GospaResult g = Gospa(estimates, truths, options_.gospa_c, options_.gospa_p);
     SceneAccum& sc = scene_[k];
     sc.gospa_sum += g.distance;
     if (g.num_assigned > 0) {
@@ -539,11 +539,11 @@ class Runner {
     const std::string& dir = options_.out_dir;
     std::filesystem::create_directories(dir);
     recorder_->Write(dir);
-    tracker::WriteFileAtomic(dir + "/run.json", RunJson(result));
+    io::WriteFileAtomic(dir + "/run.json", RunJson(result));
     writer_.Write(dir);
-    if (options_.write_grids) tracker::WriteFileAtomic(dir + "/ceiling.jsonl", CeilingJsonl());
+    if (options_.write_grids) io::WriteFileAtomic(dir + "/ceiling.jsonl", CeilingJsonl());
     collision_->Write(dir);  // warnings.csv
-    tracker::WriteFileAtomic(dir + "/metrics.json", MetricsJson(result));
+    io::WriteFileAtomic(dir + "/metrics.json", MetricsJson(result));
   }
 
   // The final shadow map of every target (the mapping ceiling), world frame at its last scan.

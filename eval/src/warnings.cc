@@ -6,10 +6,10 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
 namespace shapetrack::eval {
-using tracker::FormatFixed;
+using io::FormatFixed;
 
 namespace {
 
@@ -77,12 +77,6 @@ void ErrorStats(const std::vector<double>& errors, double* mean, double* rmse) {
 
 std::string Ttc(double v) { return std::isfinite(v) ? FormatFixed(v, 4) : "nan"; }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw tracker::InputError(path, 0, "cannot read file");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 }  // namespace
 
 MetricMap WarningMetrics(const std::vector<WarningSample>& s, double scan_period) {
@@ -138,15 +132,15 @@ const char* kWarningsHeader =
     "time,tracker,track,object,warn,ttc,reference_warn,reference_ttc,actual_collision,actual_ttc\n";
 
 std::string WarningRow(const std::string& tracker, const std::string& object, const WarningSample& s) {
-  return FormatFixed(s.time, 6) + "," + tracker::CsvEscape(tracker) + "," +
-         (s.track >= 0 ? std::to_string(s.track) : std::string()) + "," + tracker::CsvEscape(object) +
+  return FormatFixed(s.time, 6) + "," + io::CsvEscape(tracker) + "," +
+         (s.track >= 0 ? std::to_string(s.track) : std::string()) + "," + io::CsvEscape(object) +
          "," + (s.warn ? "1" : "0") + "," + Ttc(s.ttc) + "," + (s.reference_warn ? "1" : "0") + "," +
          Ttc(s.reference_ttc) + "," + (s.actual ? "1" : "0") + "," + Ttc(s.actual_ttc) + "\n";
 }
 
 std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> ParseWarningsCsv(
     const std::string& text, const std::string& name) {
-  const tracker::CsvTable t = tracker::CsvTable::Parse(
+  const io::CsvTable t = io::CsvTable::Parse(
       text, name,
       {"time", "tracker", "track", "object", "warn", "ttc", "reference_warn", "reference_ttc",
        "actual_collision", "actual_ttc"});
@@ -155,14 +149,14 @@ std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> ParseW
     auto flag = [&](const char* column) {
       const std::string& f = t.Field(r, column);
       if (f != "0" && f != "1")
-        throw tracker::InputError(name, t.Line(r), std::string("column '") + column + "': '" + f +
+        throw io::InputError(name, t.Line(r), std::string("column '") + column + "': '" + f +
                                                        "' is not 0 or 1");
       return f == "1";
     };
     WarningSample s;
     s.time = t.Number(r, "time");
     if (!std::isfinite(s.time))
-      throw tracker::InputError(name, t.Line(r), "column 'time': not a finite number");
+      throw io::InputError(name, t.Line(r), "column 'time': not a finite number");
     s.track = t.Field(r, "track").empty() ? -1 : static_cast<int>(t.Integer(r, "track"));
     s.warn = flag("warn");
     s.ttc = t.Number(r, "ttc");
@@ -172,7 +166,7 @@ std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> ParseW
     s.actual_ttc = t.Number(r, "actual_ttc");
     auto need_ttc = [&](const char* column, bool flagged, double ttc) {
       if (flagged && !(std::isfinite(ttc) && ttc >= 0.0))
-        throw tracker::InputError(name, t.Line(r), std::string("column '") + column +
+        throw io::InputError(name, t.Line(r), std::string("column '") + column +
                                                        "': a warning needs a finite ttc >= 0");
     };
     need_ttc("ttc", s.warn, s.ttc);
@@ -180,7 +174,7 @@ std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> ParseW
     need_ttc("actual_ttc", s.actual, s.actual_ttc);
     auto& timeline = out[{t.Field(r, "tracker"), t.Field(r, "object")}];
     if (!timeline.empty() && s.time < timeline.back().time)
-      throw tracker::InputError(name, t.Line(r), "time goes back for tracker '" + t.Field(r, "tracker") +
+      throw io::InputError(name, t.Line(r), "time goes back for tracker '" + t.Field(r, "tracker") +
                                                      "' and object '" + t.Field(r, "object") + "'");
     timeline.push_back(s);
   }
@@ -193,16 +187,16 @@ std::map<std::pair<std::string, std::string>, MetricMap> WarningMetricsFromRunFo
   const std::string csv_path = (std::filesystem::path(dir) / "warnings.csv").string();
   nlohmann::json run;
   try {
-    run = nlohmann::json::parse(ReadText(run_path));
+    run = nlohmann::json::parse(io::ReadFile(run_path));
   } catch (const nlohmann::json::parse_error& e) {
-    throw tracker::InputError(run_path, 0, std::string("invalid JSON: ") + e.what());
+    throw io::InputError(run_path, 0, std::string("invalid JSON: ") + e.what());
   }
   if (!run.is_object() || !run.contains("scan_period") || !run["scan_period"].is_number() ||
       !(run["scan_period"].get<double>() > 0.0))
-    throw tracker::InputError(run_path, 0, "scan_period: expected a number > 0");
+    throw io::InputError(run_path, 0, "scan_period: expected a number > 0");
   const double period = run["scan_period"].get<double>();
   std::map<std::pair<std::string, std::string>, MetricMap> out;
-  for (const auto& [key, samples] : ParseWarningsCsv(ReadText(csv_path), csv_path))
+  for (const auto& [key, samples] : ParseWarningsCsv(io::ReadFile(csv_path), csv_path))
     out[key] = WarningMetrics(samples, period);
   return out;
 }

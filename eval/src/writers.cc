@@ -5,10 +5,10 @@
 #include <limits>
 #include <stdexcept>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
 namespace shapetrack::eval {
-using tracker::FormatFixed;
+using io::FormatFixed;
 
 const char* TrackWriter::kTracksHeader =
     "time,tracker,track,object,x,y,yaw,v,yaw_rate,vx,vy,anchor_x,anchor_y,ess,resampled\n";
@@ -18,11 +18,11 @@ void TrackWriter::AddEstimate(const std::string& tracker, const std::string& obj
                               const tracker::TrackEstimate& est,
                               const tracker::Pose2& world_T_vehicle, bool with_grid) {
   const std::string time = FormatFixed(est.time, 6);
-  const std::string head = time + "," + tracker::CsvEscape(tracker) + "," + std::to_string(est.track);
+  const std::string head = time + "," + io::CsvEscape(tracker) + "," + std::to_string(est.track);
   const tracker::Vec2 ref = world_T_vehicle * est.reference;
   const tracker::Vec2 anchor = world_T_vehicle * est.anchor;
   const tracker::Vec2 vel = tracker::Rotate(est.velocity, world_T_vehicle.yaw);
-  tracks_ += head + "," + tracker::CsvEscape(object) + "," + FormatFixed(ref.x(), 4) + "," +
+  tracks_ += head + "," + io::CsvEscape(object) + "," + FormatFixed(ref.x(), 4) + "," +
              FormatFixed(ref.y(), 4) + "," +
              FormatFixed(tracker::WrapAngle(world_T_vehicle.yaw + est.yaw), 6) + "," +
              FormatFixed(est.speed, 4) + "," + FormatFixed(est.yaw_rate, 6) + "," +
@@ -51,9 +51,9 @@ void TrackWriter::AddEstimate(const std::string& tracker, const std::string& obj
 }
 
 void TrackWriter::Write(const std::string& dir) const {
-  tracker::WriteFileAtomic(dir + "/tracks.csv", tracks_);
-  tracker::WriteFileAtomic(dir + "/shapes.csv", shapes_);
-  if (grids_enabled_) tracker::WriteFileAtomic(dir + "/grids.jsonl", grids_);
+  io::WriteFileAtomic(dir + "/tracks.csv", tracks_);
+  io::WriteFileAtomic(dir + "/shapes.csv", shapes_);
+  if (grids_enabled_) io::WriteFileAtomic(dir + "/grids.jsonl", grids_);
 }
 
 std::string EncodeGridHex(const tracker::GridShape& grid) {
@@ -91,22 +91,22 @@ nlohmann::ordered_json SensorsToJson(const std::vector<tracker::SensorInfo>& sen
 }
 
 std::vector<tracker::SensorInfo> SensorsFromJson(const nlohmann::json& sensors, const std::string& file) {
-  if (!sensors.is_array()) throw tracker::InputError(file, 0, "sensors: expected an array");
+  if (!sensors.is_array()) throw io::InputError(file, 0, "sensors: expected an array");
   std::vector<tracker::SensorInfo> out;
   for (std::size_t i = 0; i < sensors.size(); ++i) {
     const nlohmann::json& j = sensors[i];
     const std::string where = "sensors[" + std::to_string(i) + "]";
-    if (!j.is_object()) throw tracker::InputError(file, 0, where + ": expected an object");
+    if (!j.is_object()) throw io::InputError(file, 0, where + ": expected an object");
     tracker::SensorInfo s;
     auto num = [&](const char* key, double& v) {
       if (!j.contains(key)) return;
       if (!j.at(key).is_number())
-        throw tracker::InputError(file, 0, where + "." + key + ": expected a number");
+        throw io::InputError(file, 0, where + "." + key + ": expected a number");
       v = j.at(key).get<double>();
-      if (!std::isfinite(v)) throw tracker::InputError(file, 0, where + "." + key + ": not finite");
+      if (!std::isfinite(v)) throw io::InputError(file, 0, where + "." + key + ": not finite");
     };
     if (!j.contains("id") || !j.at("id").is_number_integer())
-      throw tracker::InputError(file, 0, where + ".id: expected an integer");
+      throw io::InputError(file, 0, where + ".id: expected an integer");
     s.id = j.at("id").get<int>();
     num("x", s.vehicle_T_sensor.x);
     num("y", s.vehicle_T_sensor.y);
@@ -120,20 +120,20 @@ std::vector<tracker::SensorInfo> SensorsFromJson(const nlohmann::json& sensors, 
     num("azimuth_sigma", s.azimuth_sigma);
     if (j.contains("layer_elevation")) {
       const nlohmann::json& l = j.at("layer_elevation");
-      if (!l.is_array()) throw tracker::InputError(file, 0, where + ".layer_elevation: expected an array");
+      if (!l.is_array()) throw io::InputError(file, 0, where + ".layer_elevation: expected an array");
       s.layer_elevation.clear();
       for (const auto& e : l) {
         if (!e.is_number())
-          throw tracker::InputError(file, 0, where + ".layer_elevation: expected numbers");
+          throw io::InputError(file, 0, where + ".layer_elevation: expected numbers");
         s.layer_elevation.push_back(e.get<double>());
       }
     }
     if (!(s.max_azimuth > s.min_azimuth))
-      throw tracker::InputError(file, 0, where + ": max_azimuth must exceed min_azimuth");
-    if (!(s.max_range > 0)) throw tracker::InputError(file, 0, where + ".max_range: must be > 0");
+      throw io::InputError(file, 0, where + ": max_azimuth must exceed min_azimuth");
+    if (!(s.max_range > 0)) throw io::InputError(file, 0, where + ".max_range: must be > 0");
     for (const auto& o : out)
       if (o.id == s.id)
-        throw tracker::InputError(file, 0, where + ".id: " + std::to_string(s.id) + " given twice");
+        throw io::InputError(file, 0, where + ".id: " + std::to_string(s.id) + " given twice");
     out.push_back(s);
   }
   return out;

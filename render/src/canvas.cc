@@ -17,6 +17,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "shapetrack/io/files.h"
+
 namespace shapetrack::render {
 
 void CanvasOptions::Validate() const {
@@ -74,12 +76,6 @@ std::vector<int> Codepoints() {
   for (int c : {0x2013, 0x2014, 0x2022, 0x2026, 0x2190, 0x2192, 0x2212, 0x2248, 0x2264, 0x2265, 0x221A, 0x0394})
     cps.push_back(c);
   return cps;
-}
-
-std::string ReadBinary(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read font file");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 // Decodes one UTF-8 code point; invalid bytes yield U+FFFD and advance one byte.
@@ -226,7 +222,7 @@ struct Canvas::Impl {
                                               options.bold_font_path.empty() ? options.font_path : options.bold_font_path};
     for (int f = 0; f < 2; ++f) {
       Face& face = faces[f];
-      face.data = ReadBinary(paths[f]);
+      face.data = io::ReadFile(paths[f]);
       const auto* bytes = reinterpret_cast<const unsigned char*>(face.data.data());
       if (!stbtt_InitFont(&face.info, bytes, stbtt_GetFontOffsetForIndex(bytes, 0)))
         throw std::runtime_error(paths[f] + ": not a TrueType font");

@@ -9,7 +9,7 @@
 
 #include <stdexcept>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace shapetrack::render {
 
@@ -29,7 +29,7 @@ std::string EncodePng(const Image& image) {
   return out;
 }
 
-void WritePng(const Image& image, const std::string& path) { tracker::WriteFileAtomic(path, EncodePng(image)); }
+void WritePng(const Image& image, const std::string& path) { io::WriteFileAtomic(path, EncodePng(image)); }
 
 std::string Base64(const std::string& bytes) {
   static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

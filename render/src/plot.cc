@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace shapetrack::render {
 
@@ -112,7 +112,7 @@ std::string TickLabel(double value, double step) {
   int decimals = 0;
   while (decimals < 6 && std::abs(step * std::pow(10.0, decimals) - std::round(step * std::pow(10.0, decimals))) > 1e-6)
     ++decimals;
-  return tracker::FormatFixed(value, decimals);
+  return io::FormatFixed(value, decimals);
 }
 
 BoxStats ComputeBoxStats(std::vector<double> values) {

@@ -12,7 +12,7 @@
 
 #include "shapetrack/render/plot.h"
 #include "shapetrack/render/scene.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
 namespace shapetrack::render {
 
@@ -56,7 +56,7 @@ std::string Figure(const Image& image, const std::string& caption) {
 
 std::string Num(double v, int decimals = 3) {
   if (!std::isfinite(v)) return std::isnan(v) ? "–" : (v > 0 ? "∞" : "−∞");
-  return tracker::FormatFixed(v, decimals);
+  return io::FormatFixed(v, decimals);
 }
 
 // A metric value for a table: adaptive decimals.
@@ -80,12 +80,6 @@ double ReadDouble(const json& j) {
     }
   }
   return std::nan("");
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw tracker::InputError(path, 0, "cannot read file");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 // "warn_missed@hull0.6": a safety-margin sweep metric (collision warnings), shown in its own
@@ -589,7 +583,7 @@ std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
 
 void WriteRunReport(const std::string& run_dir, const ReportOptions& options) {
   const RunRecord rec = LoadRunRecord(run_dir);
-  tracker::WriteFileAtomic((fs::path(run_dir) / "report.html").string(), RunReportHtml(rec, options));
+  io::WriteFileAtomic((fs::path(run_dir) / "report.html").string(), RunReportHtml(rec, options));
 }
 
 bool IsMonteCarloDir(const std::string& dir) {
@@ -600,15 +594,15 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
   o.Validate();
   const std::string runs_path = (fs::path(mc_dir) / "runs.csv").string();
   const std::string summary_path = (fs::path(mc_dir) / "summary.json").string();
-  if (!fs::exists(runs_path)) throw tracker::InputError(runs_path, 0, "missing: not a Monte-Carlo folder");
-  const tracker::CsvTable runs =
-      tracker::CsvTable::Read(runs_path, {"run", "seed", "tracker", "object", "status", "error"});
+  if (!fs::exists(runs_path)) throw io::InputError(runs_path, 0, "missing: not a Monte-Carlo folder");
+  const io::CsvTable runs =
+      io::CsvTable::Read(runs_path, {"run", "seed", "tracker", "object", "status", "error"});
   json summary;
   if (fs::exists(summary_path)) {
     try {
-      summary = json::parse(ReadText(summary_path));
+      summary = json::parse(io::ReadFile(summary_path));
     } catch (const json::parse_error& e) {
-      throw tracker::InputError(summary_path, 0, std::string("invalid JSON: ") + e.what());
+      throw io::InputError(summary_path, 0, std::string("invalid JSON: ") + e.what());
     }
   }
   static const std::set<std::string> kFixed = {"run", "seed", "tracker", "object", "status", "error"};
@@ -763,7 +757,7 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
 }
 
 void WriteMonteCarloReport(const std::string& mc_dir, const ReportOptions& options) {
-  tracker::WriteFileAtomic((fs::path(mc_dir) / "report.html").string(), MonteCarloReportHtml(mc_dir, options));
+  io::WriteFileAtomic((fs::path(mc_dir) / "report.html").string(), MonteCarloReportHtml(mc_dir, options));
 }
 
 }  // namespace shapetrack::render

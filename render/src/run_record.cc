@@ -8,22 +8,16 @@
 #include <set>
 #include <sstream>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
 namespace shapetrack::render {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using tracker::CsvTable;
-using tracker::InputError;
+using io::CsvTable;
+using io::InputError;
 
 namespace {
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot read file");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 json ParseJson(const std::string& text, const std::string& path, std::size_t line = 0) {
   try {
@@ -61,7 +55,7 @@ std::vector<const R*> LatestPerTrack(const std::vector<R>& rows, double t, doubl
 }
 
 void LoadObjects(RunRecord& rec, const std::string& path) {
-  const json j = ParseJson(ReadText(path), path);
+  const json j = ParseJson(io::ReadFile(path), path);
   if (!j.is_object()) throw InputError(path, 0, "expected an object keyed by object id");
   for (const auto& [id, o] : j.items()) {
     if (!o.is_object()) throw InputError(path, 0, id + ": expected an object");
@@ -240,7 +234,7 @@ void LoadWarnings(RunRecord& rec, const std::string& path) {
 }
 
 void LoadRunJson(RunRecord& rec, const std::string& path) {
-  rec.run_json = ParseJson(ReadText(path), path);
+  rec.run_json = ParseJson(io::ReadFile(path), path);
   const json& j = rec.run_json;
   if (!j.is_object()) throw InputError(path, 0, "expected a JSON object");
   try {
@@ -316,7 +310,7 @@ RunRecord LoadRunRecord(const std::string& dir) {
   if (exists("shapes.csv")) LoadShapes(rec, file("shapes.csv"));
   if (exists("grids.jsonl")) LoadGrids(rec, file("grids.jsonl"));
   if (exists("warnings.csv")) LoadWarnings(rec, file("warnings.csv"));
-  if (exists("metrics.json")) rec.metrics_json = ParseJson(ReadText(file("metrics.json")), file("metrics.json"));
+  if (exists("metrics.json")) rec.metrics_json = ParseJson(io::ReadFile(file("metrics.json")), file("metrics.json"));
   // Scan points to the world frame through the ego's truth pose at each point's time.
   for (PointRecord& p : rec.points) {
     const auto ego = rec.TruthAt("ego", p.time);

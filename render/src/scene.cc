@@ -8,7 +8,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace shapetrack::render {
 
@@ -48,7 +48,7 @@ std::vector<Vec2> ToPixels(const View& view, const std::vector<Vec2>& world) {
   return out;
 }
 
-std::string Fixed(double v, int decimals) { return tracker::FormatFixed(v, decimals); }
+std::string Fixed(double v, int decimals) { return io::FormatFixed(v, decimals); }
 
 // 1, 2, 5 x 10^k closest to `target` from below.
 double NiceLength(double target) {

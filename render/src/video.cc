@@ -14,7 +14,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 extern char** environ;
 
@@ -50,7 +50,7 @@ VideoEncoder::VideoEncoder(const std::string& path, const VideoOptions& options)
   int pipe_fds[2];
   if (::pipe(pipe_fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   const std::string size = std::to_string(options_.width) + "x" + std::to_string(options_.height);
-  const std::string fps = tracker::FormatFixed(options_.fps, 3);
+  const std::string fps = io::FormatFixed(options_.fps, 3);
   const std::string crf = std::to_string(options_.crf);
   std::vector<std::string> args = {options_.ffmpeg, "-hide_banner", "-loglevel", "error", "-nostdin", "-y",
                                    "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", fps, "-i", "-",

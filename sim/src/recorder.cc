@@ -8,13 +8,13 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
 namespace shapetrack::sim {
-using tracker::FormatFixed;
+using io::FormatFixed;
 
 namespace {
-// Appends tracker::FormatFixed(value, decimals) without a temporary string: std::to_chars in
+// Appends io::FormatFixed(value, decimals) without a temporary string: std::to_chars in
 // fixed notation is correctly rounded like printf("%.*f"); same "-0" and nan/inf rules.
 void AppendFixed(std::string& out, double value, int decimals) {
   if (std::isnan(value)) { out += "nan"; return; }
@@ -83,7 +83,7 @@ void SimulationRecorder::Add(const SimFrame& f) {
       scans_ += ',';
       AppendFixed(scans_, p.p_vehicle.y(), 4);
       scans_ += ',';
-      scans_ += tracker::CsvEscape(t.label);
+      scans_ += io::CsvEscape(t.label);
       scans_ += ',';
       AppendFixed(scans_, t.true_world.x(), 4);
       scans_ += ',';
@@ -97,7 +97,7 @@ void SimulationRecorder::Add(const SimFrame& f) {
                         t.velocity.y(), t.yaw_rate, t.cog_world.x(), t.cog_world.y()};
     AppendFixed(truth_, t.time, 6);
     truth_ += ',';
-    truth_ += tracker::CsvEscape(t.object);
+    truth_ += io::CsvEscape(t.object);
     for (double x : v) {
       truth_ += ',';
       AppendFixed(truth_, x, 6);
@@ -107,7 +107,7 @@ void SimulationRecorder::Add(const SimFrame& f) {
   for (const ObjectScanStats& st : f.stats) {
     AppendFixed(visibility_, f.start_time, 6);
     visibility_ += ',';
-    visibility_ += tracker::CsvEscape(st.object);
+    visibility_ += io::CsvEscape(st.object);
     visibility_ += ',' + std::to_string(st.sensor) + ',' + std::to_string(st.points) + ',' + (st.in_fov ? "1" : "0") + ',';
     AppendFixed(visibility_, st.visible_fraction, 4);
     visibility_ += '\n';
@@ -138,12 +138,12 @@ void SimulationRecorder::Write(const std::string& dir) const {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create folder '" + dir + "': " + ec.message());
-  tracker::WriteFileAtomic(dir + "/scans.csv", scans_);
-  tracker::WriteFileAtomic(dir + "/truth.csv", truth_);
-  tracker::WriteFileAtomic(dir + "/ego.csv", ego_rows_);
-  tracker::WriteFileAtomic(dir + "/objects.json", ObjectsJson());
-  tracker::WriteFileAtomic(dir + "/visibility.csv", visibility_);
-  tracker::WriteFileAtomic(dir + "/scenario.yaml", scenario_yaml_);
+  io::WriteFileAtomic(dir + "/scans.csv", scans_);
+  io::WriteFileAtomic(dir + "/truth.csv", truth_);
+  io::WriteFileAtomic(dir + "/ego.csv", ego_rows_);
+  io::WriteFileAtomic(dir + "/objects.json", ObjectsJson());
+  io::WriteFileAtomic(dir + "/visibility.csv", visibility_);
+  io::WriteFileAtomic(dir + "/scenario.yaml", scenario_yaml_);
 }
 
 void SimulateToFolder(const ScenarioSpec& spec, uint64_t seed, const std::string& dir) {

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "shapetrack/io/files.h"
 #include "shapetrack/tracker/core/option_fields.h"
 #include "text_check.h"
 
@@ -251,12 +252,6 @@ TrackerConfigLoad LoadTrackerConfigString(const std::string& yaml, const std::st
 }
 
 TrackerConfigLoad LoadTrackerConfigFile(const std::string& path, const std::string& cli_preset) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    TrackerConfigLoad r;
-    r.errors.push_back(Diagnostic{path, 0, 0, "", "cannot open the file"});
-    return r;
-  }
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxConfigFileBytes) {
@@ -265,9 +260,15 @@ TrackerConfigLoad LoadTrackerConfigFile(const std::string& path, const std::stri
                                                      " bytes; the limit is 1 MiB)"});
     return r;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return LoadTrackerConfigString(ss.str(), path, cli_preset);
+  std::string text;
+  try {
+    text = io::ReadFile(path);
+  } catch (const io::InputError&) {
+    TrackerConfigLoad r;
+    r.errors.push_back(Diagnostic{path, 0, 0, "", "cannot open the file"});
+    return r;
+  }
+  return LoadTrackerConfigString(text, path, cli_preset);
 }
 
 std::optional<Diagnostic> SetTrackerOption(TrackerConfig& config, const std::string& key_path,

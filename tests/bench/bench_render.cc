@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "shapetrack/render/video.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace shapetrack::render {
 namespace {
@@ -28,7 +28,7 @@ std::string WriteBusyRun(double duration) {
   for (int c = 0; c < 6; ++c)
     objects << ", \"car" << c << "\": {\"polygon\": [[-2.3,-0.9],[2.3,-0.9],[2.3,0.9],[-2.3,0.9]], \"kind\": \"car\"}";
   objects << "}";
-  auto F = [](double v) { return tracker::FormatFixed(v, 4); };
+  auto F = [](double v) { return io::FormatFixed(v, 4); };
   std::string hex;
   for (int i = 0; i < 40 * 20; ++i) hex += (i % 7 == 0) ? "f0" : (i % 3 == 0 ? "10" : "80");
   for (int k = 0; k * 0.08 <= duration + 1e-9; ++k) {
@@ -50,13 +50,13 @@ std::string WriteBusyRun(double duration) {
             << F(r * std::cos(a)) << "," << F(r * std::sin(a)) << ",,0,0\n";
     }
   }
-  tracker::WriteFileAtomic(dir + "/truth.csv", truth.str());
-  tracker::WriteFileAtomic(dir + "/scans.csv", scans.str());
-  tracker::WriteFileAtomic(dir + "/tracks.csv", tracks.str());
-  tracker::WriteFileAtomic(dir + "/shapes.csv", shapes.str());
-  tracker::WriteFileAtomic(dir + "/grids.jsonl", grids.str());
-  tracker::WriteFileAtomic(dir + "/objects.json", objects.str());
-  tracker::WriteFileAtomic(dir + "/run.json",
+  io::WriteFileAtomic(dir + "/truth.csv", truth.str());
+  io::WriteFileAtomic(dir + "/scans.csv", scans.str());
+  io::WriteFileAtomic(dir + "/tracks.csv", tracks.str());
+  io::WriteFileAtomic(dir + "/shapes.csv", shapes.str());
+  io::WriteFileAtomic(dir + "/grids.jsonl", grids.str());
+  io::WriteFileAtomic(dir + "/objects.json", objects.str());
+  io::WriteFileAtomic(dir + "/run.json",
                            R"({"scenario": "bench", "trackers": ["grid", "kf"], "scan_period": 0.08, "sensors": [
  {"id": 0, "x": 3.6, "y": 0.8, "yaw": 0.26, "min_azimuth": -0.74, "max_azimuth": 0.74, "max_range": 200},
  {"id": 1, "x": 3.6, "y": -0.8, "yaw": -0.26, "min_azimuth": -0.74, "max_azimuth": 0.74, "max_range": 200}]})");

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "shapetrack/eval/montecarlo.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
@@ -49,18 +49,18 @@ fs::path TempDir(const std::string& name) {
 }
 void Persist(const fs::path& dir, const ev::BatchInfo& info, const std::vector<ev::RunRecord>& rs) {
   fs::create_directories(dir / "runs");
-  shapetrack::tracker::WriteFileAtomic((dir / "mc.json").string(), ev::BatchInfoJson(info));
+  shapetrack::io::WriteFileAtomic((dir / "mc.json").string(), ev::BatchInfoJson(info));
   for (ev::RunRecord r : rs) {
     r.batch = info.BatchId();  // as RunMonteCarlo stamps every run file
     char name[32];
     std::snprintf(name, sizeof(name), "run-%06d.json", r.run);
-    shapetrack::tracker::WriteFileAtomic((dir / "runs" / name).string(), ev::RunRecordJson(r));
+    shapetrack::io::WriteFileAtomic((dir / "runs" / name).string(), ev::RunRecordJson(r));
   }
 }
 std::string MergeError(const std::vector<std::string>& dirs, const fs::path& out) {
   try {
     ev::MergeMonteCarlo(dirs, out.string());
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     return e.what();
   }
   return "";
@@ -88,11 +88,11 @@ TEST(MonteCarloRecords, MalformedRecordNamesTheFile) {
   try {
     ev::ParseRunRecord("{\"run\": 1, \"seed\": 2, \"status\": \"maybe\", \"error\": \"\"}", "runs/r.json");
     FAIL();
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("runs/r.json"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("status"), std::string::npos);
   }
-  EXPECT_THROW(ev::ParseRunRecord("{not json", "bad.json"), shapetrack::tracker::InputError);
+  EXPECT_THROW(ev::ParseRunRecord("{not json", "bad.json"), shapetrack::io::InputError);
 }
 
 TEST(MonteCarloRecords, RunsCsvRowsAndFailedRun) {
@@ -160,17 +160,17 @@ TEST(MonteCarloRecords, ShardsMergeToTheUnshardedBytes) {
 TEST(MonteCarloRecords, MergeRejectsMissingConflictingAndForeignShards) {
   const fs::path a = TempDir("mc-m-a"), b = TempDir("mc-m-b"), out = TempDir("mc-m-out");
   Persist(a, Info(3), {Record(0, 0.1, 1), Record(1, 0.2, 1)});
-  EXPECT_THROW(ev::MergeMonteCarlo({a.string()}, out.string()), shapetrack::tracker::InputError);
+  EXPECT_THROW(ev::MergeMonteCarlo({a.string()}, out.string()), shapetrack::io::InputError);
   EXPECT_NO_THROW(ev::MergeMonteCarlo({a.string()}, out.string(), /*allow_partial=*/true));
   Persist(b, Info(3), {Record(1, 0.25, 1), Record(2, 0.3, 1)});  // run 1 disagrees
   EXPECT_THROW(ev::MergeMonteCarlo({a.string(), b.string()}, out.string()),
-               shapetrack::tracker::InputError);
+               shapetrack::io::InputError);
   ev::BatchInfo other = Info(3);
   other.seed = 8;
   const fs::path c = TempDir("mc-m-c");
   Persist(c, other, {Record(2, 0.3, 1)});
   EXPECT_THROW(ev::MergeMonteCarlo({a.string(), c.string()}, out.string()),
-               shapetrack::tracker::InputError);
+               shapetrack::io::InputError);
 }
 
 TEST(MonteCarloRecords, ReadIgnoresTemporariesOfAnInterruptedWrite) {
@@ -249,7 +249,7 @@ TEST(MonteCarloIdentity, BatchInfoRoundTripsAndRefusesEditedOrOldFiles) {
   try {
     ev::ParseBatchInfo(j.dump(2), "X/mc.json");
     FAIL() << "an edited mc.json was accepted";
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("X/mc.json: batch_id"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("edited by hand"), std::string::npos) << e.what();
   }
@@ -258,7 +258,7 @@ TEST(MonteCarloIdentity, BatchInfoRoundTripsAndRefusesEditedOrOldFiles) {
   try {
     ev::ParseBatchInfo(j.dump(2), "old/mc.json");
     FAIL() << "an mc.json without identity was accepted";
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("older shapetrack"), std::string::npos) << e.what();
   }
 }
@@ -300,13 +300,13 @@ TEST(MonteCarloIdentity, ForeignAndCorruptRunFilesAreNamed) {
   other.seed = 8;
   ev::RunRecord foreign = Record(1, 0.2, 1);
   foreign.batch = other.BatchId();
-  shapetrack::tracker::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::RunRecordJson(foreign));
+  shapetrack::io::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::RunRecordJson(foreign));
   const std::string good = Slurp((a / "runs" / "run-000002.json").string());
-  shapetrack::tracker::WriteFileAtomic((a / "runs" / "run-000002.json").string(), good.substr(0, good.size() / 2));
+  shapetrack::io::WriteFileAtomic((a / "runs" / "run-000002.json").string(), good.substr(0, good.size() / 2));
   try {
     ev::ReadRunRecords(a.string(), Info(3).BatchId());
     FAIL() << "foreign and corrupt run files were counted";
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("2 run files are corrupt or from another batch"), std::string::npos) << what;
     EXPECT_NE(what.find((a / "runs" / "run-000001.json").string() + ": belongs to another batch"), std::string::npos) << what;
@@ -316,8 +316,8 @@ TEST(MonteCarloIdentity, ForeignAndCorruptRunFilesAreNamed) {
   EXPECT_NE(merged.find("run-000001.json: belongs to another batch"), std::string::npos) << merged;
   // A run file without a batch id (an older version) is not counted either.
   ev::RunRecord old = Record(1, 0.2, 1);
-  shapetrack::tracker::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::RunRecordJson(old));
-  shapetrack::tracker::WriteFileAtomic((a / "runs" / "run-000002.json").string(), good);
+  shapetrack::io::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::RunRecordJson(old));
+  shapetrack::io::WriteFileAtomic((a / "runs" / "run-000002.json").string(), good);
   const std::string older = MergeError({a.string()}, out);
   EXPECT_NE(older.find("run-000001.json: has no batch id"), std::string::npos) << older;
 }

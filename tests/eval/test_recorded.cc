@@ -10,7 +10,7 @@
 #include "shapetrack/eval/recorded.h"
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/eval/writers.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
 namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
@@ -62,18 +62,18 @@ TEST(Recorded, BadFilesNameFileAndLine) {
   try {
     ev::ReadRecordedLog((d / "scans.csv").string(), (d / "ego.csv").string());
     FAIL();
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("ego.csv:3: time must increase"), std::string::npos) << e.what();
   }
   Write(d / "ego.csv", "time,speed,yaw_rate\n");
   EXPECT_THROW(ev::ReadRecordedLog((d / "scans.csv").string(), (d / "ego.csv").string()),
-               shapetrack::tracker::InputError);
+               shapetrack::io::InputError);
   Write(d / "ego.csv", "time,speed,yaw_rate\n0.1,5,0\n");
   Write(d / "scans.csv", "time,sensor,layer,azimuth,x,y\n0.05,0,0,0.1,10,1\n");
   try {
     ev::ReadRecordedLog((d / "scans.csv").string(), (d / "ego.csv").string());
     FAIL();
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("range"), std::string::npos) << e.what();
   }
 }
@@ -95,12 +95,12 @@ TEST(Recorded, SensorsJsonRoundTripAndErrors) {
   try {
     ev::SensorsFromJson(nlohmann::json::parse(R"([{"id": 0}, {"id": 1, "max_range": "far"}])"), "s.json");
     FAIL();
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("s.json: sensors[1].max_range: expected a number"), std::string::npos)
         << e.what();
   }
   EXPECT_THROW(ev::SensorsFromJson(nlohmann::json::parse(R"([{"id": 0}, {"id": 0}])"), "s.json"),
-               shapetrack::tracker::InputError);
+               shapetrack::io::InputError);
 }
 
 TEST(Recorded, TracksARecordedRunWithoutTruth) {
@@ -132,7 +132,7 @@ objects:
   EXPECT_NE(res.sensors_from.find("run.json"), std::string::npos);
   ASSERT_EQ(res.tracks_per_tracker.size(), 1u);
   EXPECT_GE(res.tracks_per_tracker[0], 1);
-  const auto tracks = shapetrack::tracker::CsvTable::Read((d / "track" / "tracks.csv").string(),
+  const auto tracks = shapetrack::io::CsvTable::Read((d / "track" / "tracks.csv").string(),
                                                           {"time", "tracker", "track", "object", "x", "y"});
   ASSERT_GT(tracks.rows(), 10u);
   for (std::size_t i = 0; i < tracks.rows(); ++i) EXPECT_EQ(tracks.Field(i, "object"), "");

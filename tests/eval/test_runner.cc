@@ -13,7 +13,7 @@
 
 #include "shapetrack/eval/montecarlo.h"
 #include "shapetrack/eval/runner.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
 namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
@@ -55,7 +55,7 @@ std::string ScenarioFile() {
     const fs::path dir = fs::path(SHAPETRACK_BINARY_DIR) / "test-tmp" / "runner-scenario";
     fs::create_directories(dir);
     const std::string p = (dir / "unit.yaml").string();
-    shapetrack::tracker::WriteFileAtomic(p, kYaml);
+    shapetrack::io::WriteFileAtomic(p, kYaml);
     return p;
   }();
   return path;
@@ -135,7 +135,7 @@ TEST(Runner, RunFolderFilesFollowTheContract) {
   EXPECT_EQ(run["statics"][0], "post");
 
   // tracks.csv rows are world frame: close to the truth cog at the same time (kf, mean point).
-  const auto tracks = shapetrack::tracker::CsvTable::Read(
+  const auto tracks = shapetrack::io::CsvTable::Read(
       (d / "tracks.csv").string(),
       {"time", "tracker", "track", "object", "x", "y", "yaw", "v", "yaw_rate", "vx", "vy", "anchor_x",
        "anchor_y", "ess", "resampled"});
@@ -191,7 +191,7 @@ TEST(Runner, BadInputIsReported) {
   try {
     ev::RunScenario(o);
     FAIL();
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.yaml:"), std::string::npos) << e.what();
   }
 }
@@ -312,14 +312,14 @@ TEST(MonteCarlo, ResumeSkipsFinishedRunsAndFailuresAreRecorded) {
   // A different batch in the same folder is refused.
   ev::MonteCarloOptions other = Mc(dir.string(), 1);
   other.seed = 12;
-  EXPECT_THROW(ev::RunMonteCarlo(other), shapetrack::tracker::InputError);
+  EXPECT_THROW(ev::RunMonteCarlo(other), shapetrack::io::InputError);
   // So is the same batch with other tracker options, naming the option; threads are not identity.
   ev::MonteCarloOptions particles = Mc(dir.string(), 1);
   particles.run.tracker_options.grid.num_particles = 7;
   try {
     ev::RunMonteCarlo(particles, flaky);
     ADD_FAILURE() << "a batch with other options resumed";
-  } catch (const shapetrack::tracker::InputError& e) {
+  } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("tracker_options.grid.num_particles: "), std::string::npos) << e.what();
   }
   ev::MonteCarloOptions threads = Mc(dir.string(), 1);

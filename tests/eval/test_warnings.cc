@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "shapetrack/eval/warnings.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
@@ -53,8 +53,8 @@ std::string HandMadeWarningsCsv() {
 
 TEST(WarningMetrics, HandMadeRunFolderGivesTheCountedEpisodes) {
   const fs::path dir = TempDir("warnings-hand-made");
-  shapetrack::tracker::WriteFileAtomic((dir / "run.json").string(), R"({"scenario": "hand", "scan_period": 0.1})");
-  shapetrack::tracker::WriteFileAtomic((dir / "warnings.csv").string(), HandMadeWarningsCsv());
+  shapetrack::io::WriteFileAtomic((dir / "run.json").string(), R"({"scenario": "hand", "scan_period": 0.1})");
+  shapetrack::io::WriteFileAtomic((dir / "warnings.csv").string(), HandMadeWarningsCsv());
   const auto all = ev::WarningMetricsFromRunFolder(dir.string());
   ASSERT_EQ(all.size(), 2u);
   const ev::MetricMap& g = all.at({"grid", "car"});
@@ -130,7 +130,7 @@ TEST(WarningMetrics, RowsRoundTripAndBadRowsAreLocated) {
   auto message = [](const std::string& text) {
     try {
       ev::ParseWarningsCsv(text, "w.csv");
-    } catch (const shapetrack::tracker::InputError& e) {
+    } catch (const shapetrack::io::InputError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
@@ -145,5 +145,5 @@ TEST(WarningMetrics, RowsRoundTripAndBadRowsAreLocated) {
             std::string::npos);
   EXPECT_NE(message("time,tracker\n1,grid\n").find("w.csv"), std::string::npos);
   EXPECT_NE(message("time,tracker\n1,grid\n").find("track"), std::string::npos);  // names the column
-  EXPECT_THROW(ev::WarningMetricsFromRunFolder(TempDir("warnings-empty").string()), shapetrack::tracker::InputError);
+  EXPECT_THROW(ev::WarningMetricsFromRunFolder(TempDir("warnings-empty").string()), shapetrack::io::InputError);
 }

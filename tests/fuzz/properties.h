@@ -13,7 +13,7 @@
 
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/sim/simulation.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
 namespace shapetrack::fuzz {
 
@@ -65,10 +65,10 @@ inline std::string CheckScenarioText(const std::string& text) {
   return "";
 }
 
-/// The recorded-scans CSV reader behind `shapetrack track` (tracker::CsvTable with the
+/// The recorded-scans CSV reader behind `shapetrack track` (io::CsvTable with the
 /// scans.csv / ego.csv columns of docs/outputs.md). The first byte picks the file kind (even:
 /// scans.csv, odd: ego.csv), the rest is the text. Every rejection must be a
-/// tracker::InputError starting "FILE:" (with the row's line for a bad field); a field that
+/// io::InputError starting "FILE:" (with the row's line for a bad field); a field that
 /// parses reads back the same.
 inline std::string CheckCsvBytes(const uint8_t* data, std::size_t size) {
   if (size == 0) return "";
@@ -81,10 +81,10 @@ inline std::string CheckCsvBytes(const uint8_t* data, std::size_t size) {
   auto bad_message = [&](const std::string& msg) {
     return msg.rfind(name + ":", 0) != 0 || msg.size() <= name.size() + 2;
   };
-  tracker::CsvTable table;
+  io::CsvTable table;
   try {
-    table = tracker::CsvTable::Parse(text, name, columns);
-  } catch (const tracker::InputError& e) {
+    table = io::CsvTable::Parse(text, name, columns);
+  } catch (const io::InputError& e) {
     return bad_message(e.what()) ? std::string("badly located error: ") + e.what() : "";
   }
   for (const auto& c : columns)
@@ -101,7 +101,7 @@ inline std::string CheckCsvBytes(const uint8_t* data, std::size_t size) {
           const double a = table.Number(row, c), b = table.Number(row, c);
           if (!(a == b) && !(a != a && b != b)) return "number reads back differently";
         }
-      } catch (const tracker::InputError& e) {
+      } catch (const io::InputError& e) {
         const std::string loc = name + ":" + std::to_string(table.Line(row)) + ":";
         if (std::string(e.what()).rfind(loc, 0) != 0) return std::string("field error without its line: ") + e.what();
       }
@@ -124,7 +124,7 @@ namespace shapetrack::fuzz {
 /// eval::ReadRecordedLog, the reader `shapetrack track` uses, on a scans.csv and an ego.csv
 /// written to temporary files: the input is "SCANS\x1eEGO" (no \x1e: the whole input is
 /// scans.csv with a fixed valid ego.csv). Either a log comes back — sweeps in increasing time,
-/// every point with a finite time, inside its sweep and counted — or a tracker::InputError whose message
+/// every point with a finite time, inside its sweep and counted — or a io::InputError whose message
 /// starts with one of the two file names. Anything else (another exception, a crash) fails.
 inline std::string CheckRecordedLogBytes(const uint8_t* data, std::size_t size) {
   const std::string input(reinterpret_cast<const char*>(data), size);
@@ -161,7 +161,7 @@ inline std::string CheckRecordedLogBytes(const uint8_t* data, std::size_t size) 
     if (points != log.points - log.dropped_points || log.dropped_points < 0)
       problem = "point count " + std::to_string(log.points) + " - " + std::to_string(log.dropped_points) +
                 " dropped != " + std::to_string(points) + " in sweeps";
-  } catch (const tracker::InputError& e) {
+  } catch (const io::InputError& e) {
     const std::string msg = e.what();
     if (msg.rfind(scans_path + ":", 0) != 0 && msg.rfind(ego_path + ":", 0) != 0)
       problem = "error without its file: " + msg;

@@ -4,12 +4,12 @@
 #include <filesystem>
 #include <sstream>
 
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace shapetrack::render::testing {
 
 namespace fs = std::filesystem;
-using tracker::FormatFixed;
+using io::FormatFixed;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -86,20 +86,20 @@ void WriteSyntheticRun(const std::string& dir, const SyntheticRunOptions& o) {
           << ",\"height\":" << gh << ",\"world_T_grid\":[" << F(cx + 3.0) << "," << F(kCar1Y + 1.4) << "," << F(kPi)
           << "],\"p\":\"" << hex << "\"}\n";
   }
-  tracker::WriteFileAtomic(dir + "/truth.csv", truth.str());
-  tracker::WriteFileAtomic(dir + "/scans.csv", scans.str());
-  tracker::WriteFileAtomic(dir + "/ego.csv", ego.str());
-  tracker::WriteFileAtomic(
+  io::WriteFileAtomic(dir + "/truth.csv", truth.str());
+  io::WriteFileAtomic(dir + "/scans.csv", scans.str());
+  io::WriteFileAtomic(dir + "/ego.csv", ego.str());
+  io::WriteFileAtomic(
       dir + "/objects.json",
       R"({"car1": {"polygon": [[-2.3,-0.9],[2.3,-0.9],[2.3,0.9],[-2.3,0.9]], "height": [0.0, 1.5], "kind": "car"},
  "ego": {"polygon": [[-1.0,-0.9],[3.8,-0.9],[3.8,0.9],[-1.0,0.9]], "height": [0.0, 1.5], "kind": "ego"},
  "wall": {"polygon": [[20,-8],[30,-8],[30,-6],[22,-6],[22,-4],[20,-4]], "height": [0.0, 2.0], "kind": "static"}}
 )");
-  tracker::WriteFileAtomic(dir + "/scenario.yaml", "name: synthetic\n");
+  io::WriteFileAtomic(dir + "/scenario.yaml", "name: synthetic\n");
   if (!o.with_tracks) return;
-  tracker::WriteFileAtomic(dir + "/tracks.csv", tracks.str());
-  tracker::WriteFileAtomic(dir + "/shapes.csv", shapes.str());
-  tracker::WriteFileAtomic(dir + "/grids.jsonl", grids.str());
+  io::WriteFileAtomic(dir + "/tracks.csv", tracks.str());
+  io::WriteFileAtomic(dir + "/shapes.csv", shapes.str());
+  io::WriteFileAtomic(dir + "/grids.jsonl", grids.str());
   std::ostringstream run;
   run << R"({"scenario": "synthetic", "scenario_file": "synthetic.yaml", "seed": 7, "trackers": ["grid", "kf"],
  "association": "oracle", "duration": )" << F(o.duration) << R"(, "scan_period": )" << F(o.scan_period) << R"(,
@@ -107,7 +107,7 @@ void WriteSyntheticRun(const std::string& dir, const SyntheticRunOptions& o) {
              {"id": 1, "x": 3.6, "y": -0.8, "z": 0.5, "yaw": -0.26, "pitch": 0, "min_azimuth": -0.74, "max_azimuth": 0.74, "max_range": 200}],
  "lanes": [{"from": [-20, 0], "to": [80, 0], "width": 3.5}, {"from": [-20, 3.5], "to": [80, 3.5], "width": 3.5}]}
 )";
-  tracker::WriteFileAtomic(dir + "/run.json", run.str());
+  io::WriteFileAtomic(dir + "/run.json", run.str());
   if (o.with_warnings) {
     std::ostringstream w;
     w << "time,tracker,track,object,warn,ttc,reference_warn,reference_ttc,actual_collision,actual_ttc\n";
@@ -119,9 +119,9 @@ void WriteSyntheticRun(const std::string& dir, const SyntheticRunOptions& o) {
       w << F(t) << ",grid,1,car1," << (g ? "1," + F(1.5 - t) : "0,nan") << "," << tail;
       w << F(t) << ",kf,2,car1,0,nan," << tail;
     }
-    tracker::WriteFileAtomic(dir + "/warnings.csv", w.str());
+    io::WriteFileAtomic(dir + "/warnings.csv", w.str());
   }
-  tracker::WriteFileAtomic(dir + "/metrics.json", R"({"scenario": "synthetic", "seed": 7, "trackers": {
+  io::WriteFileAtomic(dir + "/metrics.json", R"({"scenario": "synthetic", "seed": 7, "trackers": {
  "grid": {"objects": {"car1": {"position_rmse": 0.12, "speed_rmse": 0.1, "hull_iou": 0.81}}},
  "kf": {"objects": {"car1": {"position_rmse": 1.9, "speed_rmse": 0.5}}}}}
 )");
@@ -143,8 +143,8 @@ void WriteSyntheticMonteCarlo(const std::string& dir) {
     }
     runs << r << "," << 100 + r << ",kf,car1,ok,," << F(1.0 + 0.1 * r) << "," << F(0.5 + 0.03 * r) << ",\n";
   }
-  tracker::WriteFileAtomic(dir + "/runs.csv", runs.str());
-  tracker::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "synthetic", "runs": 8, "seed": 100,
+  io::WriteFileAtomic(dir + "/runs.csv", runs.str());
+  io::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "synthetic", "runs": 8, "seed": 100,
  "trackers": {"grid": {"position_rmse": {"mean": 0.17, "std": 0.05, "median": 0.17, "p5": 0.1, "p95": 0.24, "ci95_low": 0.13, "ci95_high": 0.21, "n": 8}},
               "kf": {"position_rmse": {"mean": 1.33, "std": 0.23, "median": 1.3, "p5": 1.0, "p95": 1.7, "ci95_low": 1.1, "ci95_high": 1.5, "n": 7}}},
  "paired": {"grid-kf": {"position_rmse": {"mean": -1.16, "std": 0.2, "median": -1.15, "p5": -1.5, "p95": -0.9, "ci95_low": -1.3, "ci95_high": -1.0, "n": 7}}}}
@@ -170,7 +170,7 @@ void WriteSyntheticMonteCarloWarnings(const std::string& dir) {
     runs << head << "box,car1,ok,,1,0,1.0," << (r < 2 ? 1 : 0) << ",,,,,,," << F(0) << "," << F(1) << ",1.0,1.4,"
          << (r < 2 ? 1 : 0) << ",0\n";
   }
-  tracker::WriteFileAtomic(dir + "/runs.csv", runs.str());
-  tracker::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "synthetic-warnings", "runs": 6, "seed": 200, "trackers": {}})");
+  io::WriteFileAtomic(dir + "/runs.csv", runs.str());
+  io::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "synthetic-warnings", "runs": 6, "seed": 200, "trackers": {}})");
 }
 }  // namespace shapetrack::render::testing

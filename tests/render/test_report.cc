@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "shapetrack/render/report.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 #include "synthetic_run.h"
 
 namespace shapetrack::render {
@@ -151,8 +151,8 @@ TEST(Report, MonteCarloReportShowsTheSafetyMarginTradeOff) {
 
 TEST(Report, BadFoldersAreInputErrors) {
   const std::string dir = testing::TestDir("ReportBad");
-  EXPECT_THROW(WriteRunReport(dir), tracker::InputError);
-  EXPECT_THROW(WriteMonteCarloReport(dir), tracker::InputError);
+  EXPECT_THROW(WriteRunReport(dir), io::InputError);
+  EXPECT_THROW(WriteMonteCarloReport(dir), io::InputError);
   EXPECT_FALSE(fs::exists(dir + "/report.html"));
   EXPECT_EQ(HtmlEscape("<a href=\"x\">&'"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
 }

@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "shapetrack/render/run_record.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 #include "synthetic_run.h"
 
 namespace shapetrack::render {
@@ -99,7 +99,7 @@ TEST(RunRecord, MalformedFilesNameFileAndLine) {
   try {
     LoadRunRecord(dir);
     FAIL() << "expected InputError";
-  } catch (const tracker::InputError& e) {
+  } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("truth.csv:80"), std::string::npos) << e.what();
   }
 }
@@ -113,7 +113,7 @@ TEST(RunRecord, BadGridLineIsReportedWithItsLineNumber) {
   try {
     LoadRunRecord(dir);
     FAIL() << "expected InputError";
-  } catch (const tracker::InputError& e) {
+  } catch (const io::InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("grids.jsonl:25"), std::string::npos) << what;
     EXPECT_NE(what.find("8 hex digits"), std::string::npos) << what;
@@ -123,16 +123,16 @@ TEST(RunRecord, BadGridLineIsReportedWithItsLineNumber) {
 TEST(RunRecord, BadObjectsJsonNamesTheKeyPath) {
   const std::string dir = TestDir("BadObjects");
   WriteSyntheticRun(dir);
-  tracker::WriteFileAtomic(dir + "/objects.json", R"({"car1": {"polygon": [[0,0],[1,0],[1,"x"]]}})");
+  io::WriteFileAtomic(dir + "/objects.json", R"({"car1": {"polygon": [[0,0],[1,0],[1,"x"]]}})");
   try {
     LoadRunRecord(dir);
     FAIL();
-  } catch (const tracker::InputError& e) {
+  } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("car1.polygon[2][1]"), std::string::npos) << e.what();
   }
-  tracker::WriteFileAtomic(dir + "/objects.json", "{\"car1\": [1,2,\n");
-  EXPECT_THROW(LoadRunRecord(dir), tracker::InputError);
-  EXPECT_THROW(LoadRunRecord(dir + "/nope"), tracker::InputError);
+  io::WriteFileAtomic(dir + "/objects.json", "{\"car1\": [1,2,\n");
+  EXPECT_THROW(LoadRunRecord(dir), io::InputError);
+  EXPECT_THROW(LoadRunRecord(dir + "/nope"), io::InputError);
 }
 
 }  // namespace

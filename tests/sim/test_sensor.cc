@@ -9,7 +9,7 @@
 #include "shapetrack/sim/recorder.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/sim/simulation.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace shapetrack::sim {
 namespace {
@@ -374,7 +374,7 @@ TEST(Simulation, AppearAndDisappear) {
 
 namespace shapetrack::sim {
 namespace {
-// The recorder's fast number formatting must give exactly tracker::FormatFixed's bytes.
+// The recorder's fast number formatting must give exactly io::FormatFixed's bytes.
 TEST(Recorder, RowsAreFormatFixedOfTheFrameValues) {
   const LoadResult r = LoadScenarioFile(SHAPETRACK_SOURCE_DIR "/scenarios/crossing-cars.yaml");
   ASSERT_TRUE(r.scenario);
@@ -384,7 +384,7 @@ TEST(Recorder, RowsAreFormatFixedOfTheFrameValues) {
   SimulationRecorder rec(sim, spec);
   std::string scans = "time,sensor,layer,azimuth,range,x,y,label,true_x,true_y\n";
   std::string truth = "time,object,x,y,yaw,vx,vy,yaw_rate,cog_x,cog_y\n";
-  using tracker::FormatFixed;
+  using io::FormatFixed;
   while (!sim.Done()) {
     const SimFrame f = sim.Step();
     rec.Add(f);

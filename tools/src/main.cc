@@ -5,7 +5,7 @@
 #include <string>
 
 #include "command.h"
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/files.h"
 
 namespace shapetrack::tools {
 namespace {
@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   } catch (const tools::BadInput& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
-  } catch (const tracker::InputError& e) {
+  } catch (const io::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

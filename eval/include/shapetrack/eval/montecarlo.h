@@ -39,7 +39,7 @@ struct RunRecord {
 };
 
 std::string RunRecordJson(const RunRecord& record);
-/// Throws tracker::InputError(path, 0, ...) for malformed files.
+/// Throws io::InputError(path, 0, ...) for malformed files.
 RunRecord ParseRunRecord(const std::string& text, const std::string& path);
 /// The record of a finished run (timing metrics dropped: they are not reproducible).
 RunRecord MakeRunRecord(int run, uint64_t seed, const RunResult& result);
@@ -90,7 +90,7 @@ std::vector<BatchDifference> DiffBatches(const BatchInfo& a, const BatchInfo& b)
 std::string DescribeDifferences(const std::vector<BatchDifference>& diffs, const std::string& a_name,
                                 const std::string& b_name);
 std::string BatchInfoJson(const BatchInfo& info);
-/// Throws tracker::InputError(path, 0, ...) for malformed files, an mc.json of an older version
+/// Throws io::InputError(path, 0, ...) for malformed files, an mc.json of an older version
 /// (no batch_id) and one whose batch_id does not match its contents (edited by hand).
 BatchInfo ParseBatchInfo(const std::string& text, const std::string& path);
 
@@ -102,9 +102,9 @@ std::string RunsCsv(const std::vector<RunRecord>& records);
 /// per object too ("objects"), and paired differences "<a>-<b>" over the same (run, object).
 std::string SummaryJson(const BatchInfo& info, const std::vector<RunRecord>& records);
 
-/// Reads every DIR/runs/run-*.json (sorted by run). Throws tracker::InputError on bad files.
+/// Reads every DIR/runs/run-*.json (sorted by run). Throws io::InputError on bad files.
 std::vector<RunRecord> ReadRunRecords(const std::string& dir);
-/// The same, and every file must belong to the batch `batch_id`. Throws tracker::InputError
+/// The same, and every file must belong to the batch `batch_id`. Throws io::InputError
 /// naming every run file that is corrupt or from another batch (one a line), so none is
 /// silently counted.
 std::vector<RunRecord> ReadRunRecords(const std::string& dir, const std::string& batch_id);
@@ -138,13 +138,13 @@ struct MonteCarloSummary {
 };
 
 /// Runs the batch (resuming whatever is persisted in out_dir) and writes runs.csv and
-/// summary.json. Throws tracker::InputError if out_dir holds a different batch.
+/// summary.json. Throws io::InputError if out_dir holds a different batch.
 /// `run_fn` replaces RunScenarioSpec (tests inject failures); default when empty.
 using RunFunction = std::function<RunResult(const sim::ScenarioSpec&, const RunOptions&, int run)>;
 MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction run_fn = {});
 
 /// Merges shard folders into `out_dir` (runs/ copied, mc.json with shard 0/1, runs.csv,
-/// summary.json). Throws tracker::InputError if the folders are not shards of one batch, two
+/// summary.json). Throws io::InputError if the folders are not shards of one batch, two
 /// folders disagree on a run, or (unless allow_partial) runs are missing.
 void MergeMonteCarlo(const std::vector<std::string>& dirs, const std::string& out_dir,
                      bool allow_partial = false);

@@ -32,7 +32,7 @@ struct RecordedLog {
 /// Reads scans.csv (required columns time,sensor,layer,azimuth,range,x,y; any others ignored)
 /// and ego.csv (time,speed,yaw_rate: row i is the motion over (time[i-1], time[i]], i.e. the
 /// sweep that ends at time[i]; the first sweep starts one period before time[0]). A point
-/// belongs to the sweep whose [start, end) holds its time. Throws tracker::InputError
+/// belongs to the sweep whose [start, end) holds its time. Throws io::InputError
 /// ("FILE:LINE: message") for malformed rows, non-increasing ego times or no ego rows.
 RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego_csv);
 

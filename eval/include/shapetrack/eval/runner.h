@@ -86,7 +86,7 @@ struct RunResult {
   const ObjectResult& Get(const std::string& tracker, const std::string& object) const;
 };
 
-/// Loads options.scenario_path (tracker::InputError with every diagnostic on failure) and runs.
+/// Loads options.scenario_path (io::InputError with every diagnostic on failure) and runs.
 RunResult RunScenario(const RunOptions& options);
 
 /// Runs an already loaded scenario (no perturbation is applied here). Writes out_dir if set.
@@ -95,7 +95,7 @@ RunResult RunScenarioSpec(const sim::ScenarioSpec& spec, const RunOptions& optio
 /// metrics.json of a result (the run-folder contract), deterministic bytes.
 std::string MetricsJson(const RunResult& result);
 
-/// Loads a scenario or throws tracker::InputError listing every diagnostic, one per line.
+/// Loads a scenario or throws io::InputError listing every diagnostic, one per line.
 sim::ScenarioSpec LoadScenarioOrThrow(const std::string& path);
 
 }  // namespace shapetrack::eval

@@ -62,13 +62,13 @@ extern const char* kWarningsHeader;
 std::string WarningRow(const std::string& tracker, const std::string& object, const WarningSample& s);
 
 /// Timelines per (tracker, object) of a warnings.csv text, in file order. Throws
-/// tracker::InputError("NAME:LINE: ...") for a missing column, bad number or flag, or a row
+/// io::InputError("NAME:LINE: ...") for a missing column, bad number or flag, or a row
 /// whose time goes back within its (tracker, object).
 std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> ParseWarningsCsv(
     const std::string& text, const std::string& name);
 
 /// Recomputes WarningMetrics for every (tracker, object) of a run folder from DIR/warnings.csv
-/// and the scan period of DIR/run.json. Throws tracker::InputError for missing/bad files.
+/// and the scan period of DIR/run.json. Throws io::InputError for missing/bad files.
 std::map<std::pair<std::string, std::string>, MetricMap> WarningMetricsFromRunFolder(
     const std::string& dir);
 

@@ -44,7 +44,7 @@ std::string EncodeGridHex(const tracker::GridShape& grid);
 /// max_range, range_sigma, azimuth_sigma, layer_elevation (vehicle frame, m, rad).
 nlohmann::ordered_json SensorsToJson(const std::vector<tracker::SensorInfo>& sensors);
 /// Inverse of SensorsToJson; missing optional keys keep SensorInfo's defaults (only id is
-/// required). Throws tracker::InputError(file, 0, "sensors[i].key: message").
+/// required). Throws io::InputError(file, 0, "sensors[i].key: message").
 std::vector<tracker::SensorInfo> SensorsFromJson(const nlohmann::json& sensors, const std::string& file);
 
 /// Metric map as an ordered JSON object; non-finite values become null.

@@ -3,7 +3,7 @@
 //
 // Required: truth.csv, objects.json. Optional (drawn when present): scans.csv, ego.csv,
 // run.json, tracks.csv, shapes.csv, grids.jsonl, metrics.json, warnings.csv. Malformed files throw
-// tracker::InputError with FILE:LINE (and the key path for JSON).
+// io::InputError with FILE:LINE (and the key path for JSON).
 #pragma once
 
 #include <cstdint>
@@ -136,7 +136,7 @@ struct RunRecord {
   std::vector<const GridRecord*> FinalGrids() const;
 };
 
-/// Loads a run folder. Throws tracker::InputError for missing/malformed files.
+/// Loads a run folder. Throws io::InputError for missing/malformed files.
 RunRecord LoadRunRecord(const std::string& dir);
 
 }  // namespace shapetrack::render

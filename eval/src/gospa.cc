@@ -1,4 +1,4 @@
-#include "shapetrack/tracker/gospa.h"
+#include "shapetrack/eval/gospa.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,10 @@
 
 #include "shapetrack/tracker/pipeline/assignment.h"
 
-namespace shapetrack::tracker {
+namespace shapetrack::eval {
+
+using tracker::AssignmentResult;
+using tracker::SolveGatedAssignment;
 
 GospaResult Gospa(const std::vector<Vec2>& estimates, const std::vector<Vec2>& truths, double c,
                   double p) {
@@ -35,4 +38,4 @@ GospaResult Gospa(const std::vector<Vec2>& estimates, const std::vector<Vec2>& t
   return r;
 }
 
-}  // namespace shapetrack::tracker
+}  // namespace shapetrack::eval

@@ -1,35 +1,15 @@
-// Small I/O helpers every library uses: atomic file output, deterministic number formatting
-// and a CSV reader that reports errors as FILE:LINE: message.
+// A CSV reader that reports errors as FILE:LINE: message, and CSV field quoting.
 #pragma once
 
 #include <cstddef>
 #include <map>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
-namespace shapetrack::tracker {
+#include "shapetrack/io/files.h"
 
-/// Thrown for malformed input files; what() is "FILE:LINE: message" (LINE omitted if 0).
-class InputError : public std::runtime_error {
- public:
-  InputError(const std::string& file, std::size_t line, const std::string& message);
-  const std::string& file() const { return file_; }
-  std::size_t line() const { return line_; }
-
- private:
-  std::string file_;
-  std::size_t line_;
-};
-
-/// Writes `contents` to `path` through a temporary file in the same folder and rename(2), so an
-/// interrupted run never leaves a half-written file. Throws std::runtime_error on failure.
-void WriteFileAtomic(const std::string& path, std::string_view contents);
-
-/// Formats a number with a fixed count of decimals ("%.*f"); "nan"/"inf"/"-inf" as such.
-/// Same value, same bytes, on every run.
-std::string FormatFixed(double value, int decimals = 6);
+namespace shapetrack::io {
 
 /// Reads a whole CSV file with a header row. Fields are split on ','; quoting is supported for
 /// fields that contain commas ("..."). Blank lines are skipped.
@@ -64,4 +44,4 @@ class CsvTable {
 /// Quotes a CSV field if it contains a comma, quote or newline.
 std::string CsvEscape(std::string_view field);
 
-}  // namespace shapetrack::tracker
+}  // namespace shapetrack::io

@@ -10,7 +10,9 @@
 
 #include "shapetrack/tracker/common/geometry.h"
 
-namespace shapetrack::tracker {
+namespace shapetrack::eval {
+
+using tracker::Vec2;
 
 struct GospaResult {
   double distance = 0.0;      ///< the GOSPA value d (m)
@@ -28,4 +30,4 @@ struct GospaResult {
 GospaResult Gospa(const std::vector<Vec2>& estimates, const std::vector<Vec2>& truths, double c,
                   double p);
 
-}  // namespace shapetrack::tracker
+}  // namespace shapetrack::eval

@@ -1,57 +1,8 @@
-#include "shapetrack/tracker/io.h"
+#include "shapetrack/io/csv.h"
 
-#include <cerrno>
-#include <cmath>
-#include <cstdio>
 #include <cstdlib>
-#include <cstring>
-#include <fstream>
-#include <sstream>
-#include <unistd.h>
 
-namespace shapetrack::tracker {
-
-namespace {
-std::string Location(const std::string& file, std::size_t line) {
-  return line > 0 ? file + ":" + std::to_string(line) : file;
-}
-}  // namespace
-
-InputError::InputError(const std::string& file, std::size_t line, const std::string& message)
-    : std::runtime_error(Location(file, line) + ": " + message), file_(file), line_(line) {}
-
-void WriteFileAtomic(const std::string& path, std::string_view contents) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-  const bool ok = std::fwrite(contents.data(), 1, contents.size(), f) == contents.size();
-  const bool flushed = std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !flushed || !closed) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": rename failed: " + std::strerror(err));
-  }
-}
-
-std::string FormatFixed(double value, int decimals) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, value);
-  // Avoid "-0.000000": the same value prints the same bytes whatever its sign bit.
-  if (buf[0] == '-') {
-    bool all_zero = true;
-    for (const char* p = buf + 1; *p; ++p)
-      if (*p != '0' && *p != '.') all_zero = false;
-    if (all_zero) return std::string(buf + 1);
-  }
-  return buf;
-}
+namespace shapetrack::io {
 
 std::string CsvEscape(std::string_view field) {
   if (field.find_first_of(",\"\n\r") == std::string_view::npos) return std::string(field);
@@ -98,11 +49,7 @@ bool SplitRecord(const std::string& line, std::vector<std::string>& fields) {
 }  // namespace
 
 CsvTable CsvTable::Read(const std::string& path, const std::vector<std::string>& required) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return Parse(ss.str(), path, required);
+  return Parse(ReadFile(path), path, required);
 }
 
 CsvTable CsvTable::Parse(const std::string& text, const std::string& name,
@@ -177,4 +124,4 @@ long long CsvTable::Integer(std::size_t row, const std::string& column) const {
   return v;
 }
 
-}  // namespace shapetrack::tracker
+}  // namespace shapetrack::io
