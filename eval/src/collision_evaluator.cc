@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "shapetrack/io/files.h"
+#include "shapetrack/tracker/core/factory.h"
 
 namespace shapetrack::eval {
 using tracker::Polygon;
@@ -24,8 +25,8 @@ Polygon Transformed(const Pose2& a_T_b, const Polygon& polygon_b) {
   return out;
 }
 
-bool HullSweep(const std::string& tracker) { return tracker == "grid"; }
-bool BoxSweep(const std::string& tracker) { return tracker == "box"; }
+bool HullSweep(const std::string& name) { return tracker::ShapeModelOf(name) == tracker::ShapeModel::kFreeForm; }
+bool BoxSweep(const std::string& name) { return tracker::ShapeModelOf(name) == tracker::ShapeModel::kBox; }
 
 }  // namespace
 

@@ -30,7 +30,7 @@ void CanvasOptions::Validate() const {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using tracker::kPi;
 
 struct Vertex {
   float x, y;

@@ -13,7 +13,7 @@ const Color kInk = Color::Rgb(30, 30, 30);
 const Color kAxis = Color::Rgb(90, 90, 90);
 const Color kGridLine = Color::Rgb(225, 225, 225);
 const Color kWhite = Color::Rgb(255, 255, 255);
-constexpr double kPi = 3.14159265358979323846;
+using tracker::kPi;
 
 struct Frame {  // plot area in pixels and data ranges
   double left, top, right, bottom;

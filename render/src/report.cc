@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using tracker::kPi;
 
 const char* kStyle = R"(
 body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;margin:24px auto;max-width:1280px;color:#222;background:#fafaf7;padding:0 16px}

@@ -9,11 +9,12 @@
 #include <stdexcept>
 
 #include "shapetrack/io/files.h"
+#include "shapetrack/tracker/core/factory.h"
 
 namespace shapetrack::render {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using tracker::kPi;
 
 const Color kBackground = Color::Rgb(250, 250, 247);
 const Color kGridLine = Color::Rgb(228, 228, 222);
@@ -31,8 +32,8 @@ const Color kReference = Color::Rgb(0, 200, 230);
 const Color kText = Color::Rgb(25, 25, 25);
 const Color kWarning = Color::Rgb(220, 0, 30);
 
-bool IsGrid(const std::string& tracker) { return tracker.rfind("grid", 0) == 0; }
-bool IsMeanPoint(const std::string& tracker) { return tracker == "kf" || tracker == "ekf"; }
+bool IsGrid(const std::string& name) { return tracker::ShapeModelOf(name) == tracker::ShapeModel::kFreeForm; }
+bool IsMeanPoint(const std::string& name) { return tracker::ShapeModelOf(name) == tracker::ShapeModel::kPoint; }
 
 std::vector<Vec2> Transform(const Pose2& a_T_b, const tracker::Polygon& poly) {
   std::vector<Vec2> out;
@@ -179,10 +180,14 @@ Color OccupancyColor(std::uint8_t p255) {
 }
 
 Color TrackerColor(const std::string& tracker, int index) {
-  if (IsGrid(tracker)) return Color::Rgb(214, 39, 40);
-  if (tracker == "kf") return Color::Rgb(31, 90, 200);
-  if (tracker == "ekf") return Color::Rgb(120, 60, 170);
-  if (tracker == "box") return Color::Rgb(240, 130, 0);
+  // The one table of tracker colours (report plots, scene frames, video): the paper's Fig. 8
+  // colours for the shipped trackers, then a palette by position for any other name.
+  static const std::pair<const char*, Color> kTrackers[] = {{"grid", Color::Rgb(214, 39, 40)},
+                                                           {"kf", Color::Rgb(31, 90, 200)},
+                                                           {"ekf", Color::Rgb(120, 60, 170)},
+                                                           {"box", Color::Rgb(240, 130, 0)}};
+  for (const auto& [name, color] : kTrackers)
+    if (tracker == name) return color;
   static const Color kPalette[] = {Color::Rgb(23, 160, 160), Color::Rgb(140, 86, 75), Color::Rgb(227, 119, 194),
                                    Color::Rgb(127, 127, 127), Color::Rgb(188, 189, 34)};
   return kPalette[static_cast<std::size_t>(std::max(index, 0)) % 5];

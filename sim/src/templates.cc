@@ -11,7 +11,7 @@ using tracker::Polygon;
 using tracker::Vec2;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using tracker::kPi;
 
 Polygon Box(double x_min, double x_max, double y_min, double y_max) {
   return {Vec2(x_min, y_min), Vec2(x_max, y_min), Vec2(x_max, y_max), Vec2(x_min, y_max)};

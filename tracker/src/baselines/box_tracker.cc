@@ -58,7 +58,7 @@ double NearestAxisHeading(double theta, double reference, int* k_out) {
   int best_k = 0;
   double best_err = 1e300;
   for (int k = 0; k < 4; ++k) {
-    const double h = WrapAngle(theta + k * M_PI / 2.0);
+    const double h = WrapAngle(theta + k * kPi / 2.0);
     const double err = std::abs(WrapAngle(h - reference));
     if (err < best_err) {
       best_err = err;
@@ -121,7 +121,7 @@ std::string BoxTrackerOptions::Validate() const {
   positive("max_gap", max_gap);
   if (!(time_tolerance >= 0.0) || !std::isfinite(time_tolerance))
     e << "time_tolerance: must be a finite number >= 0; ";
-  if (fit_angle_step > M_PI / 4.0) e << "fit_angle_step: must be <= pi/4; ";
+  if (fit_angle_step > kPi / 4.0) e << "fit_angle_step: must be <= pi/4; ";
   positive("closeness_d0", closeness_d0);
   positive("min_extent", min_extent);
   positive("center_sigma", center_sigma);
@@ -145,11 +145,11 @@ std::string BoxTrackerOptions::Validate() const {
     e << "anchor_rate_tolerance: must be a finite number >= 0; ";
   if (!(edge_rate_smoothing > 0.0 && edge_rate_smoothing <= 1.0)) e << "edge_rate_smoothing: must be in (0, 1]; ";
   if (!(far_edge_view >= 0.0 && far_edge_view <= 1.0)) e << "far_edge_view: must be in [0, 1]; ";
-  if (!(init_axis_tolerance >= 0.0 && init_axis_tolerance <= M_PI / 4.0))
+  if (!(init_axis_tolerance >= 0.0 && init_axis_tolerance <= kPi / 4.0))
     e << "init_axis_tolerance: must be in [0, pi/4]; ";
   if (!(yaw_gate > 0.0)) e << "yaw_gate: must be a positive number (inf: no gate); ";
   if (!(reseat_speed > 0.0)) e << "reseat_speed: must be a positive number (inf: never); ";
-  if (!(reseat_margin >= 0.0 && reseat_margin < M_PI / 4.0)) e << "reseat_margin: must be in [0, pi/4); ";
+  if (!(reseat_margin >= 0.0 && reseat_margin < kPi / 4.0)) e << "reseat_margin: must be in [0, pi/4); ";
   for (std::size_t i = 0; i < sensor_origins.size(); ++i)
     if (!sensor_origins[i].allFinite()) e << "sensor_origins[" << i << "]: must be finite; ";
   return Join(e);
@@ -167,9 +167,9 @@ LShapeFit FitLShape(const std::vector<Vec2>& points, const BoxTrackerOptions& op
   const int n = static_cast<int>(points.size());
   Eigen::VectorXd c1(n), c2(n);
   double best_score = -1.0, best_theta = 0.0;
-  const int steps = std::max(1, static_cast<int>(std::ceil(M_PI / 2.0 / options.fit_angle_step)));
+  const int steps = std::max(1, static_cast<int>(std::ceil(kPi / 2.0 / options.fit_angle_step)));
   for (int s = 0; s < steps; ++s) {
-    const double theta = s * (M_PI / 2.0) / steps;
+    const double theta = s * (kPi / 2.0) / steps;
     const double c = std::cos(theta), sn = std::sin(theta);
     for (int i = 0; i < n; ++i) {
       c1(i) = c * points[i].x() + sn * points[i].y();   // projection on e1
@@ -333,7 +333,7 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
     first_box_ = fit.box;
     if (first_box_.width > first_box_.length) {  // yaw along the long side
       std::swap(first_box_.length, first_box_.width);
-      first_box_.yaw = WrapAngle(first_box_.yaw + M_PI / 2.0);
+      first_box_.yaw = WrapAngle(first_box_.yaw + kPi / 2.0);
     }
     first_center_ = fit.box.center;
     first_time_ = time_;
@@ -386,10 +386,10 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
       v0 = std::max(0.0, d.dot(Vec2(std::cos(psi0), std::sin(psi0))) / dt);
     } else {
       // Barely moving: heading along the long side, pointing the way it crept.
-      const double long_axis = fit.box.length >= fit.box.width ? fit.box.yaw : fit.box.yaw + M_PI / 2.0;
+      const double long_axis = fit.box.length >= fit.box.width ? fit.box.yaw : fit.box.yaw + kPi / 2.0;
       const double ref = d.norm() > 0.0 ? std::atan2(d.y(), d.x()) : long_axis;
-      psi0 = std::abs(WrapAngle(long_axis - ref)) <= M_PI / 2.0 ? WrapAngle(long_axis)
-                                                                : WrapAngle(long_axis + M_PI);
+      psi0 = std::abs(WrapAngle(long_axis - ref)) <= kPi / 2.0 ? WrapAngle(long_axis)
+                                                                : WrapAngle(long_axis + kPi);
       v0 = d.norm() / dt;
     }
     const Vec2 h(std::cos(psi0), std::sin(psi0)), nrm(-h.y(), h.x());
@@ -517,8 +517,8 @@ void BoxTracker::Update(const std::vector<ScanPoint>& input) {
   const Vec2 velocity(course_(2), course_(3));
   if (velocity.norm() >= options_.reseat_speed) {
     const double off = WrapAngle(std::atan2(velocity.y(), velocity.x()) - x_(2));
-    if (std::abs(off) > M_PI / 4.0 + options_.reseat_margin) {
-      TurnHeadingAxes(static_cast<int>(std::lround(off / (M_PI / 2.0))));
+    if (std::abs(off) > kPi / 4.0 + options_.reseat_margin) {
+      TurnHeadingAxes(static_cast<int>(std::lround(off / (kPi / 2.0))));
       x_(0) = course_(0);
       x_(1) = course_(1);
       x_(3) = velocity.dot(Vec2(std::cos(x_(2)), std::sin(x_(2))));
@@ -541,7 +541,7 @@ void BoxTracker::TurnHeadingAxes(int quarter_turns) {
     return a == BoxAnchor::kMid ? a : (a == BoxAnchor::kLow ? BoxAnchor::kHigh : BoxAnchor::kLow);
   };
   for (int i = 0; i < k; ++i) {
-    x_(2) = WrapAngle(x_(2) + M_PI / 2.0);
+    x_(2) = WrapAngle(x_(2) + kPi / 2.0);
     std::swap(length_, width_);
     anchor_ = {anchor_[1], flip(anchor_[0])};
     edge_rate_ = {edge_rate_[2], edge_rate_[3], -edge_rate_[1], -edge_rate_[0]};
@@ -635,7 +635,7 @@ TrackEstimate BoxTracker::Estimate() const {
     e.hull = BoxCorners(first_box_);
     e.covariance.setZero();
     e.covariance(0, 0) = e.covariance(1, 1) = options_.center_sigma * options_.center_sigma;
-    e.covariance(2, 2) = M_PI * M_PI;
+    e.covariance(2, 2) = kPi * kPi;
     e.covariance(3, 3) = 100.0;
     e.covariance(4, 4) = 1.0;
     return e;

@@ -6,9 +6,9 @@ namespace shapetrack::tracker {
 
 double WrapAngle(double angle) {
   if (!std::isfinite(angle)) return angle;
-  double a = std::fmod(angle + M_PI, 2.0 * M_PI);
-  if (a <= 0.0) a += 2.0 * M_PI;
-  return a - M_PI;
+  double a = std::fmod(angle + kPi, 2.0 * kPi);
+  if (a <= 0.0) a += 2.0 * kPi;
+  return a - kPi;
 }
 
 Eigen::Matrix2d Pose2::Rotation() const {

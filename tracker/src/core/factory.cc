@@ -11,6 +11,13 @@ namespace shapetrack::tracker {
 
 std::vector<std::string> TrackerNames() { return {"grid", "kf", "ekf", "box"}; }
 
+ShapeModel ShapeModelOf(const std::string& name) {
+  if (name == "grid") return ShapeModel::kFreeForm;
+  if (name == "box") return ShapeModel::kBox;
+  if (name == "kf" || name == "ekf") return ShapeModel::kPoint;
+  return ShapeModel::kUnknown;
+}
+
 std::unique_ptr<ObjectTracker> MakeObjectTracker(const std::string& name,
                                                  const TrackerOptions& options, uint64_t seed,
                                                  int track_id, const std::vector<SensorInfo>& sensors) {

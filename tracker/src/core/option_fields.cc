@@ -127,7 +127,7 @@ void KalmanOptions::VisitFields(OptionVisitor& v) {
 
 void BoxTrackerOptions::VisitFields(OptionVisitor& v) {
   // sensor_origins is sensor geometry, not a tunable: it is left out of the registry.
-  v.Double("fit_angle_step", fit_angle_step, R::OpenClosed(0, M_PI / 4.0),
+  v.Double("fit_angle_step", fit_angle_step, R::OpenClosed(0, kPi / 4.0),
            "rad, heading search step of the L-shape fit, at most pi/4");
   v.Double("closeness_d0", closeness_d0, R::Above(0), "m, d0 of the closeness criterion (Zhang et al. 2017)");
   v.Double("min_extent", min_extent, R::Above(0), "m, box sides are at least this long");
@@ -141,14 +141,14 @@ void BoxTrackerOptions::VisitFields(OptionVisitor& v) {
   v.Double("min_init_dt", min_init_dt, R::Above(0), "s; a second scan closer in time repeats the first init step");
   v.Double("init_baseline", init_baseline, R::AtLeast(0), "s; the second init step waits this long after the first");
   v.Double("min_init_speed", min_init_speed, R::AtLeast(0), "m/s; below, Psi0 is the box's long axis");
-  v.Double("init_axis_tolerance", init_axis_tolerance, R::Closed(0, M_PI / 4.0),
+  v.Double("init_axis_tolerance", init_axis_tolerance, R::Closed(0, kPi / 4.0),
            "rad; Psi0 snaps to the fitted box axis nearest the course only this close");
   v.Double("min_heading_extent", min_heading_extent, R::AtLeast(0),
            "m; smaller boxes (pedestrians) give no heading measurement");
   v.Double("yaw_gate", yaw_gate, R::AboveOrInf(0), "gate of the box heading measurement, innovation sigmas (inf: none)");
   v.Double("reseat_speed", reseat_speed, R::AboveOrInf(0),
            "m/s; a course this fast and far off the heading re-seats it on the nearest box axis (inf: never)");
-  v.Double("reseat_margin", reseat_margin, R::ClosedOpen(0, M_PI / 4.0), "rad beyond pi/4 for the re-seat");
+  v.Double("reseat_margin", reseat_margin, R::ClosedOpen(0, kPi / 4.0), "rad beyond pi/4 for the re-seat");
   v.Double("max_gap", max_gap, R::Above(0), "s; a longer Predict restarts the two-step initialization");
   v.Double("time_tolerance", time_tolerance, R::AtLeast(0),
            "s; a Predict this much into the past keeps the state, more throws");
@@ -346,7 +346,7 @@ std::string Shortest(double v) {
 }
 
 std::string BoundText(double v) {
-  if (std::abs(v - M_PI / 4.0) < 1e-15) return "pi/4";
+  if (std::abs(v - kPi / 4.0) < 1e-15) return "pi/4";
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.15g", v);
   return buf;

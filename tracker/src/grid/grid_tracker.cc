@@ -506,7 +506,7 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
       // axis (pivot_fraction) --, process noise on acceleration and yaw acceleration, then the
       // anchor by inverting Eq. (2).
       const Vec2 pivot = q.pivot;
-      const double phi = q.quarter * (0.5 * M_PI);  // heading = map yaw + phi
+      const double phi = q.quarter * (0.5 * kPi);  // heading = map yaw + phi
       CtrvState c = q.s;
       const Vec2 cog = CenterOfGravity(q.s.Position(), q.s.yaw, pivot);
       c.x = cog.x();
@@ -570,7 +570,7 @@ GridTrackerImpl::SweepMotion GridTrackerImpl::MeanMotion() const {
   for (std::size_t i = 0; i < particles.size(); ++i) {
     const Particle& q = particles[i];
     p += w[i] * CenterOfGravity(q.s.Position(), q.s.yaw, q.pivot);  // Eq. (2) with the pivot
-    const double heading = q.s.yaw + q.quarter * (0.5 * M_PI);
+    const double heading = q.s.yaw + q.quarter * (0.5 * kPi);
     sc += w[i] * std::cos(heading);
     ss += w[i] * std::sin(heading);
     m.speed += w[i] * q.s.speed;
@@ -1022,8 +1022,8 @@ void GridTrackerImpl::InitializeFromWindow() {
     BoxTrackerOptions fit_options;
     const LShapeFit fit = FitLShape(init_scans.back().points, fit_options);
     if (fit.valid) {
-      double axis = fit.box.length >= fit.box.width ? fit.box.yaw : fit.box.yaw + 0.5 * M_PI;
-      if (v0 > 0.0 && std::cos(axis - yaw0) < 0.0) axis += M_PI;
+      double axis = fit.box.length >= fit.box.width ? fit.box.yaw : fit.box.yaw + 0.5 * kPi;
+      if (v0 > 0.0 && std::cos(axis - yaw0) < 0.0) axis += kPi;
       yaw0 = WrapAngle(axis);
     }
   }
@@ -1222,7 +1222,7 @@ void GridTrackerImpl::ShiftProposal() {
     if (particles[i].log_weight > particles[best].log_weight) best = i;
   std::vector<HitCell> hits(prepared.size());
   const Particle& b = particles[best];
-  const double heading = b.s.yaw + b.quarter * (0.5 * M_PI);
+  const double heading = b.s.yaw + b.quarter * (0.5 * kPi);
   const Vec2 along(std::cos(heading), std::sin(heading)), across(-along.y(), along.x());
   auto ll_at = [&](const Vec2& d) {
     Particle q = b;
@@ -1412,7 +1412,7 @@ void GridTrackerImpl::DecideQuartersByCourse(const Vec2& mean) {
   double sc[4] = {0, 0, 0, 0}, ss[4] = {0, 0, 0, 0};
   int members[4] = {0, 0, 0, 0};
   for (const Particle& q : particles) {
-    const double heading = q.s.yaw + q.quarter * (0.5 * M_PI);
+    const double heading = q.s.yaw + q.quarter * (0.5 * kPi);
     sc[q.quarter & 3] += std::cos(heading);
     ss[q.quarter & 3] += std::sin(heading);
     ++members[q.quarter & 3];
@@ -1439,7 +1439,7 @@ void GridTrackerImpl::DecideQuartersByCourse(const Vec2& mean) {
       continue;
     }
     StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(i)));
-    const double heading = q.s.yaw + q.quarter * (0.5 * M_PI);
+    const double heading = q.s.yaw + q.quarter * (0.5 * kPi);
     q.s.speed = speed * std::cos(heading - course_yaw) + speed / 3.0 * rng.Gaussian();
   }
   quarters_open = false;
@@ -1593,7 +1593,7 @@ TrackEstimate GridTrackerImpl::Estimate() const {
   for (int i = 0; i < n; ++i) {
     const Particle& q = particles[i];
     const Vec2 cog = CenterOfGravity(q.s.Position(), q.s.yaw, q.offset);  // Eq. (2)
-    const double heading = WrapAngle(q.s.yaw + q.quarter * (0.5 * M_PI));
+    const double heading = WrapAngle(q.s.yaw + q.quarter * (0.5 * kPi));
     ref[i] << cog.x(), cog.y(), heading, q.s.speed, q.s.yaw_rate;
     mean += w[i] * ref[i];
     anchor += w[i] * q.s.Position();

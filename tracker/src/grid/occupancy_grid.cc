@@ -139,7 +139,7 @@ int HitKernelBank::Lookup(double ray_angle, double sigma_t) {
   // The ellipse is symmetric under a half turn: quantize the direction over [0, pi) (over
   // [0, 2 pi) with twice the bins when the kernel also holds the ray's crossed cells).
   const bool full = options_.pass_length > 0.0 && options_.pass_weight > 0.0;
-  const double period = full ? 2.0 * M_PI : M_PI;
+  const double period = full ? 2.0 * kPi : kPi;
   const int bins = full ? 2 * kDirectionBins : kDirectionBins;
   double a = std::fmod(ray_angle, period);
   if (a < 0) a += period;

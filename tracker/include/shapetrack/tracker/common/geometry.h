@@ -9,6 +9,9 @@
 
 namespace shapetrack::tracker {
 
+/// π, the project's one definition (M_PI is not standard C++).
+inline constexpr double kPi = 3.14159265358979323846;
+
 using Vec2 = Eigen::Vector2d;
 
 /// Simple polygon, vertices counter-clockwise, not closed (last != first).
