@@ -1,6 +1,6 @@
 # shapetrack::sim — scenario model + YAML loader, Box2D world, scripted motion, LD-MRS sensor,
 # truth and the `simulate` output writer. yaml-cpp and Box2D stay private to this library.
-file(GLOB SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+file(GLOB SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/src/sensors/*.cc)
 add_library(shapetrack_sim STATIC ${SIM_SOURCES})
 add_library(shapetrack::sim ALIAS shapetrack_sim)
 target_include_directories(shapetrack_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,4 +1,4 @@
-// Box2D world + LD-MRS ray-cast sensor model + exact truth.
+// Box2D world + ray casts for the sensor models (sensor_model.h) + exact truth.
 #include "shapetrack/sim/simulation.h"
 
 #include <box2d/box2d.h>
@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "shapetrack/sim/polygon.h"
+#include "shapetrack/sim/sensor_model.h"
 #include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::sim {
@@ -18,7 +19,6 @@ using tracker::Pose2;
 using tracker::Vec2;
 
 namespace {
-constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 
 struct FixtureInfo {
   int body = -1;  // index into bodies; -1 = ego
@@ -47,12 +47,6 @@ class CollectHits : public b2RayCastCallback {
   std::vector<Hit>* hits_;
 };
 
-struct Beam {
-  double azimuth;          // nominal, sensor frame
-  double time_offset;      // s after the scan start
-  std::vector<int> layers; // layers whose FOV contains the azimuth
-};
-
 }  // namespace
 
 struct Simulation::Impl {
@@ -67,8 +61,8 @@ struct Simulation::Impl {
   std::vector<ObjectInfo> infos;
   std::vector<Trajectory> trajs;
   std::vector<Vec2> centroids;
-  std::vector<std::vector<Beam>> beams;  // per sensor
-  std::vector<tracker::Rng> sensor_rng;
+  std::vector<std::unique_ptr<SensorModel>> sensors;  // one per spec.sensors
+  std::vector<tracker::SensorInfo> sensor_info;       // sensors[i]->Info(), id = i
   tracker::Rng ego_rng;
 
   b2World world{b2Vec2(0.0f, 0.0f)};
@@ -133,32 +127,6 @@ struct Simulation::Impl {
     return body;
   }
 
-  void BuildBeams() {
-    for (const SensorSpec& s : spec.sensors) {
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (const LayerSpec& l : s.layers) {
-        lo = std::min(lo, l.min_azimuth);
-        hi = std::max(hi, l.max_azimuth);
-      }
-      std::vector<Beam> list;
-      // The mirror turns at 2*pi*f from the largest azimuth to the smallest.
-      for (long k = 0;; ++k) {
-        const double az = hi - static_cast<double>(k) * s.angular_step;
-        if (az < lo - 1e-9) break;
-        Beam b;
-        b.azimuth = az;
-        b.time_offset = (hi - az) / (kTwoPi * s.frequency);
-        for (std::size_t i = 0; i < s.layers.size(); ++i) {
-          if (az >= s.layers[i].min_azimuth - 1e-9 && az <= s.layers[i].max_azimuth + 1e-9) {
-            b.layers.push_back(static_cast<int>(i));
-          }
-        }
-        if (!b.layers.empty()) list.push_back(std::move(b));
-      }
-      beams.push_back(std::move(list));
-    }
-  }
-
   bool Present(const ObjectInfo& info, double t) const { return t >= info.appear && t < info.disappear; }
 
   TruthState Truth(int index, double t) const {  // index -1 = ego
@@ -199,7 +167,7 @@ struct Simulation::Impl {
   long long StepIndex(double t) const { return std::llround(t / spec.physics_dt); }
 
   Pose2 WorldTSensor(std::size_t s, double t) const {
-    return ego_traj.At(t).pose * spec.sensors[s].mount;
+    return ego_traj.At(t).pose * sensor_info[s].vehicle_T_sensor;
   }
 
   // Ray cast from `origin` along `angle` over `length`; fills `hits` sorted by distance.
@@ -216,35 +184,27 @@ struct Simulation::Impl {
     });
   }
 
-  double DropoutProbability(const SensorSpec& s, double incidence) const {
-    if (incidence <= s.incidence_onset) return s.dropout_rate;
-    if (incidence >= s.incidence_max) return 1.0;
-    const double u = (incidence - s.incidence_onset) / (s.incidence_max - s.incidence_onset);
-    return s.dropout_rate + (1.0 - s.dropout_rate) * u * u;
-  }
-
   void SweepSensor(std::size_t si, double start, SimFrame* out, std::vector<int>* counts) {
-    const SensorSpec& s = spec.sensors[si];
-    tracker::Rng& rng = sensor_rng[si];
-    std::normal_distribution<double> gauss(0.0, 1.0);
-    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    SensorModel& model = *sensors[si];
+    const tracker::SensorInfo& s = sensor_info[si];
+    const std::vector<SweepBeam>& beams = model.Beams();
     tracker::Scan& scan = out->scans[si];
     std::vector<PointTruth>& truth = out->point_truth[si];
     const double cast_length = s.max_range;
     // Per layer: slope and cosine of the beam's total elevation (pitch + layer elevation).
-    std::vector<double> slope_of(s.layers.size()), cos_of(s.layers.size());
-    for (std::size_t l = 0; l < s.layers.size(); ++l) {
-      slope_of[l] = std::tan(s.pitch + s.layers[l].elevation);
-      cos_of[l] = std::cos(s.pitch + s.layers[l].elevation);
+    std::vector<double> slope_of(s.layer_elevation.size()), cos_of(s.layer_elevation.size());
+    for (std::size_t l = 0; l < s.layer_elevation.size(); ++l) {
+      slope_of[l] = std::tan(s.pitch + s.layer_elevation[l]);
+      cos_of[l] = std::cos(s.pitch + s.layer_elevation[l]);
     }
     scan.points.reserve(reserve_hint);
     truth.reserve(reserve_hint);
-    for (const Beam& beam : beams[si]) {
+    model.BeginSweep();
+    for (const SweepBeam& beam : beams) {
       const double t = start + beam.time_offset;
       PoseWorld(StepIndex(t));
       const Pose2 w_T_s = WorldTSensor(si, t);
-      const double jitter = s.azimuth_jitter > 0.0 ? s.azimuth_jitter * gauss(rng) : 0.0;
-      const double angle = w_T_s.yaw + beam.azimuth + jitter;
+      const double angle = w_T_s.yaw + beam.azimuth + model.AzimuthNoise();
       const Vec2 origin = w_T_s.Translation();
       const Vec2 dir(std::cos(angle), std::sin(angle));
       Cast(origin, angle, cast_length);
@@ -256,7 +216,7 @@ struct Simulation::Impl {
         const Hit* hit = nullptr;
         for (const Hit& h : hits) {
           const double d = static_cast<double>(h.fraction) * cast_length;
-          const double z = s.z + d * slope;
+          const double z = s.mount_height + d * slope;
           const FixtureInfo& f = fixtures[static_cast<std::size_t>(h.fixture)];
           if (z >= f.z_min && z <= f.z_max) {
             d_hit = d;
@@ -264,95 +224,77 @@ struct Simulation::Impl {
             break;
           }
         }
-        const double d_ground = slope < 0.0 ? s.z / -slope : std::numeric_limits<double>::infinity();
-        std::string label;
+        const double d_ground = slope < 0.0 ? s.mount_height / -slope : std::numeric_limits<double>::infinity();
+        Echo echo;
         double d = 0.0;
         if (d_ground < d_hit) {
-          if (!s.ground) continue;  // the flat ground still stops the beam
-          d = d_ground;
-          if (d / cos_e > s.max_range || d / cos_e < s.min_range) continue;
-          if (uni(rng) < s.ground_dropout_rate) continue;
-          label = "ground";
+          d = d_ground;  // the flat ground stops the beam, whether the sensor reports it or not
+          echo.ground = true;
         } else if (hit) {
           d = d_hit;
-          if (d / cos_e > s.max_range || d / cos_e < s.min_range) continue;
-          const double cos_inc = std::min(1.0, std::abs(hit->normal.dot(dir)));
-          if (uni(rng) < DropoutProbability(s, std::acos(cos_inc))) continue;
-          const int body = fixtures[static_cast<std::size_t>(hit->fixture)].body;
-          label = infos[static_cast<std::size_t>(body)].id;
-          ++(*counts)[static_cast<std::size_t>(body)];
+          echo.incidence = std::acos(std::min(1.0, std::abs(hit->normal.dot(dir))));
         } else {
           continue;  // nothing within range
         }
-        const double r_true = d / cos_e;
-        double r = r_true + (s.range_sigma > 0.0 ? s.range_sigma * gauss(rng) : 0.0);
-        if (s.range_resolution > 0.0) r = std::round(r / s.range_resolution) * s.range_resolution;
-        r = std::max(0.0, r);
+        echo.slant_range = d / cos_e;
+        const std::optional<double> r = model.Measure(echo);
+        if (!r) continue;
+        std::string label = "ground";
+        if (!echo.ground) {
+          const int body = fixtures[static_cast<std::size_t>(hit->fixture)].body;
+          label = infos[static_cast<std::size_t>(body)].id;
+          ++(*counts)[static_cast<std::size_t>(body)];
+        }
         tracker::ScanPoint p;
         p.time = t;
         p.sensor = static_cast<int>(si);
         p.layer = layer;
         p.azimuth = beam.azimuth;
-        p.range = r;
-        const double dh = r * cos_e;
-        p.p_vehicle = s.mount * Vec2(dh * std::cos(beam.azimuth), dh * std::sin(beam.azimuth));
+        p.range = *r;
+        const double dh = *r * cos_e;
+        p.p_vehicle = s.vehicle_T_sensor * Vec2(dh * std::cos(beam.azimuth), dh * std::sin(beam.azimuth));
         scan.points.push_back(p);
         truth.push_back(PointTruth{label, origin + d * dir});
       }
     }
-    // Clutter: Poisson count, uniform over the beams, the beam's layers and range.
-    if (s.clutter_rate > 0.0 && !beams[si].empty()) {
-      std::poisson_distribution<int> count(s.clutter_rate);
-      const int n = count(rng);
-      std::uniform_int_distribution<std::size_t> pick_beam(0, beams[si].size() - 1);
-      for (int k = 0; k < n; ++k) {
-        const Beam& beam = beams[si][pick_beam(rng)];
-        std::uniform_int_distribution<std::size_t> pick_layer(0, beam.layers.size() - 1);
-        const int layer = beam.layers[pick_layer(rng)];
-        const double r = s.min_range + uni(rng) * (std::max(s.min_range, s.clutter_max_range) - s.min_range);
-        const double e = s.pitch + s.layers[static_cast<std::size_t>(layer)].elevation;
-        const double t = start + beam.time_offset;
-        tracker::ScanPoint p;
-        p.time = t;
-        p.sensor = static_cast<int>(si);
-        p.layer = layer;
-        p.azimuth = beam.azimuth;
-        p.range = r;
-        const Vec2 p_sensor = r * std::cos(e) * Vec2(std::cos(beam.azimuth), std::sin(beam.azimuth));
-        p.p_vehicle = s.mount * p_sensor;
-        scan.points.push_back(p);
-        truth.push_back(PointTruth{"clutter", WorldTSensor(si, t) * p_sensor});
-      }
-      // Keep the points in sweep order (time, then layer).
-      std::vector<std::size_t> order(scan.points.size());
-      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        const auto& pa = scan.points[a];
-        const auto& pb = scan.points[b];
-        return pa.time != pb.time ? pa.time < pb.time : pa.layer < pb.layer;
-      });
-      std::vector<tracker::ScanPoint> pts;
-      std::vector<PointTruth> tr;
-      for (std::size_t i : order) {
-        pts.push_back(scan.points[i]);
-        tr.push_back(truth[i]);
-      }
-      scan.points = std::move(pts);
-      truth = std::move(tr);
+    const std::vector<ClutterReturn> clutter = model.Clutter();
+    if (clutter.empty()) return;
+    for (const ClutterReturn& c : clutter) {
+      const SweepBeam& beam = beams[c.beam];
+      const double e = s.pitch + s.layer_elevation[static_cast<std::size_t>(c.layer)];
+      const double t = start + beam.time_offset;
+      tracker::ScanPoint p;
+      p.time = t;
+      p.sensor = static_cast<int>(si);
+      p.layer = c.layer;
+      p.azimuth = beam.azimuth;
+      p.range = c.range;
+      const Vec2 p_sensor = c.range * std::cos(e) * Vec2(std::cos(beam.azimuth), std::sin(beam.azimuth));
+      p.p_vehicle = s.vehicle_T_sensor * p_sensor;
+      scan.points.push_back(p);
+      truth.push_back(PointTruth{"clutter", WorldTSensor(si, t) * p_sensor});
     }
-  }
-
-  bool InFov(const SensorSpec& s, double az, double range) const {
-    if (range < s.min_range || range > s.max_range) return false;
-    for (const LayerSpec& l : s.layers) {
-      if (az >= l.min_azimuth && az <= l.max_azimuth) return true;
+    // Keep the points in sweep order (time, then layer).
+    std::vector<std::size_t> order(scan.points.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      const auto& pa = scan.points[a];
+      const auto& pb = scan.points[b];
+      return pa.time != pb.time ? pa.time < pb.time : pa.layer < pb.layer;
+    });
+    std::vector<tracker::ScanPoint> pts;
+    std::vector<PointTruth> tr;
+    for (std::size_t i : order) {
+      pts.push_back(scan.points[i]);
+      tr.push_back(truth[i]);
     }
-    return false;
+    scan.points = std::move(pts);
+    truth = std::move(tr);
   }
 
   // FOV and line-of-sight statistics at the middle of the sweep (2-D, heights ignored).
   ObjectScanStats Stats(std::size_t si, std::size_t oi, double t) {
-    const SensorSpec& s = spec.sensors[si];
+    const SensorModel& model = *sensors[si];
     ObjectScanStats st;
     st.object = infos[oi].id;
     st.sensor = static_cast<int>(si);
@@ -373,7 +315,7 @@ struct Simulation::Impl {
         total += len / n;
         const Vec2 q_s = s_T_w * q;
         const double range = q_s.norm();
-        if (!InFov(s, std::atan2(q_s.y(), q_s.x()), range)) continue;
+        if (!model.InFov(std::atan2(q_s.y(), q_s.x()), range)) continue;
         st.in_fov = true;
         const double angle = std::atan2(q.y() - w_T_s.y, q.x() - w_T_s.x);
         Cast(w_T_s.Translation(), angle, range + 0.05);
@@ -395,11 +337,13 @@ Simulation::Simulation(const ScenarioSpec& spec, uint64_t seed) : impl_(std::mak
   Impl& m = *impl_;
   if (spec.sensors.empty()) throw std::invalid_argument("a simulation needs at least one sensor");
   if (!(spec.physics_dt > 0.0) || !(spec.duration > 0.0)) throw std::invalid_argument("duration and physics_dt must be > 0");
-  for (const SensorSpec& s : spec.sensors) {
-    if (s.frequency != spec.sensors[0].frequency) throw std::invalid_argument("all sensors must share one frequency");
-    if (!(s.angular_step > 0.0) || s.layers.empty()) throw std::invalid_argument("sensor needs layers and a step > 0");
+  for (std::size_t i = 0; i < spec.sensors.size(); ++i) {
+    m.sensors.push_back(MakeSensorModel(spec.sensors[i], tracker::DeriveSeed(seed, "sensor", i)));
+    m.sensor_info.push_back(m.sensors.back()->Info());
+    m.sensor_info.back().id = static_cast<int>(i);
+    if (m.sensors[i]->ScanPeriod() != m.sensors[0]->ScanPeriod()) throw std::invalid_argument("all sensors must share one frequency");
   }
-  m.scan_period = 1.0 / spec.sensors[0].frequency;
+  m.scan_period = m.sensors[0]->ScanPeriod();
   m.num_frames = static_cast<int>(std::floor(spec.duration / m.scan_period + 1e-9));
   m.ego_info = Impl::MakeInfo(spec.ego);
   m.ego_info.id = "ego";
@@ -417,8 +361,6 @@ Simulation::Simulation(const ScenarioSpec& spec, uint64_t seed) : impl_(std::mak
     }
     m.bodies.push_back(body);
   }
-  m.BuildBeams();
-  for (std::size_t i = 0; i < spec.sensors.size(); ++i) m.sensor_rng.emplace_back(tracker::DeriveSeed(seed, "sensor", i));
   m.ego_rng.seed(tracker::DeriveSeed(seed, "ego"));
 }
 
@@ -431,40 +373,15 @@ double Simulation::ScanPeriod() const { return impl_->scan_period; }
 double Simulation::PhysicsDt() const { return impl_->spec.physics_dt; }
 long Simulation::BeamsPerScan() const {
   long n = 0;
-  for (const auto& list : impl_->beams) {
-    for (const auto& b : list) n += static_cast<long>(b.layers.size());
+  for (const auto& model : impl_->sensors) {
+    for (const SweepBeam& b : model->Beams()) n += static_cast<long>(b.layers.size());
   }
   return n;
 }
 
 bool Simulation::Done() const { return impl_->frame >= impl_->num_frames; }
 
-std::vector<tracker::SensorInfo> Simulation::Sensors() const {
-  std::vector<tracker::SensorInfo> out;
-  for (std::size_t i = 0; i < impl_->spec.sensors.size(); ++i) {
-    const SensorSpec& s = impl_->spec.sensors[i];
-    tracker::SensorInfo info;
-    info.id = static_cast<int>(i);
-    info.vehicle_T_sensor = s.mount;
-    info.min_azimuth = std::numeric_limits<double>::infinity();
-    info.max_azimuth = -std::numeric_limits<double>::infinity();
-    for (const LayerSpec& l : s.layers) {
-      info.min_azimuth = std::min(info.min_azimuth, l.min_azimuth);
-      info.max_azimuth = std::max(info.max_azimuth, l.max_azimuth);
-    }
-    info.max_range = s.max_range;
-    info.range_sigma = std::hypot(s.range_sigma, s.range_resolution / std::sqrt(12.0));
-    info.azimuth_sigma = s.azimuth_jitter;
-    // Vertical geometry, so the pipeline's ground removal matches this mount (layer l of a
-    // ScanPoint indexes s.layers).
-    info.mount_height = s.z;
-    info.pitch = s.pitch;
-    info.layer_elevation.clear();
-    for (const LayerSpec& l : s.layers) info.layer_elevation.push_back(l.elevation);
-    out.push_back(info);
-  }
-  return out;
-}
+std::vector<tracker::SensorInfo> Simulation::Sensors() const { return impl_->sensor_info; }
 
 TruthState Simulation::TruthAt(const std::string& object, double t) const {
   if (object == "ego") return impl_->Truth(-1, t);
@@ -501,7 +418,8 @@ void Simulation::StepInto(SimFrame* frame) {
     f.scans[si].end_time = f.end_time;
     std::vector<int> counts(m.infos.size(), 0);
     m.SweepSensor(si, f.start_time, &f, &counts);
-    const double t_mid = f.start_time + (m.beams[si].empty() ? 0.0 : 0.5 * m.beams[si].back().time_offset);
+    const std::vector<SweepBeam>& beams = m.sensors[si]->Beams();
+    const double t_mid = f.start_time + (beams.empty() ? 0.0 : 0.5 * beams.back().time_offset);
     for (std::size_t oi = 0; oi < m.infos.size(); ++oi) {
       if (!m.Present(m.infos[oi], t_mid)) continue;
       ObjectScanStats st = m.Stats(si, oi, t_mid);

@@ -88,6 +88,9 @@ struct LayerSpec {
 
 /// An LD-MRS scanner (defaults: LD-MRS400001). Layers are ordered lowest (0) to topmost.
 struct SensorSpec {
+  /// Sensor model (sensor_model.h registry). Not a YAML key: a scenario's sensors are LD-MRS;
+  /// a program may pick another registered model, which reads what it needs from this spec.
+  std::string model = "ldmrs";
   tracker::Pose2 mount;        ///< vehicle_T_sensor (x, y, yaw)
   double z = 0.5;              ///< m, mount height
   double pitch = 0.0;          ///< rad, positive = nose up

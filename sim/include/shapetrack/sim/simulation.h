@@ -1,5 +1,6 @@
 // The simulated world: kinematic bodies on scripted exact trajectories, ray-cast by LD-MRS
-// sensor models, with exact truth kept apart from the measurements.
+// sensor models (sensor_model.h: one per sensor, LD-MRS by default), with exact truth kept
+// apart from the measurements.
 //
 // Step() advances one scan period of all sensors (they share one frequency). Within a sweep the
 // mirror turns at 2*pi*frequency rad/s from each sensor's largest azimuth to its smallest, so
