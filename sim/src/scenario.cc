@@ -1159,8 +1159,7 @@ ScenarioSpec ApplyPerturbations(const ScenarioSpec& spec, uint64_t seed) {
   tracker::Rng rng(tracker::DeriveSeed(seed, "perturbations"));
   auto draw = [&](const std::optional<Range>& r, double none) {
     if (!r) return none;
-    std::uniform_real_distribution<double> u(r->lo, r->hi);
-    return r->hi > r->lo ? u(rng) : r->lo;
+    return r->hi > r->lo ? rng.Uniform(r->lo, r->hi) : r->lo;
   };
   auto scale_motion = [](MotionSpec& m, double k) {
     m.start_speed *= k;

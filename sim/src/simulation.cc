@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <stdexcept>
 
 #include "shapetrack/sim/polygon.h"
@@ -63,7 +62,7 @@ struct Simulation::Impl {
   std::vector<Vec2> centroids;
   std::vector<std::unique_ptr<SensorModel>> sensors;  // one per spec.sensors
   std::vector<tracker::SensorInfo> sensor_info;       // sensors[i]->Info(), id = i
-  tracker::Rng ego_rng;
+  tracker::Rng ego_rng{0};
 
   b2World world{b2Vec2(0.0f, 0.0f)};
   std::vector<b2Body*> bodies;  // parallel to infos
@@ -361,7 +360,7 @@ Simulation::Simulation(const ScenarioSpec& spec, uint64_t seed) : impl_(std::mak
     }
     m.bodies.push_back(body);
   }
-  m.ego_rng.seed(tracker::DeriveSeed(seed, "ego"));
+  m.ego_rng = tracker::Rng(tracker::DeriveSeed(seed, "ego"));
 }
 
 Simulation::~Simulation() = default;
@@ -447,12 +446,11 @@ void Simulation::StepInto(SimFrame* frame) {
   const double speed = k1 > k0 ? speed_sum / steps : m.ego_traj.At(f.start_time).speed;
   const double yaw0 = m.ego_traj.At(f.start_time).pose.yaw, yaw1 = m.ego_traj.At(f.end_time).pose.yaw;
   const double yaw_rate = tracker::WrapAngle(yaw1 - yaw0) / m.scan_period;
-  std::normal_distribution<double> gauss(0.0, 1.0);
   const EgoNoiseSpec& n = m.spec.ego_noise;
   f.ego.start_time = f.start_time;
   f.ego.end_time = f.end_time;
-  f.ego.speed = speed + n.speed_bias + n.speed_sigma * gauss(m.ego_rng);
-  f.ego.yaw_rate = yaw_rate + n.yaw_rate_bias + n.yaw_rate_sigma * gauss(m.ego_rng);
+  f.ego.speed = speed + n.speed_bias + n.speed_sigma * m.ego_rng.Gaussian();
+  f.ego.yaw_rate = yaw_rate + n.yaw_rate_bias + n.yaw_rate_sigma * m.ego_rng.Gaussian();
   ++m.frame;
 }
 

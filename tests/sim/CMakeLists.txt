@@ -29,3 +29,22 @@ if(TARGET shapetrack)
   ]=] sh $<TARGET_FILE:shapetrack>)
   set_tests_properties(sim_cli_validate_shipped sim_cli_bad_input PROPERTIES LABELS unit)
 endif()
+
+# Golden hash: a seed gives the same scans with any standard library (every draw is the
+# project's own, tracker/common/random.h), so the bytes of one short run are pinned here. A
+# change of the hash means the simulation's numbers changed; if that is intended, re-record with
+#   build/bin/shapetrack simulate tests/sim/data/golden.yaml --out /tmp/g --seed 13 --perturb
+#   sha256sum /tmp/g/scans.csv /tmp/g/ego.csv
+# paste the two hashes below and say why in the commit (the Monte-Carlo figures of
+# docs/accuracy.md are then to be rechecked, as for the portable-randomness change).
+if(TARGET shapetrack)
+  add_test(NAME sim_golden_scans_hash COMMAND sh -c [=[
+    d=$(mktemp -d) && trap 'rm -rf "$d"' EXIT
+    "$1" simulate "$2/tests/sim/data/golden.yaml" --out "$d/run" --seed 13 --perturb >/dev/null || exit 1
+    cd "$d/run" && sha256sum -c <<SUMS
+63dd739fdca81ea9c6cb821691284561cb1ab874abdef312c3ffb70ba9d18c65  scans.csv
+aabb9935a722b41c7e8d2eeba42218f23020432670fc0c3f28e495d2f42d2248  ego.csv
+SUMS
+  ]=] sh $<TARGET_FILE:shapetrack> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sim_golden_scans_hash PROPERTIES LABELS unit)
+endif()

@@ -4,6 +4,7 @@
 // mean-point Kalman filter's reference point drifts over the object.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <random>
@@ -406,6 +407,7 @@ TEST(GridTracker, AggregatedUpdateMatchesPerHitPasses) {
   st::GridTracker aggregated(o, 5, 0), per_hit(o, 5, 0);
   std::mt19937_64 rng(3);
   const double period = 0.08;
+  bool paths_differed = false;
   for (int k = 0; k < 10; ++k) {
     const double t0 = k * period;
     const auto points = scene.Sweep(t0, rng);
@@ -422,6 +424,7 @@ TEST(GridTracker, AggregatedUpdateMatchesPerHitPasses) {
     per_hit.Predict(t, scene.Ego(t - period, t));
     aggregated.Update(points);
     per_hit.Update(with_stray);
+    if (aggregated.Estimate().covariance != per_hit.Estimate().covariance) paths_differed = true;
   }
   const st::TrackEstimate a = aggregated.Estimate(), b = per_hit.Estimate();
   ASSERT_TRUE(a.initialized && b.initialized);
@@ -433,8 +436,9 @@ TEST(GridTracker, AggregatedUpdateMatchesPerHitPasses) {
   ASSERT_FALSE(a.grid.probability.empty());
   for (std::size_t i = 0; i < a.grid.probability.size(); ++i)
     ASSERT_NEAR(a.grid.probability[i], b.grid.probability[i], 1e-6) << "cell " << i;
-  // Not trivially equal: the two runs did take different code paths (float sums differ).
-  EXPECT_NE(a.covariance, b.covariance);
+  // Not trivially equal: the two runs did take different code paths (float sums differ in some
+  // step; a resampling can make the particles of both runs equal copies again afterwards).
+  EXPECT_TRUE(paths_differed);
 }
 
 namespace {
@@ -443,11 +447,11 @@ namespace {
 // wide, points every 2 cm) and the first 0.5 m of its left side, at 20 m/s, braking at 6 m/s^2
 // from t = 1 s (the cut-in of docs/accuracy.md). Returns the speed error at t = 2 s and the
 // anchor's drift on the car (range of anchor.x - rear x over the braking).
-std::pair<double, double> BrakingCar(const st::GridTrackerOptions& o) {
+std::pair<double, double> BrakingCar(const st::GridTrackerOptions& o, uint64_t seed = 4) {
   st::SensorInfo s;
   s.min_azimuth = -1.5;
   s.max_azimuth = 1.5;
-  st::GridTracker t(o, 4, 0, {s});
+  st::GridTracker t(o, seed, 0, {s});
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 0.03);
   auto rear_x = [](double tt) {
@@ -492,15 +496,27 @@ std::pair<double, double> BrakingCar(const st::GridTrackerOptions& o) {
 // The scan-matched proposal (shift_fraction): without it the particles cannot follow a sudden
 // 6 m/s^2 braking seen from behind (the likelihood points back, no particle is there).
 TEST(GridTracker, ScanMatchedProposalFollowsAHardBrakingCar) {
+  // Over 8 tracker seeds (one seed was a single draw of the particle streams): the median
+  // anchor drift over the braking, with the proposal and without.
   st::GridTrackerOptions on;
   st::GridTrackerOptions off = on;
   off.shift_fraction = 0.0;
-  const auto [e_on, d_on] = BrakingCar(on);
-  const auto [e_off, d_off] = BrakingCar(off);
-  std::printf("after 1 s of braking: speed error proposal on %.2f m/s, off %.2f m/s; anchor drift on %.2f m, "
-              "off %.2f m\n", e_on, e_off, d_on, d_off);
-  // Measured: speed error 1.44 / 2.01 m/s, anchor drift 0.21 / 0.65 m.
-  EXPECT_LT(d_on, 0.4);
-  EXPECT_GT(d_off, 2.0 * d_on);
-  EXPECT_LT(e_on, e_off);
+  std::vector<double> d_on, d_off;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    const auto [e1, d1] = BrakingCar(on, seed);
+    const auto [e0, d0] = BrakingCar(off, seed);
+    std::printf("seed %d after 1 s of braking: speed error proposal on %.2f m/s, off %.2f m/s; anchor drift "
+                "on %.2f m, off %.2f m\n", static_cast<int>(seed), e1, e0, d1, d0);
+    d_on.push_back(d1);
+    d_off.push_back(d0);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  // Measured (portable streams): median drift 0.22 m on, 0.73 m off. The speed error at 2 s is
+  // not asserted: per seed it is 0.9-3.2 m/s with the proposal but 13 m/s on 2 of the 8 seeds,
+  // 0.9-2.7 m/s without (the single seed this test used before happened to favour the proposal).
+  EXPECT_LT(median(d_on), 0.4);
+  EXPECT_GT(median(d_off), 2.0 * median(d_on));
 }

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <stdexcept>
 
 #include "shapetrack/sim/sensor_model.h"
@@ -54,16 +53,14 @@ class Ldmrs : public SensorModel {
     return false;
   }
 
-  void BeginSweep() override { gauss_.reset(); }
-
-  double AzimuthNoise() override { return s_.azimuth_jitter > 0.0 ? s_.azimuth_jitter * gauss_(rng_) : 0.0; }
+  double AzimuthNoise() override { return s_.azimuth_jitter > 0.0 ? s_.azimuth_jitter * rng_.Gaussian() : 0.0; }
 
   std::optional<double> Measure(const Echo& e) override {
     if (e.ground && !s_.ground) return std::nullopt;
     if (e.slant_range > s_.max_range || e.slant_range < s_.min_range) return std::nullopt;
     const double p_drop = e.ground ? s_.ground_dropout_rate : DropoutProbability(e.incidence);
-    if (uni_(rng_) < p_drop) return std::nullopt;
-    double r = e.slant_range + (s_.range_sigma > 0.0 ? s_.range_sigma * gauss_(rng_) : 0.0);
+    if (rng_.Uniform() < p_drop) return std::nullopt;
+    double r = e.slant_range + (s_.range_sigma > 0.0 ? s_.range_sigma * rng_.Gaussian() : 0.0);
     if (s_.range_resolution > 0.0) r = std::round(r / s_.range_resolution) * s_.range_resolution;
     return std::max(0.0, r);
   }
@@ -72,16 +69,13 @@ class Ldmrs : public SensorModel {
   std::vector<ClutterReturn> Clutter() override {
     std::vector<ClutterReturn> out;
     if (!(s_.clutter_rate > 0.0) || beams_.empty()) return out;
-    std::poisson_distribution<int> count(s_.clutter_rate);
-    const int n = count(rng_);
-    std::uniform_int_distribution<std::size_t> pick_beam(0, beams_.size() - 1);
+    const int n = rng_.Poisson(s_.clutter_rate);
     for (int k = 0; k < n; ++k) {
       ClutterReturn c;
-      c.beam = pick_beam(rng_);
+      c.beam = static_cast<std::size_t>(rng_.Below(beams_.size()));
       const SweepBeam& beam = beams_[c.beam];
-      std::uniform_int_distribution<std::size_t> pick_layer(0, beam.layers.size() - 1);
-      c.layer = beam.layers[pick_layer(rng_)];
-      c.range = s_.min_range + uni_(rng_) * (std::max(s_.min_range, s_.clutter_max_range) - s_.min_range);
+      c.layer = beam.layers[static_cast<std::size_t>(rng_.Below(beam.layers.size()))];
+      c.range = s_.min_range + rng_.Uniform() * (std::max(s_.min_range, s_.clutter_max_range) - s_.min_range);
       out.push_back(c);
     }
     return out;
@@ -119,9 +113,7 @@ class Ldmrs : public SensorModel {
   }
 
   SensorSpec s_;
-  tracker::Rng rng_;
-  std::normal_distribution<double> gauss_{0.0, 1.0};
-  std::uniform_real_distribution<double> uni_{0.0, 1.0};
+  tracker::Rng rng_;  // the portable stream (common/random.h)
   std::vector<SweepBeam> beams_;
 };
 

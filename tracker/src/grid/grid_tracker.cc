@@ -28,9 +28,6 @@ void Check(std::ostringstream& errors, bool ok, const std::string& field, const 
 bool Finite(double v) { return std::isfinite(v); }
 bool InOpen(double v, double lo, double hi) { return Finite(v) && v > lo && v < hi; }
 
-constexpr uint64_t kPredictSalt = 0x70726564696374ULL;   // "predict"
-constexpr uint64_t kInitSalt = 0x696e6974ULL;            // "init"
-constexpr uint64_t kResampleSalt = 0x726573616d706c65ULL;  // "resample"
 }  // namespace
 
 std::string GridTrackerOptions::Validate() const {
@@ -490,7 +487,7 @@ void GridTrackerImpl::Predict(double t, const EgoMotion& ego) {
   if (stage >= 2) {
     const double adt = dt;
     const double h = 0.5 * adt * adt;
-    const uint64_t s0 = seed ^ kPredictSalt;
+    const uint64_t s0 = DeriveSeed(seed, "grid-predict");
     ForParticles(static_cast<int>(particles.size()), [&](int i) {
       Particle& q = particles[i];
       StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(i)));
@@ -956,7 +953,7 @@ void GridTrackerImpl::Initialize(const Vec2& mean, const std::vector<ScanPoint>&
   particles.assign(n, Particle());
   for (Particle& q : particles) q.map = LogOddsGrid(opt.share_maps);
   offset_hist.assign(static_cast<std::size_t>(n) * opt.offset_window, Vec2::Zero());
-  const uint64_t s0 = seed ^ kInitSalt;
+  const uint64_t s0 = DeriveSeed(seed, "grid-init-two-step");
   for (int i = 0; i < n; ++i) {
     StreamRng rng(StreamSeed(s0, step, static_cast<uint64_t>(i)));
     Particle& q = particles[i];
@@ -1464,7 +1461,7 @@ void GridTrackerImpl::ResampleIfNeeded(const std::vector<double>& w) {
     for (int i = 0; i < n; ++i) particles[i].log_weight = std::log(w[i]);  // carried over
     return;
   }
-  StreamRng rng(StreamSeed(seed ^ kResampleSalt, step, 0));
+  StreamRng rng(StreamSeed(DeriveSeed(seed, "grid-resample"), step, 0));
   std::vector<int> ancestors;
   std::vector<double> child_log_w(n, -std::log(static_cast<double>(n)));
   if (!quarters_open) {

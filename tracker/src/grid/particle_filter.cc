@@ -8,22 +8,6 @@
 
 namespace shapetrack::tracker {
 
-uint64_t StreamRng::Next() {
-  state_ += 0x9e3779b97f4a7c15ULL;
-  uint64_t z = state_;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-double StreamRng::Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
-
-double StreamRng::Gaussian() {
-  const double u1 = 1.0 - Uniform();  // (0, 1]
-  const double u2 = Uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
-
 uint64_t StreamSeed(uint64_t seed, uint64_t step, uint64_t index) {
   return MixSeed(MixSeed(seed ^ 0x5851f42d4c957f2dULL) + MixSeed(step) * 0x2545f4914f6cdd1dULL +
                  index);

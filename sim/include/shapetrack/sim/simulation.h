@@ -1,4 +1,4 @@
-// The simulated world: kinematic bodies on scripted exact trajectories, ray-cast by LD-MRS
+// The simulated world: kinematic bodies on scripted exact trajectories, ray-cast by the
 // sensor models (sensor_model.h: one per sensor, LD-MRS by default), with exact truth kept
 // apart from the measurements.
 //

@@ -5,22 +5,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "shapetrack/tracker/common/random.h"  // StreamRng
+
 namespace shapetrack::tracker {
-
-/// Small counter-based stream (splitmix64): cheap to create per particle and per step, so the
-/// draws of particle i never depend on how the particles are split over threads.
-class StreamRng {
- public:
-  explicit StreamRng(uint64_t seed) : state_(seed) {}
-  uint64_t Next();
-  /// Uniform in [0, 1), 53 bits.
-  double Uniform();
-  /// Standard normal (Box-Muller, both uniforms from this stream; no cached second value).
-  double Gaussian();
-
- private:
-  uint64_t state_;
-};
 
 /// Seed of stream (step, index) under `seed`.
 uint64_t StreamSeed(uint64_t seed, uint64_t step, uint64_t index);
