@@ -21,6 +21,9 @@
 
 namespace shapetrack::render {
 
+const char* const kDefaultFontPath = SHAPETRACK_FONT_REGULAR;
+const char* const kDefaultBoldFontPath = SHAPETRACK_FONT_BOLD;
+
 void CanvasOptions::Validate() const {
   if (width < 1 || width > 8192) throw std::invalid_argument("CanvasOptions.width must be in [1, 8192]");
   if (height < 1 || height > 8192) throw std::invalid_argument("CanvasOptions.height must be in [1, 8192]");

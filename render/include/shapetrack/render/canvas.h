@@ -34,6 +34,10 @@ struct Color {
   Color WithAlpha(float alpha) const { return Color{r, g, b, alpha}; }
 };
 
+/// DejaVu Sans and Sans Bold as CMake found them at configure time (render/CMakeLists.txt).
+extern const char* const kDefaultFontPath;
+extern const char* const kDefaultBoldFontPath;
+
 struct CanvasOptions {
   int width = 1280;
   int height = 720;
@@ -42,8 +46,8 @@ struct CanvasOptions {
   /// llvmpipe costs about half the CPU of 4x MSAA at the same look for 2-D drawing.
   int samples = 1;
   /// TrueType font for text (regular weight); a bold face is looked up next to it.
-  std::string font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
-  std::string bold_font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf";
+  std::string font_path = kDefaultFontPath;
+  std::string bold_font_path = kDefaultBoldFontPath;
 
   /// Throws std::invalid_argument naming the bad field.
   void Validate() const;
