@@ -1,8 +1,14 @@
 cmake_minimum_required(VERSION 3.25)
 project(shapetrack VERSION 0.1.0 LANGUAGES CXX)
 
-# Libraries point one way: sim and render use tracker, eval uses sim (and so tracker), and the
-# shapetrack program in tools/ uses them all; tracker needs Eigen only (docs/tracker.md).
+# Libraries point one way: tracker <- io <- sim <- eval; render uses tracker and io; the
+# shapetrack program in tools/ uses them all. tracker is the product and needs Eigen and
+# std::thread only (docs/tracker.md); everything else is the test harness around it.
+#
+#   -DSHAPETRACK_BUILD_HARNESS=OFF  tracker + its own tests (tests/tracker, tests/pipeline,
+#                                   tests/install) with Eigen, Threads and GoogleTest alone
+#   cmake --install build           installs shapetrack::tracker and its CMake package
+#                                   (find_package(shapetrack); cmake/shapetrackConfig.cmake.in)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -17,21 +23,28 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(SHAPETRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SHAPETRACK_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(SHAPETRACK_BUILD_TESTS "Build tests and benchmarks" ON)
+option(SHAPETRACK_BUILD_HARNESS
+  "Build the harness (io, sim, eval, render, the shapetrack program); OFF: the tracker alone" ON)
 
 if(SHAPETRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
+
+# The tracker's dependencies (also listed in cmake/shapetrackConfig.cmake.in).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(box2d REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-find_package(Boost 1.74 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+if(SHAPETRACK_BUILD_HARNESS)
+  find_package(box2d REQUIRED)
+  find_package(yaml-cpp REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  find_package(Boost 1.74 REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+endif()
 
 # Warnings are errors-clean: every target calls this.
 function(shapetrack_warnings target)
@@ -41,15 +54,21 @@ endfunction()
 include(CTest)
 
 add_subdirectory(tracker)
-add_subdirectory(io)
-foreach(dir sim eval render tools)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+if(SHAPETRACK_BUILD_HARNESS)
+  foreach(dir io sim eval render tools)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endif()
+
+# The installed package: the tracker only (the harness libraries are not a product).
+include(cmake/install.cmake)
 
 if(SHAPETRACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
-  find_package(benchmark REQUIRED)
+  if(SHAPETRACK_BUILD_HARNESS)
+    find_package(benchmark REQUIRED)
+  endif()
   add_subdirectory(tests)
 endif()

@@ -1,4 +1,5 @@
 # One folder of GoogleTest per library, plus the benchmarks (bench/ -> bin/shapetrack-bench).
+set(SHAPETRACK_TRACKER_TEST_DIRS tracker pipeline install)
 include(GoogleTest)
 
 # shapetrack_test(NAME SOURCES... LIBS ... LABELS ...) — one gtest executable registered with ctest.
@@ -18,7 +19,13 @@ function(shapetrack_test name)
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 endfunction()
 
-file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+# Without the harness only the tracker's own tests are built: they need the tracker,
+# GoogleTest and nothing else (no io, sim or test data written by the harness).
+if(SHAPETRACK_BUILD_HARNESS)
+  file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+else()
+  list(TRANSFORM SHAPETRACK_TRACKER_TEST_DIRS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE test_dirs)
+endif()
 foreach(dir ${test_dirs})
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

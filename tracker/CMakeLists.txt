@@ -5,11 +5,15 @@
 #   pipeline/   scans to tracks: scan merge, ground/segmentation, DBSCAN, assignment, track manager
 #   core/       the contracts: scan and estimate types, tracker interface, factory, options
 #   common/     infrastructure: geometry, convex hull, random streams, thread pool
+# The public headers are a file set: in the build tree they are used from include/, and
+# `cmake --install` copies them, folders kept, to <prefix>/include (cmake/install.cmake).
 file(GLOB_RECURSE TRACKER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+file(GLOB_RECURSE TRACKER_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/*.h)
 add_library(shapetrack_tracker STATIC ${TRACKER_SOURCES})
 add_library(shapetrack::tracker ALIAS shapetrack_tracker)
-target_include_directories(shapetrack_tracker
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+set_target_properties(shapetrack_tracker PROPERTIES EXPORT_NAME tracker)
+target_sources(shapetrack_tracker PUBLIC
+  FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include FILES ${TRACKER_HEADERS})
+target_include_directories(shapetrack_tracker PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(shapetrack_tracker PUBLIC Eigen3::Eigen Threads::Threads)
 shapetrack_warnings(shapetrack_tracker)
