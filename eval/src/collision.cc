@@ -20,6 +20,7 @@
 #include <boost/geometry/geometries/polygon.hpp>
 
 #include "shapetrack/tracker/common/hull.h"
+#include "shapetrack/tracker/core/validation.h"
 
 namespace shapetrack::eval {
 namespace bg = boost::geometry;
@@ -33,12 +34,6 @@ using tracker::Vec2;
 namespace {
 
 bool Finite(double v) { return std::isfinite(v); }
-
-void Check(std::ostringstream& e, bool ok, const std::string& key, const std::string& message) {
-  if (ok) return;
-  if (e.tellp() > 0) e << "; ";
-  e << key << ": " << message;
-}
 
 std::string Short(double v) {
   char buf[32];
@@ -147,32 +142,32 @@ double RadiusAboutOrigin(const Polygon& p) {
 }  // namespace
 
 std::string CollisionOptions::Validate() const {
-  std::ostringstream e;
-  Check(e, Finite(horizon) && horizon > 0.0 && horizon <= 60.0, "horizon", "must be in (0, 60] s");
+  tracker::OptionErrors e;
+  e.Check(Finite(horizon) && horizon > 0.0 && horizon <= 60.0, "horizon", "must be in (0, 60] s");
   const bool step_ok = Finite(step) && step > 0.0 && Finite(horizon) && step <= horizon;
-  Check(e, step_ok, "step", "must be in (0, horizon] s");
-  if (step_ok) Check(e, horizon / step <= 100000.0, "step", "more than 100000 steps per horizon");
-  Check(e, Finite(margin) && margin >= 0.0 && margin <= 10.0, "margin", "must be in [0, 10] m");
+  e.Check(step_ok, "step", "must be in (0, horizon] s");
+  if (step_ok) e.Check(horizon / step <= 100000.0, "step", "more than 100000 steps per horizon");
+  e.Check(Finite(margin) && margin >= 0.0 && margin <= 10.0, "margin", "must be in [0, 10] m");
   const bool actual_ok = Finite(actual_step) && actual_step > 0.0 && (!step_ok || actual_step <= step);
-  Check(e, actual_ok, "actual_step", "must be in (0, step] s");
-  Check(e, refine_iterations >= 0 && refine_iterations <= 50, "refine_iterations", "must be in [0, 50]");
+  e.Check(actual_ok, "actual_step", "must be in (0, step] s");
+  e.Check(refine_iterations >= 0 && refine_iterations <= 50, "refine_iterations", "must be in [0, 50]");
   for (std::size_t i = 0; i < hull_thresholds.size(); ++i) {
     const double v = hull_thresholds[i];
     const std::string key = "hull_thresholds[" + std::to_string(i) + "]";
-    Check(e, Finite(v) && v > 0.5 && v < 1.0, key, "must be in (0.5, 1)");
+    e.Check(Finite(v) && v > 0.5 && v < 1.0, key, "must be in (0.5, 1)");
     if (i > 0)
-      Check(e, v > hull_thresholds[i - 1] && HullSweepSuffix(v) != HullSweepSuffix(hull_thresholds[i - 1]),
+      e.Check(v > hull_thresholds[i - 1] && HullSweepSuffix(v) != HullSweepSuffix(hull_thresholds[i - 1]),
             key, "must be larger than the previous value (and print differently)");
   }
   for (std::size_t i = 0; i < box_margins.size(); ++i) {
     const double v = box_margins[i];
     const std::string key = "box_margins[" + std::to_string(i) + "]";
-    Check(e, Finite(v) && v >= 0.0 && v <= 5.0, key, "must be in [0, 5] m");
+    e.Check(Finite(v) && v >= 0.0 && v <= 5.0, key, "must be in [0, 5] m");
     if (i > 0)
-      Check(e, v > box_margins[i - 1] && BoxSweepSuffix(v) != BoxSweepSuffix(box_margins[i - 1]), key,
+      e.Check(v > box_margins[i - 1] && BoxSweepSuffix(v) != BoxSweepSuffix(box_margins[i - 1]), key,
             "must be larger than the previous value (and print differently)");
   }
-  return e.str();
+  return e.Join();
 }
 
 std::string HullSweepSuffix(double threshold) { return "@hull" + Short(threshold); }

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "shapetrack/tracker/io.h"
+#include "shapetrack/tracker/core/validation.h"
 
 namespace shapetrack::eval {
 using tracker::Polygon;
@@ -33,8 +34,7 @@ CollisionEvaluator::CollisionEvaluator(const sim::Simulation& sim, std::vector<s
                                        std::vector<std::string> targets,
                                        const CollisionOptions& options)
     : sim_(sim), trackers_(std::move(trackers)), targets_(std::move(targets)), options_(options) {
-  if (const std::string e = options_.Validate(); !e.empty())
-    throw std::invalid_argument("collision options: " + e);
+  tracker::ThrowIfInvalid("collision options", options_.Validate());
   pairs_.assign(trackers_.size(), std::vector<Pair>(targets_.size()));
   if (!options_.enabled) return;
   scan_period_ = sim_.ScanPeriod();

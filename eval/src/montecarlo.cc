@@ -22,6 +22,7 @@
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/tracker/io.h"
 #include "shapetrack/tracker/common/random.h"
+#include "shapetrack/tracker/core/validation.h"
 
 namespace shapetrack::eval {
 namespace fs = std::filesystem;
@@ -31,16 +32,17 @@ using nlohmann::ordered_json;
 using internal::ReadFile;
 using internal::RunFileName;
 
-void MonteCarloOptions::Validate() const {
-  if (runs < 1) throw std::invalid_argument("runs: must be >= 1");
-  if (jobs < 0) throw std::invalid_argument("jobs: must be >= 0 (0 = all cores)");
-  if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count)
-    throw std::invalid_argument("shard: need 0 <= I < N (got " + std::to_string(shard_index) + "/" +
-                                std::to_string(shard_count) + ")");
-  if (out_dir.empty()) throw std::invalid_argument("out: an output folder is needed");
+std::string MonteCarloOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Check(runs >= 1, "runs", "must be >= 1");
+  e.Check(jobs >= 0, "jobs", "must be >= 0 (0 = all cores)");
+  e.Check(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count, "shard",
+          "need 0 <= I < N (got " + std::to_string(shard_index) + "/" + std::to_string(shard_count) + ")");
+  e.Check(!out_dir.empty(), "out_dir", "an output folder is needed");
   RunOptions r = run;
   r.out_dir.clear();
-  r.Validate();
+  e.Nest("run", r.Validate());
+  return e.Join();
 }
 
 namespace {
@@ -102,7 +104,7 @@ class Progress {
 }  // namespace
 
 MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction run_fn) {
-  options.Validate();
+  tracker::ThrowIfInvalid("mc options", options.Validate());
   const auto t0 = std::chrono::steady_clock::now();
   const sim::ScenarioSpec spec = LoadScenarioOrThrow(options.run.scenario_path);
   if (!run_fn)

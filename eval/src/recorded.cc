@@ -16,6 +16,7 @@
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/sim/simulation.h"
 #include "shapetrack/tracker/core/factory.h"
+#include "shapetrack/tracker/core/validation.h"
 #include "shapetrack/tracker/io.h"
 #include "shapetrack/tracker/common/random.h"
 
@@ -114,23 +115,22 @@ std::vector<tracker::SensorInfo> ReadSensorsFile(const std::string& path) {
   return SensorsFromJson(j, path);
 }
 
-void TrackRecordedOptions::Validate() const {
-  if (scans_path.empty() || ego_path.empty())
-    throw std::invalid_argument("scans and ego files are required");
-  if (out_dir.empty()) throw std::invalid_argument("out: an output folder is needed");
-  if (trackers.empty()) throw std::invalid_argument("trackers: at least one tracker is needed");
+std::string TrackRecordedOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Check(!scans_path.empty(), "scans_path", "a scans file is required");
+  e.Check(!ego_path.empty(), "ego_path", "an ego file is required");
+  e.Check(!out_dir.empty(), "out_dir", "an output folder is needed");
+  e.Check(!trackers.empty(), "trackers", "at least one tracker is needed");
   const std::vector<std::string> known = tracker::TrackerNames();
   for (const std::string& t : trackers)
-    if (std::find(known.begin(), known.end(), t) == known.end())
-      throw std::invalid_argument("trackers: unknown tracker '" + t + "'");
-  if (const std::string e = tracker_options.Validate(); !e.empty())
-    throw std::invalid_argument("tracker options: " + e);
-  if (const std::string e = pipeline_options.Validate(); !e.empty())
-    throw std::invalid_argument("pipeline options: " + e);
+    e.Check(std::find(known.begin(), known.end(), t) != known.end(), "trackers", "unknown tracker '" + t + "'");
+  e.Nest("tracker_options", tracker_options.Validate());
+  e.Nest("pipeline_options", pipeline_options.Validate());
+  return e.Join();
 }
 
 TrackRecordedResult TrackRecorded(const TrackRecordedOptions& options) {
-  options.Validate();
+  tracker::ThrowIfInvalid("track options", options.Validate());
   const auto t0 = std::chrono::steady_clock::now();
   TrackRecordedResult result;
   std::vector<tracker::SensorInfo> sensors;

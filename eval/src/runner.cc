@@ -20,6 +20,7 @@
 #include "shapetrack/sim/recorder.h"
 #include "shapetrack/sim/simulation.h"
 #include "shapetrack/tracker/core/factory.h"
+#include "shapetrack/tracker/core/validation.h"
 #include "shapetrack/tracker/gospa.h"
 #include "shapetrack/tracker/io.h"
 #include "shapetrack/tracker/common/random.h"
@@ -29,30 +30,29 @@ namespace shapetrack::eval {
 using tracker::Pose2;
 using tracker::Vec2;
 
-void RunOptions::Validate() const {
-  if (trackers.empty()) throw std::invalid_argument("trackers: at least one tracker is needed");
+std::string RunOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Check(!trackers.empty(), "trackers", "at least one tracker is needed");
   const std::vector<std::string> known = tracker::TrackerNames();
   std::set<std::string> seen;
   for (const std::string& t : trackers) {
     if (std::find(known.begin(), known.end(), t) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw std::invalid_argument("trackers: unknown tracker '" + t + "' (known: " + list + ")");
+      e.Add("trackers", "unknown tracker '" + t + "' (known: " + list + ")");
+    } else if (!seen.insert(t).second) {
+      e.Add("trackers", "'" + t + "' given twice");
     }
-    if (!seen.insert(t).second) throw std::invalid_argument("trackers: '" + t + "' given twice");
   }
-  if (association != "oracle" && association != "pipeline")
-    throw std::invalid_argument("association: '" + association + "' is not oracle or pipeline");
-  if (max_misses < 1) throw std::invalid_argument("max_misses: must be >= 1");
-  if (!(gospa_c > 0.0) || !(gospa_p >= 1.0))
-    throw std::invalid_argument("gospa: c must be > 0 and p >= 1");
-  if (const std::string e = tracker_options.Validate(); !e.empty())
-    throw std::invalid_argument("tracker options: " + e);
-  if (association == "pipeline")
-    if (const std::string e = pipeline_options.Validate(); !e.empty())
-      throw std::invalid_argument("pipeline options: " + e);
-  if (const std::string e = collision.Validate(); !e.empty())  // pre-crash evaluation
-    throw std::invalid_argument("collision options: " + e);
+  e.Check(association == "oracle" || association == "pipeline", "association",
+          "'" + association + "' is not oracle or pipeline");
+  e.Check(max_misses >= 1, "max_misses", "must be >= 1");
+  e.Check(gospa_c > 0.0, "gospa_c", "must be > 0");
+  e.Check(gospa_p >= 1.0, "gospa_p", "must be >= 1");
+  e.Nest("tracker_options", tracker_options.Validate());
+  if (association == "pipeline") e.Nest("pipeline_options", pipeline_options.Validate());
+  e.Nest("collision", collision.Validate());  // pre-crash evaluation
+  return e.Join();
 }
 
 const ObjectResult& RunResult::Get(const std::string& tracker, const std::string& object) const {
@@ -620,7 +620,7 @@ class Runner {
 }  // namespace
 
 RunResult RunScenarioSpec(const sim::ScenarioSpec& spec, const RunOptions& options) {
-  options.Validate();
+  tracker::ThrowIfInvalid("run options", options.Validate());
   Runner runner(spec, options);
   return runner.Run();
 }

@@ -14,6 +14,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "shapetrack/tracker/core/validation.h"
+
 namespace shapetrack::eval {
 namespace bg = boost::geometry;
 using BPoint = bg::model::d2::point_xy<double>;
@@ -71,10 +73,11 @@ HullScore ScoreHull(const Polygon& truth, const Polygon& hull) {
   return s;
 }
 
-void CellScoreOptions::Validate() const {
-  if (!(occupied_threshold > 0.0 && occupied_threshold < 1.0))
-    throw std::invalid_argument("CellScoreOptions.occupied_threshold must be in (0, 1)");
-  if (tolerance_cells < 0) throw std::invalid_argument("CellScoreOptions.tolerance_cells must be >= 0");
+std::string CellScoreOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Check(occupied_threshold > 0.0 && occupied_threshold < 1.0, "occupied_threshold", "must be in (0, 1)");
+  e.Check(tolerance_cells >= 0, "tolerance_cells", "must be >= 0");
+  return e.Join();
 }
 
 Polygon BoxPolygon(const tracker::OrientedBox& b) {
@@ -106,7 +109,7 @@ double BoxIou(const tracker::OrientedBox& truth_box, const tracker::OrientedBox&
 CellScore ScoreGridCells(const tracker::GridShape& grid, const tracker::Pose2& frame_T_grid,
                          const Polygon& truth, const CellScoreOptions& options,
                          const std::vector<Vec2>& seen_points) {
-  options.Validate();
+  tracker::ThrowIfInvalid("cell score options", options.Validate());
   if (!(grid.cell_size > 0.0) || grid.width < 0 || grid.height < 0 ||
       grid.probability.size() != static_cast<std::size_t>(grid.width) * grid.height)
     throw std::invalid_argument("ScoreGridCells: inconsistent grid");

@@ -17,13 +17,17 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "shapetrack/tracker/core/validation.h"
+
 namespace shapetrack::render {
 
-void CanvasOptions::Validate() const {
-  if (width < 1 || width > 8192) throw std::invalid_argument("CanvasOptions.width must be in [1, 8192]");
-  if (height < 1 || height > 8192) throw std::invalid_argument("CanvasOptions.height must be in [1, 8192]");
-  if (samples < 1 || samples > 16) throw std::invalid_argument("CanvasOptions.samples must be in [1, 16]");
-  if (font_path.empty()) throw std::invalid_argument("CanvasOptions.font_path is empty");
+std::string CanvasOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Check(width >= 1 && width <= 8192, "width", "must be in [1, 8192]");
+  e.Check(height >= 1 && height <= 8192, "height", "must be in [1, 8192]");
+  e.Check(samples >= 1 && samples <= 16, "samples", "must be in [1, 16]");
+  e.Check(!font_path.empty(), "font_path", "must not be empty");
+  return e.Join();
 }
 
 namespace {
@@ -361,7 +365,7 @@ struct Canvas::Impl {
 };
 
 Canvas::Canvas(const CanvasOptions& options) : impl_(std::make_unique<Impl>()) {
-  options.Validate();
+  tracker::ThrowIfInvalid("canvas options", options.Validate());
   impl_->options = options;
   impl_->width = options.width;
   impl_->height = options.height;

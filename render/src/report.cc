@@ -12,6 +12,7 @@
 
 #include "shapetrack/render/plot.h"
 #include "shapetrack/render/scene.h"
+#include "shapetrack/tracker/core/validation.h"
 #include "shapetrack/tracker/io.h"
 
 namespace shapetrack::render {
@@ -453,12 +454,16 @@ std::string McWarningSection(Canvas& canvas, const MetricValues& values, const s
 
 }  // namespace
 
-void ReportOptions::Validate() const {
-  if (snapshots < 0 || snapshots > 32) throw std::invalid_argument("report.snapshots must be in [0, 32]");
-  if (snapshot_width < 64 || snapshot_height < 64) throw std::invalid_argument("report snapshot size too small");
-  if (plot_width < 200 || plot_height < 120) throw std::invalid_argument("report plot size too small");
-  if (grid_size < 64) throw std::invalid_argument("report.grid_size must be >= 64");
-  if (max_grid_tracks < 0) throw std::invalid_argument("report.max_grid_tracks must be >= 0");
+std::string ReportOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Check(snapshots >= 0 && snapshots <= 32, "snapshots", "must be in [0, 32]");
+  e.Check(snapshot_width >= 64, "snapshot_width", "must be >= 64 (snapshot too small)");
+  e.Check(snapshot_height >= 64, "snapshot_height", "must be >= 64 (snapshot too small)");
+  e.Check(plot_width >= 200, "plot_width", "must be >= 200 (plot too small)");
+  e.Check(plot_height >= 120, "plot_height", "must be >= 120 (plot too small)");
+  e.Check(grid_size >= 64, "grid_size", "must be >= 64");
+  e.Check(max_grid_tracks >= 0, "max_grid_tracks", "must be >= 0");
+  return e.Join();
 }
 
 std::string HtmlEscape(const std::string& text) {
@@ -478,7 +483,7 @@ std::string HtmlEscape(const std::string& text) {
 }
 
 std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
-  o.Validate();
+  tracker::ThrowIfInvalid("report options", o.Validate());
   CanvasOptions co;
   co.width = o.snapshot_width;
   co.height = o.snapshot_height;
@@ -597,7 +602,7 @@ bool IsMonteCarloDir(const std::string& dir) {
 }
 
 std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions& o) {
-  o.Validate();
+  tracker::ThrowIfInvalid("report options", o.Validate());
   const std::string runs_path = (fs::path(mc_dir) / "runs.csv").string();
   const std::string summary_path = (fs::path(mc_dir) / "summary.json").string();
   if (!fs::exists(runs_path)) throw tracker::InputError(runs_path, 0, "missing: not a Monte-Carlo folder");

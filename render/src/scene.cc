@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "shapetrack/tracker/core/validation.h"
 #include "shapetrack/tracker/io.h"
 
 namespace shapetrack::render {
@@ -146,11 +147,12 @@ void DrawLegend(Canvas& canvas, const std::vector<LegendEntry>& entries, double 
 
 }  // namespace
 
-void CameraOptions::Validate() const {
-  if (!(view_width > 0.5 && view_width < 1e5)) throw std::invalid_argument("camera.view_width must be in (0.5, 1e5) m");
-  if (mode == CameraMode::kFollowObject && object.empty())
-    throw std::invalid_argument("camera.object must name the object to follow");
-  if (!(margin >= 0)) throw std::invalid_argument("camera.margin must be >= 0");
+std::string CameraOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Check(view_width > 0.5 && view_width < 1e5, "view_width", "must be in (0.5, 1e5) m");
+  e.Check(mode != CameraMode::kFollowObject || !object.empty(), "object", "must name the object to follow");
+  e.Check(margin >= 0, "margin", "must be >= 0");
+  return e.Join();
 }
 
 CameraOptions CameraFromString(const std::string& follow) {
@@ -165,9 +167,11 @@ CameraOptions CameraFromString(const std::string& follow) {
   return c;
 }
 
-void FrameOptions::Validate() const {
-  camera.Validate();
-  if (!(track_max_age < 1e6)) throw std::invalid_argument("track_max_age must be finite");
+std::string FrameOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Nest("camera", camera.Validate());
+  e.Check(track_max_age < 1e6, "track_max_age", "must be finite");
+  return e.Join();
 }
 
 Color OccupancyColor(std::uint8_t p255) {
@@ -196,7 +200,7 @@ Color LayerColor(int layer) {
 
 FrameRenderer::FrameRenderer(const RunRecord& record, const FrameOptions& options)
     : record_(record), options_(options) {
-  options_.Validate();
+  tracker::ThrowIfInvalid("frame options", options_.Validate());
   if (options_.camera.mode == CameraMode::kFollowObject && !record_.truth.count(options_.camera.object))
     throw std::invalid_argument("camera: no object '" + options_.camera.object + "' in " + record_.dir +
                                 "/truth.csv");

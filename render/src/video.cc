@@ -14,22 +14,23 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "shapetrack/tracker/core/validation.h"
 #include "shapetrack/tracker/io.h"
 
 extern char** environ;
 
 namespace shapetrack::render {
 
-void VideoOptions::Validate() const {
-  if (width < 16 || width > 7680 || width % 2 != 0)
-    throw std::invalid_argument("video width must be even and in [16, 7680]");
-  if (height < 16 || height > 4320 || height % 2 != 0)
-    throw std::invalid_argument("video height must be even and in [16, 4320]");
-  if (!(fps >= 1.0 && fps <= 240.0)) throw std::invalid_argument("video fps must be in [1, 240]");
-  if (crf < 0 || crf > 51) throw std::invalid_argument("video crf must be in [0, 51]");
-  if (preset.empty()) throw std::invalid_argument("video preset is empty");
-  if (ffmpeg.empty()) throw std::invalid_argument("video ffmpeg program is empty");
-  if (samples < 1 || samples > 16) throw std::invalid_argument("video samples must be in [1, 16]");
+std::string VideoOptions::Validate() const {
+  tracker::OptionErrors e;
+  e.Check(width >= 16 && width <= 7680 && width % 2 == 0, "width", "must be even and in [16, 7680]");
+  e.Check(height >= 16 && height <= 4320 && height % 2 == 0, "height", "must be even and in [16, 4320]");
+  e.Check(fps >= 1.0 && fps <= 240.0, "fps", "must be in [1, 240]");
+  e.Check(crf >= 0 && crf <= 51, "crf", "must be in [0, 51]");
+  e.Check(!preset.empty(), "preset", "must not be empty");
+  e.Check(!ffmpeg.empty(), "ffmpeg", "must name the ffmpeg program (is empty)");
+  e.Check(samples >= 1 && samples <= 16, "samples", "must be in [1, 16]");
+  return e.Join();
 }
 
 void ParseSize(const std::string& text, int& width, int& height) {
@@ -45,7 +46,7 @@ void ParseSize(const std::string& text, int& width, int& height) {
 }
 
 VideoEncoder::VideoEncoder(const std::string& path, const VideoOptions& options) : path_(path), options_(options) {
-  options_.Validate();
+  tracker::ThrowIfInvalid("video options", options_.Validate());
   tmp_path_ = path + ".tmp." + std::to_string(::getpid());
   int pipe_fds[2];
   if (::pipe(pipe_fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
@@ -175,7 +176,7 @@ void Progress(int done, int total, double seconds) {
 
 VideoStats RenderRunVideo(const RunRecord& record, const FrameOptions& frame_options, const VideoOptions& options,
                           const std::string& path) {
-  options.Validate();
+  tracker::ThrowIfInvalid("video options", options.Validate());
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const double cpu0 = CpuSeconds(RUSAGE_SELF), child0 = CpuSeconds(RUSAGE_CHILDREN);

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "shapetrack/tracker/core/option_fields.h"
+#include "shapetrack/tracker/core/validation.h"
 #include "text_check.h"
 
 namespace shapetrack::sim {
@@ -289,12 +290,7 @@ bool SplitSetArgument(const std::string& argument, std::string* key, std::string
 std::vector<Diagnostic> ValidateTrackerConfig(const TrackerConfig& config) {
   std::vector<Diagnostic> out;
   auto add = [&](const std::string& problems, const std::string& prefix) {
-    std::size_t start = 0;
-    while (start < problems.size()) {
-      std::size_t end = problems.find("; ", start);
-      if (end == std::string::npos) end = problems.size();
-      const std::string item = problems.substr(start, end - start);
-      start = end + 2;
+    for (const std::string& item : tracker::SplitOptionErrors(problems)) {
       const auto colon = item.find(": ");
       const std::string key = prefix + (colon == std::string::npos ? std::string() : item.substr(0, colon));
       const std::string msg = colon == std::string::npos ? item : item.substr(colon + 2);

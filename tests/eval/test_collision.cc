@@ -198,13 +198,8 @@ TEST(CollisionOptions, ValidateNamesTheKey) {
   EXPECT_NE(o.Validate().find("box_margins[1]: "), std::string::npos);
   EXPECT_EQ(ev::HullSweepSuffix(0.6), "@hull0.6");
   EXPECT_EQ(ev::BoxSweepSuffix(0.0), "@box0");
-  // The run options reject them with the prefix.
+  // The run options report them under the member's key path.
   ev::RunOptions r;
   r.collision.margin = -1;
-  try {
-    r.Validate();
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("collision options: margin: "), std::string::npos) << e.what();
-  }
+  EXPECT_EQ(r.Validate().rfind("collision.margin: ", 0), 0u) << r.Validate();
 }

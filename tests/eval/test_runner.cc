@@ -179,11 +179,22 @@ TEST(Runner, RunFolderFilesFollowTheContract) {
 
 TEST(Runner, BadInputIsReported) {
   ev::RunOptions o = Options();
-  o.trackers = {"grid", "nosuch"};
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  ASSERT_EQ(o.Validate(), "");
+  o.trackers = {"grid", "nosuch", "grid"};
+  EXPECT_EQ(o.Validate().rfind("trackers: unknown tracker 'nosuch' (known: ", 0), 0u) << o.Validate();
+  EXPECT_NE(o.Validate().find("; trackers: 'grid' given twice"), std::string::npos) << o.Validate();
   o = Options();
   o.association = "magic";
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_EQ(o.Validate(), "association: 'magic' is not oracle or pipeline");
+  o = Options();
+  o.tracker_options.kalman.max_gap = 0;
+  EXPECT_EQ(o.Validate(), "tracker_options.kalman.max_gap: must be a finite number > 0");
+  try {
+    ev::RunScenario(o);
+    ADD_FAILURE() << "invalid options ran";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "run options: tracker_options.kalman.max_gap: must be a finite number > 0");
+  }
   const fs::path dir = TempDir("runner-bad");
   std::ofstream(dir / "bad.yaml") << "name: x\nduration: -1\nnope: 3\n";
   o = Options();

@@ -96,7 +96,15 @@ TEST(TrackManager, RejectsBadOptions) {
                std::invalid_argument);
   MotionClassOptions mo;
   mo.static_speed = 2.0;  // above moving_speed
-  EXPECT_NE(mo.Validate().find("static_speed"), std::string::npos);
+  EXPECT_EQ(mo.Validate(), "static_speed: must be <= moving_speed");
+  // The constructor names each problem by its key path, like every options struct.
+  try {
+    TrackManager(Kf(), g, TrackManagementOptions{}, mo, {}, 1);
+    ADD_FAILURE() << "bad options accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "track manager options: gating.min_inlier_fraction: must be in [0, 1]; "
+                           "motion.static_speed: must be <= moving_speed");
+  }
 }
 
 }  // namespace

@@ -164,11 +164,13 @@ TEST(Canvas, PngRoundTripStartsWithSignature) {
 
 TEST(CanvasOptions, ValidateRejectsBadSizes) {
   CanvasOptions o;
+  EXPECT_EQ(o.Validate(), "");
   o.width = 0;
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_EQ(o.Validate(), "width: must be in [1, 8192]");
   o.width = 10;
   o.samples = 0;
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  o.font_path.clear();
+  EXPECT_EQ(o.Validate(), "samples: must be in [1, 16]; font_path: must not be empty");
 }
 
 }  // namespace

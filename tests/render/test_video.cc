@@ -58,7 +58,7 @@ TEST(Video, FfprobeSeesH264Yuv420pWithEveryFrameAtRealTime) {
 TEST(Video, OddSizeAndMissingFfmpegAreErrorsAndLeaveNoFile) {
   VideoOptions o;
   o.width = 321;
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_EQ(o.Validate(), "width: must be even and in [16, 7680]");
   int w = 0, h = 0;
   ParseSize("640x360", w, h);
   EXPECT_EQ(w, 640);

@@ -64,11 +64,7 @@ void AddMc(CLI::App& app, int& exit_code) {
     o.out_dir = args->out;
     o.progress = !args->quiet;
     ParseShard(args->shard, o.shard_index, o.shard_count);
-    try {
-      o.Validate();
-    } catch (const std::invalid_argument& e) {
-      throw BadInput(std::string("mc: ") + e.what());
-    }
+    RequireValid("mc", o.Validate());
     const eval::MonteCarloSummary s = eval::RunMonteCarlo(o);
     if (o.shard_count == 1) render::WriteMonteCarloReport(args->out);
     std::fprintf(stderr, "mc: shard %d/%d: %d runs (%d resumed, %d run now, %d failed) in %.1f s -> %s\n",

@@ -34,10 +34,10 @@ void AddPreview(CLI::App& app, int& exit_code) {
     render::CanvasOptions canvas_options;
     try {
       render::ParseSize(args->view.size, canvas_options.width, canvas_options.height);
-      canvas_options.Validate();
     } catch (const std::invalid_argument& e) {
       throw BadInput(std::string("preview: --size: ") + e.what());
     }
+    RequireValid("preview: --size", canvas_options.Validate());
     const sim::ScenarioSpec spec = LoadScenarioArg(args->scenario);
     if (!(args->at >= 0.0) || args->at > spec.duration + 1e-9)
       throw BadInput("preview: --at " + std::to_string(args->at) + " is outside the scenario [0, " +
@@ -58,11 +58,7 @@ void AddPreview(CLI::App& app, int& exit_code) {
     fo.label_objects = true;
     fo.draw_beams = args->view.beams;
     fo.camera = render::CameraFromString(args->view.follow);
-    try {
-      fo.Validate();
-    } catch (const std::invalid_argument& e) {
-      throw BadInput(std::string("preview: ") + e.what());
-    }
+    RequireValid("preview", fo.Validate());
     if (fo.camera.mode == render::CameraMode::kFollowObject && !record.truth.count(fo.camera.object))
       throw BadInput("preview: --follow: no object '" + fo.camera.object + "' in " + args->scenario);
     const render::FrameRenderer renderer(record, fo);

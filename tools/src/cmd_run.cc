@@ -40,11 +40,7 @@ void AddRun(CLI::App& app, int& exit_code) {
     options.out_dir = args->out;
     options.write_grids = !args->no_grids;
     ApplyTrackerArgs(args->trackers, options);
-    try {
-      options.Validate();
-    } catch (const std::invalid_argument& e) {
-      throw BadInput(std::string("run: ") + e.what());
-    }
+    RequireValid("run", options.Validate());
     const eval::RunResult result = eval::RunScenario(options);
     render::WriteRunReport(args->out);
     std::fprintf(stderr, "run: %s seed %llu, %d scans in %.1f s -> %s\n", result.scenario.c_str(),

@@ -49,11 +49,7 @@ void AddTrack(CLI::App& app, int& exit_code) {
     o.tracker_options = config.tracker;
     o.pipeline_options = config.pipeline;
     o.preset = config.preset;
-    try {
-      o.Validate();
-    } catch (const std::invalid_argument& e) {
-      throw BadInput(std::string("track: ") + e.what());
-    }
+    RequireValid("track", o.Validate());
     const eval::TrackRecordedResult r = eval::TrackRecorded(o);
     std::fprintf(stderr, "track: %d sweeps, %d points (%d outside every sweep), sensors from %s, %.1f s -> %s\n",
                  r.sweeps, r.points, r.dropped_points, r.sensors_from.c_str(), r.wall_seconds,

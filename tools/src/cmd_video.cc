@@ -53,14 +53,14 @@ void AddVideo(CLI::App& app, int& exit_code) {
       vo.fps = args->fps;
       vo.preset = args->preset;
       vo.crf = args->crf;
-      vo.Validate();
       fo.camera = render::CameraFromString(args->view_args.follow);
       if (args->view > 0) fo.camera.view_width = args->view;
       fo.draw_beams = args->view_args.beams;
-      fo.Validate();
     } catch (const std::invalid_argument& e) {
       throw BadInput(std::string("video: ") + e.what());
     }
+    RequireValid("video", vo.Validate());
+    RequireValid("video", fo.Validate());
     std::unique_ptr<TempDir> tmp;
     std::string dir = args->run_dir;
     if (!args->scenario.empty()) {
@@ -75,11 +75,7 @@ void AddVideo(CLI::App& app, int& exit_code) {
         dir = args->keep;
       }
       options.out_dir = dir;
-      try {
-        options.Validate();
-      } catch (const std::invalid_argument& e) {
-        throw BadInput(std::string("video: ") + e.what());
-      }
+      RequireValid("video", options.Validate());
       const eval::RunResult result = eval::RunScenario(options);
       std::fprintf(stderr, "video: ran %s (seed %llu, %d scans) in %.1f s\n", result.scenario.c_str(),
                    static_cast<unsigned long long>(result.seed), result.scans, result.wall_seconds);

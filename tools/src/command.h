@@ -22,6 +22,12 @@ class BadInput : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Where a command refuses options: throws BadInput("<command>: <errors>") if `errors` (an
+/// options struct's Validate() text, "key.path: message; ...") is not empty.
+inline void RequireValid(const std::string& command, const std::string& errors) {
+  if (!errors.empty()) throw BadInput(command + ": " + errors);
+}
+
 }  // namespace shapetrack::tools
 
 #define SHAPETRACK_COMMAND_CAT2(a, b) a##b

@@ -5,8 +5,9 @@
 #include <array>
 #include <cmath>
 #include <map>
-#include <sstream>
 #include <stdexcept>
+
+#include "shapetrack/tracker/core/validation.h"
 
 namespace shapetrack::tracker {
 namespace {
@@ -44,12 +45,6 @@ Cov CtrvJacobian(const State& x, double dt) {
     f.col(k) = d / (2.0 * h);
   }
   return f;
-}
-
-std::string Join(std::ostringstream& e) {
-  std::string s = e.str();
-  if (s.size() >= 2) s.resize(s.size() - 2);
-  return s;
 }
 
 // Nearest of theta + k * pi/2 to `reference`; `k_out` tells whether the axes swap (odd k).
@@ -113,15 +108,15 @@ double AnchoredCenter(const AxisView& v, BoxAnchor anchor, double extent) {
 }  // namespace
 
 std::string BoxTrackerOptions::Validate() const {
-  std::ostringstream e;
+  OptionErrors e;
   auto positive = [&](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) e << name << ": must be a positive number; ";
+    if (!(v > 0.0) || !std::isfinite(v)) e.Add(name, "must be a positive number");
   };
   positive("fit_angle_step", fit_angle_step);
   positive("max_gap", max_gap);
   if (!(time_tolerance >= 0.0) || !std::isfinite(time_tolerance))
-    e << "time_tolerance: must be a finite number >= 0; ";
-  if (fit_angle_step > M_PI / 4.0) e << "fit_angle_step: must be <= pi/4; ";
+    e.Add("time_tolerance", "must be a finite number >= 0");
+  if (fit_angle_step > M_PI / 4.0) e.Add("fit_angle_step", "must be <= pi/4");
   positive("closeness_d0", closeness_d0);
   positive("min_extent", min_extent);
   positive("center_sigma", center_sigma);
@@ -133,26 +128,26 @@ std::string BoxTrackerOptions::Validate() const {
   positive("init_yaw_rate_sigma", init_yaw_rate_sigma);
   positive("min_init_dt", min_init_dt);
   if (!(min_heading_extent >= 0.0) || !std::isfinite(min_heading_extent))
-    e << "min_heading_extent: must be >= 0; ";
-  if (!(flip_speed >= 0.0) || !std::isfinite(flip_speed)) e << "flip_speed: must be >= 0; ";
-  if (!(init_baseline >= 0.0) || !std::isfinite(init_baseline)) e << "init_baseline: must be >= 0; ";
-  if (!(min_init_speed >= 0.0) || !std::isfinite(min_init_speed)) e << "min_init_speed: must be >= 0; ";
-  if (!(extent_grow > 0.0 && extent_grow <= 1.0)) e << "extent_grow: must be in (0, 1]; ";
-  if (!(extent_shrink >= 0.0 && extent_shrink <= 1.0)) e << "extent_shrink: must be in [0, 1]; ";
+    e.Add("min_heading_extent", "must be >= 0");
+  if (!(flip_speed >= 0.0) || !std::isfinite(flip_speed)) e.Add("flip_speed", "must be >= 0");
+  if (!(init_baseline >= 0.0) || !std::isfinite(init_baseline)) e.Add("init_baseline", "must be >= 0");
+  if (!(min_init_speed >= 0.0) || !std::isfinite(min_init_speed)) e.Add("min_init_speed", "must be >= 0");
+  if (!(extent_grow > 0.0 && extent_grow <= 1.0)) e.Add("extent_grow", "must be in (0, 1]");
+  if (!(extent_shrink >= 0.0 && extent_shrink <= 1.0)) e.Add("extent_shrink", "must be in [0, 1]");
   if (!(anchor_tolerance >= 0.0) || !std::isfinite(anchor_tolerance))
-    e << "anchor_tolerance: must be a finite number >= 0; ";
+    e.Add("anchor_tolerance", "must be a finite number >= 0");
   if (!(anchor_rate_tolerance >= 0.0) || !std::isfinite(anchor_rate_tolerance))
-    e << "anchor_rate_tolerance: must be a finite number >= 0; ";
-  if (!(edge_rate_smoothing > 0.0 && edge_rate_smoothing <= 1.0)) e << "edge_rate_smoothing: must be in (0, 1]; ";
-  if (!(far_edge_view >= 0.0 && far_edge_view <= 1.0)) e << "far_edge_view: must be in [0, 1]; ";
+    e.Add("anchor_rate_tolerance", "must be a finite number >= 0");
+  if (!(edge_rate_smoothing > 0.0 && edge_rate_smoothing <= 1.0)) e.Add("edge_rate_smoothing", "must be in (0, 1]");
+  if (!(far_edge_view >= 0.0 && far_edge_view <= 1.0)) e.Add("far_edge_view", "must be in [0, 1]");
   if (!(init_axis_tolerance >= 0.0 && init_axis_tolerance <= M_PI / 4.0))
-    e << "init_axis_tolerance: must be in [0, pi/4]; ";
-  if (!(yaw_gate > 0.0)) e << "yaw_gate: must be a positive number (inf: no gate); ";
-  if (!(reseat_speed > 0.0)) e << "reseat_speed: must be a positive number (inf: never); ";
-  if (!(reseat_margin >= 0.0 && reseat_margin < M_PI / 4.0)) e << "reseat_margin: must be in [0, pi/4); ";
+    e.Add("init_axis_tolerance", "must be in [0, pi/4]");
+  if (!(yaw_gate > 0.0)) e.Add("yaw_gate", "must be a positive number (inf: no gate)");
+  if (!(reseat_speed > 0.0)) e.Add("reseat_speed", "must be a positive number (inf: never)");
+  if (!(reseat_margin >= 0.0 && reseat_margin < M_PI / 4.0)) e.Add("reseat_margin", "must be in [0, pi/4)");
   for (std::size_t i = 0; i < sensor_origins.size(); ++i)
-    if (!sensor_origins[i].allFinite()) e << "sensor_origins[" << i << "]: must be finite; ";
-  return Join(e);
+    if (!sensor_origins[i].allFinite()) e.Add("sensor_origins[" + std::to_string(i) + "]", "must be finite");
+  return e.Join();
 }
 
 LShapeFit FitLShape(const std::vector<Vec2>& points, const BoxTrackerOptions& options) {
@@ -215,8 +210,7 @@ Polygon BoxCorners(const OrientedBox& box) {
 
 BoxTracker::BoxTracker(const BoxTrackerOptions& options, int track_id)
     : options_(options), track_id_(track_id) {
-  const std::string problems = options.Validate();
-  if (!problems.empty()) throw std::invalid_argument("box tracker options: " + problems);
+  ThrowIfInvalid("box tracker options", options.Validate());
 }
 
 void BoxTracker::Predict(double t, const EgoMotion& ego) {

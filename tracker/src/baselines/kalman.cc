@@ -2,43 +2,34 @@
 
 #include <Eigen/LU>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
+#include "shapetrack/tracker/core/validation.h"
 #include "shapetrack/tracker/grid/ctrv.h"
 #include "shapetrack/tracker/common/hull.h"
 
 namespace shapetrack::tracker {
 
-namespace {
-void Check(std::ostringstream& errors, bool ok, const char* field, const char* message) {
-  if (ok) return;
-  if (errors.tellp() > 0) errors << "; ";
-  errors << field << ": " << message;
-}
-}  // namespace
-
 std::string KalmanOptions::Validate() const {
-  std::ostringstream e;
+  OptionErrors e;
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  Check(e, positive(measurement_sigma), "measurement_sigma", "must be a finite number > 0");
-  Check(e, positive(accel_sigma), "accel_sigma", "must be a finite number > 0");
-  Check(e, positive(yaw_accel_sigma), "yaw_accel_sigma", "must be a finite number > 0");
-  Check(e, positive(init_speed_sigma), "init_speed_sigma", "must be a finite number > 0");
-  Check(e, positive(init_yaw_sigma), "init_yaw_sigma", "must be a finite number > 0");
-  Check(e, positive(init_yaw_rate_sigma), "init_yaw_rate_sigma", "must be a finite number > 0");
-  Check(e, std::isfinite(min_init_dt) && min_init_dt >= 0.0, "min_init_dt",
-        "must be a finite number >= 0");
-  Check(e, positive(max_gap), "max_gap", "must be a finite number > 0");
-  Check(e, std::isfinite(time_tolerance) && time_tolerance >= 0.0, "time_tolerance",
-        "must be a finite number >= 0");
-  return e.str();
+  e.Check(positive(measurement_sigma), "measurement_sigma", "must be a finite number > 0");
+  e.Check(positive(accel_sigma), "accel_sigma", "must be a finite number > 0");
+  e.Check(positive(yaw_accel_sigma), "yaw_accel_sigma", "must be a finite number > 0");
+  e.Check(positive(init_speed_sigma), "init_speed_sigma", "must be a finite number > 0");
+  e.Check(positive(init_yaw_sigma), "init_yaw_sigma", "must be a finite number > 0");
+  e.Check(positive(init_yaw_rate_sigma), "init_yaw_rate_sigma", "must be a finite number > 0");
+  e.Check(std::isfinite(min_init_dt) && min_init_dt >= 0.0, "min_init_dt",
+          "must be a finite number >= 0");
+  e.Check(positive(max_gap), "max_gap", "must be a finite number > 0");
+  e.Check(std::isfinite(time_tolerance) && time_tolerance >= 0.0, "time_tolerance",
+          "must be a finite number >= 0");
+  return e.Join();
 }
 
 MeanPointKalman::MeanPointKalman(Model model, const KalmanOptions& options, int track_id)
     : model_(model), options_(options), track_id_(track_id) {
-  const std::string err = options.Validate();
-  if (!err.empty()) throw std::invalid_argument("kalman options: " + err);
+  ThrowIfInvalid("kalman options", options.Validate());
 }
 
 std::string MeanPointKalman::Name() const {

@@ -1,15 +1,15 @@
 #include "shapetrack/tracker/core/tracker_options.h"
 
-#include "common/option_errors.h"
+#include "shapetrack/tracker/core/validation.h"
 
 namespace shapetrack::tracker {
 
 std::string TrackerOptions::Validate() const {
-  std::string out;
-  AppendPrefixed(out, "grid", grid.Validate());
-  AppendPrefixed(out, "kalman", kalman.Validate());
-  AppendPrefixed(out, "box", box.Validate());
-  return out;
+  OptionErrors e;
+  e.Nest("grid", grid.Validate());
+  e.Nest("kalman", kalman.Validate());
+  e.Nest("box", box.Validate());
+  return e.Join();
 }
 
 }  // namespace shapetrack::tracker

@@ -4,8 +4,9 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
+
+#include "shapetrack/tracker/core/validation.h"
 
 namespace shapetrack::tracker {
 namespace {
@@ -48,21 +49,15 @@ double DbscanOptions::TangentialEps(double range) const {
 }
 
 std::string DbscanOptions::Validate() const {
-  std::ostringstream e;
-  auto positive = [&](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) e << name << ": must be a positive number; ";
-  };
-  auto non_negative = [&](const char* name, double v) {
-    if (!(v >= 0.0) || !std::isfinite(v)) e << name << ": must be >= 0; ";
-  };
-  positive("radial_eps", radial_eps);
-  non_negative("radial_eps_per_m", radial_eps_per_m);
-  positive("tangential_eps", tangential_eps);
-  non_negative("tangential_eps_rad", tangential_eps_rad);
-  if (min_points < 1) e << "min_points: must be >= 1; ";
-  std::string s = e.str();
-  if (s.size() >= 2) s.resize(s.size() - 2);
-  return s;
+  OptionErrors e;
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
+  e.Check(positive(radial_eps), "radial_eps", "must be a positive number");
+  e.Check(non_negative(radial_eps_per_m), "radial_eps_per_m", "must be >= 0");
+  e.Check(positive(tangential_eps), "tangential_eps", "must be a positive number");
+  e.Check(non_negative(tangential_eps_rad), "tangential_eps_rad", "must be >= 0");
+  e.Check(min_points >= 1, "min_points", "must be >= 1");
+  return e.Join();
 }
 
 bool PolarNeighbours(const ScanPoint& a, const ScanPoint& b, const std::vector<SensorInfo>& sensors,
@@ -73,8 +68,7 @@ bool PolarNeighbours(const ScanPoint& a, const ScanPoint& b, const std::vector<S
 
 std::vector<int> PolarDbscan(const std::vector<ScanPoint>& points,
                              const std::vector<SensorInfo>& sensors, const DbscanOptions& options) {
-  const std::string problems = options.Validate();
-  if (!problems.empty()) throw std::invalid_argument("dbscan options: " + problems);
+  ThrowIfInvalid("dbscan options", options.Validate());
   const int n = static_cast<int>(points.size());
   std::vector<int> labels(n, -1);
   if (n == 0) return labels;

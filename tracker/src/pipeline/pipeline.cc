@@ -5,9 +5,9 @@
 #include <stdexcept>
 
 #include "shapetrack/tracker/core/factory.h"
+#include "shapetrack/tracker/core/validation.h"
 #include "shapetrack/tracker/common/random.h"
 #include "shapetrack/tracker/pipeline/scan_merge.h"
-#include "common/option_errors.h"
 
 namespace shapetrack::tracker {
 namespace {
@@ -20,8 +20,7 @@ TrackerFactory NamedFactory(const std::string& name, const TrackerOptions& optio
     for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown tracker '" + name + "' (known: " + known + ")");
   }
-  const std::string problems = options.Validate();
-  if (!problems.empty()) throw std::invalid_argument("tracker options: " + problems);
+  ThrowIfInvalid("tracker options", options.Validate());
   return [name, options, sensors](int track_id, uint64_t seed) {
     return MakeObjectTracker(name, options, seed, track_id, sensors);
   };
@@ -30,12 +29,12 @@ TrackerFactory NamedFactory(const std::string& name, const TrackerOptions& optio
 }  // namespace
 
 std::string PipelineOptions::Validate() const {
-  std::string out;
-  AppendPrefixed(out, "segmentation", segmentation.Validate());
-  AppendPrefixed(out, "gating", gating.Validate());
-  AppendPrefixed(out, "management", management.Validate());
-  AppendPrefixed(out, "motion", motion.Validate());
-  return out;
+  OptionErrors e;
+  e.Nest("segmentation", segmentation.Validate());
+  e.Nest("gating", gating.Validate());
+  e.Nest("management", management.Validate());
+  e.Nest("motion", motion.Validate());
+  return e.Join();
 }
 
 Pipeline::Pipeline(std::string tracker, const TrackerOptions& tracker_options,
@@ -45,8 +44,7 @@ Pipeline::Pipeline(std::string tracker, const TrackerOptions& tracker_options,
 Pipeline::Pipeline(TrackerFactory factory, const PipelineOptions& options,
                    std::vector<SensorInfo> sensors, uint64_t seed)
     : sensors_(std::move(sensors)), options_(options) {
-  const std::string problems = options.Validate();
-  if (!problems.empty()) throw std::invalid_argument("pipeline options: " + problems);
+  ThrowIfInvalid("pipeline options", options.Validate());
   manager_ = std::make_unique<TrackManager>(std::move(factory), options.gating, options.management,
                                             options.motion, sensors_, DeriveSeed(seed, "pipeline"));
 }

@@ -3,33 +3,22 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
-#include "common/option_errors.h"
+#include "shapetrack/tracker/core/validation.h"
 
 namespace shapetrack::tracker {
-namespace {
-
-std::string Join(std::ostringstream& e) {
-  std::string s = e.str();
-  if (s.size() >= 2) s.resize(s.size() - 2);
-  return s;
-}
-
-}  // namespace
-
 std::string GroundOptions::Validate() const {
-  std::ostringstream e;
-  if (!std::isfinite(max_height)) e << "max_height: must be finite; ";
-  return Join(e);
+  OptionErrors e;
+  e.Check(std::isfinite(max_height), "max_height", "must be finite");
+  return e.Join();
 }
 
 std::string SegmentationOptions::Validate() const {
-  std::string out;
-  AppendPrefixed(out, "ground", ground.Validate());
-  AppendPrefixed(out, "dbscan", dbscan.Validate());
-  if (min_segment_points < 1) out += std::string(out.empty() ? "" : "; ") + "min_segment_points: must be >= 1";
-  return out;
+  OptionErrors e;
+  e.Nest("ground", ground.Validate());
+  e.Nest("dbscan", dbscan.Validate());
+  e.Check(min_segment_points >= 1, "min_segment_points", "must be >= 1");
+  return e.Join();
 }
 
 double ReturnHeight(const ScanPoint& p, const SensorInfo& sensor) {

@@ -10,32 +10,20 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shapetrack/tracker/core/validation.h"
 #include "shapetrack/tracker/pipeline/assignment.h"
 #include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::tracker {
 namespace {
 
-std::string Join(std::ostringstream& e) {
-  std::string s = e.str();
-  if (s.size() >= 2) s.resize(s.size() - 2);
-  return s;
-}
-
+// The checks the three option structs share, each recording into one OptionErrors.
 struct Checker {
-  std::ostringstream e;
-  void Positive(const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) e << name << ": must be a positive number; ";
-  }
-  void NonNegative(const char* name, double v) {
-    if (!(v >= 0.0) || !std::isfinite(v)) e << name << ": must be >= 0; ";
-  }
-  void Fraction(const char* name, double v) {
-    if (!(v >= 0.0 && v <= 1.0)) e << name << ": must be in [0, 1]; ";
-  }
-  void AtLeast(const char* name, int v, int lo) {
-    if (v < lo) e << name << ": must be >= " << lo << "; ";
-  }
+  OptionErrors e;
+  void Positive(const char* name, double v) { e.Check(v > 0.0 && std::isfinite(v), name, "must be a positive number"); }
+  void NonNegative(const char* name, double v) { e.Check(v >= 0.0 && std::isfinite(v), name, "must be >= 0"); }
+  void Fraction(const char* name, double v) { e.Check(v >= 0.0 && v <= 1.0, name, "must be in [0, 1]"); }
+  void AtLeast(const char* name, int v, int lo) { e.Check(v >= lo, name, "must be >= " + std::to_string(lo)); }
 };
 
 // Distance from p to a simple polygon: 0 inside, else to the nearest edge.
@@ -88,7 +76,7 @@ std::string GatingOptions::Validate() const {
   c.Positive("base_distance", base_distance);
   c.NonNegative("sigma_factor", sigma_factor);
   c.Positive("max_distance", max_distance);
-  if (max_distance < base_distance) c.e << "max_distance: must be >= base_distance; ";
+  c.e.Check(!(max_distance < base_distance), "max_distance", "must be >= base_distance");
   c.NonNegative("tentative_max_speed", tentative_max_speed);
   c.NonNegative("coast_gate_rate", coast_gate_rate);
   c.Fraction("min_inlier_fraction", min_inlier_fraction);
@@ -96,7 +84,7 @@ std::string GatingOptions::Validate() const {
   c.AtLeast("split_min_points", split_min_points, 1);
   c.AtLeast("max_shape_points", max_shape_points, 1);
   c.NonNegative("shape_memory_time", shape_memory_time);
-  return Join(c.e);
+  return c.e.Join();
 }
 
 std::string TrackManagementOptions::Validate() const {
@@ -104,7 +92,7 @@ std::string TrackManagementOptions::Validate() const {
   c.AtLeast("min_birth_points", min_birth_points, 1);
   c.AtLeast("confirm_hits", confirm_hits, 1);
   c.AtLeast("confirm_window", confirm_window, 1);
-  if (confirm_window < confirm_hits) c.e << "confirm_window: must be >= confirm_hits; ";
+  c.e.Check(confirm_window >= confirm_hits, "confirm_window", "must be >= confirm_hits");
   c.AtLeast("tentative_max_misses", tentative_max_misses, 1);
   c.AtLeast("max_init_sweeps", max_init_sweeps, 0);
   c.Positive("max_coast_time", max_coast_time);
@@ -112,7 +100,7 @@ std::string TrackManagementOptions::Validate() const {
   c.NonNegative("range_margin", range_margin);
   c.NonNegative("duplicate_distance", duplicate_distance);
   c.NonNegative("birth_merge_distance", birth_merge_distance);
-  return Join(c.e);
+  return c.e.Join();
 }
 
 std::string MotionClassOptions::Validate() const {
@@ -121,7 +109,7 @@ std::string MotionClassOptions::Validate() const {
   c.NonNegative("min_displacement", min_displacement);
   c.AtLeast("min_moving_updates", min_moving_updates, 1);
   c.NonNegative("static_speed", static_speed);
-  if (static_speed > moving_speed) c.e << "static_speed: must be <= moving_speed; ";
+  c.e.Check(!(static_speed > moving_speed), "static_speed", "must be <= moving_speed");
   c.AtLeast("min_static_updates", min_static_updates, 1);
   c.Positive("max_moving_extent", max_moving_extent);
   c.NonNegative("line_max_width", line_max_width);
@@ -131,8 +119,8 @@ std::string MotionClassOptions::Validate() const {
   c.AtLeast("registration_points", registration_points, 1);
   c.Positive("registration_clip", registration_clip);
   c.NonNegative("registration_static_distance", registration_static_distance);
-  if (!(registration_ratio > 0.0 && registration_ratio <= 1.0)) c.e << "registration_ratio: must be in (0, 1]; ";
-  return Join(c.e);
+  c.e.Check(registration_ratio > 0.0 && registration_ratio <= 1.0, "registration_ratio", "must be in (0, 1]");
+  return c.e.Join();
 }
 
 struct TrackManager::Impl {
@@ -249,12 +237,11 @@ TrackManager::TrackManager(TrackerFactory factory, const GatingOptions& gating,
                            uint64_t seed)
     : impl_(std::make_unique<Impl>()) {
   if (!factory) throw std::invalid_argument("TrackManager: empty tracker factory");
-  std::string problems;
-  for (const auto& [prefix, p] : {std::pair<std::string, std::string>{"gating", gating.Validate()},
-                                  {"management", management.Validate()},
-                                  {"motion", motion.Validate()}})
-    if (!p.empty()) problems += (problems.empty() ? "" : "; ") + prefix + ": " + p;
-  if (!problems.empty()) throw std::invalid_argument("track manager options: " + problems);
+  OptionErrors problems;
+  problems.Nest("gating", gating.Validate());
+  problems.Nest("management", management.Validate());
+  problems.Nest("motion", motion.Validate());
+  ThrowIfInvalid("track manager options", problems.Join());
   impl_->factory = std::move(factory);
   impl_->gating = gating;
   impl_->management = management;

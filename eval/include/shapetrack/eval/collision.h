@@ -39,7 +39,8 @@ struct CollisionOptions {
   /// Safety-margin sweep of the box tracker: its box grown by each value on every side, m.
   std::vector<double> box_margins = {0.0, 0.1, 0.2, 0.3, 0.5};
 
-  /// Problems as "key: message; key: message" (empty if valid), like the tracker options.
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
   std::string Validate() const;
 };
 

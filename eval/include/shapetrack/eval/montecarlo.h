@@ -121,7 +121,10 @@ struct MonteCarloOptions {
   int shard_count = 1;
   std::string out_dir;
   bool progress = true;  ///< progress on stderr (bar with ETA on a terminal, lines otherwise)
-  void Validate() const;
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  /// The run options' problems are nested under "run." (their out_dir is not checked here).
+  std::string Validate() const;
 };
 
 /// The identity of the batch `options` describes, for the scenario `scenario_name` whose file

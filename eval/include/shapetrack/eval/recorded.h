@@ -52,7 +52,9 @@ struct TrackRecordedOptions {
   std::string preset = "default";  ///< run.json "preset"
   uint64_t seed = 1;  ///< tracker k uses DeriveSeed(seed, "tracker", k)
   bool write_grids = true;
-  void Validate() const;  ///< throws std::invalid_argument
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  std::string Validate() const;
 };
 
 struct TrackRecordedResult {

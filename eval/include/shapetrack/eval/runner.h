@@ -49,8 +49,9 @@ struct RunOptions {
   /// Pre-crash evaluation: collision warnings, warnings.csv and the warn_* metrics.
   CollisionOptions collision;
 
-  /// Throws std::invalid_argument naming the bad field.
-  void Validate() const;
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  std::string Validate() const;
 };
 
 /// Per-scan sample of one (tracker, object) pair, with what the sensors saw of the object.

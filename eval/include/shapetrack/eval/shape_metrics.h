@@ -29,7 +29,9 @@ HullScore ScoreHull(const tracker::Polygon& truth, const tracker::Polygon& hull)
 struct CellScoreOptions {
   double occupied_threshold = 0.5;  ///< a cell is occupied when P(m) > threshold
   int tolerance_cells = 1;          ///< Chebyshev neighbourhood that still counts as a hit
-  void Validate() const;
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  std::string Validate() const;
 };
 
 struct CellScore {

@@ -45,8 +45,9 @@ struct CanvasOptions {
   std::string font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
   std::string bold_font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf";
 
-  /// Throws std::invalid_argument naming the bad field.
-  void Validate() const;
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  std::string Validate() const;
 };
 
 enum class HAlign { kLeft, kCenter, kRight };

@@ -23,7 +23,9 @@ struct ReportOptions {
   int grid_size = 320;         ///< px, square grid-map images
   int max_grid_tracks = 12;    ///< longest-lived grid tracks shown
 
-  void Validate() const;  ///< throws std::invalid_argument
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  std::string Validate() const;
 };
 
 /// The run report's HTML.

@@ -23,7 +23,9 @@ struct CameraOptions {
   double look_ahead = 0.25;
   double margin = 5.0;      ///< m around everything for kFixed (which fits the whole run)
 
-  void Validate() const;  ///< throws std::invalid_argument
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  std::string Validate() const;
 };
 
 /// "ego" -> follow ego, "fixed" -> fixed, anything else -> follow that object.
@@ -42,7 +44,9 @@ struct FrameOptions {
   double track_max_age = 0.0;
   std::string title;           ///< shown in the HUD; default: the scenario name
 
-  void Validate() const;
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  std::string Validate() const;  ///< camera problems nested under "camera."
 };
 
 /// World-to-pixel mapping of one frame (north-up, y up in the world, down on screen).

@@ -25,7 +25,9 @@ struct VideoOptions {
   bool progress = true;
   int samples = 1;                     ///< MSAA samples; 1 = fringe anti-aliasing (faster)
 
-  void Validate() const;  ///< throws std::invalid_argument naming the field
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  std::string Validate() const;
 };
 
 /// Parses "WxH" (e.g. "1280x720"); throws std::invalid_argument.
