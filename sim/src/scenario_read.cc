@@ -1,5 +1,6 @@
 // YAML scenario loader: reads every key it knows, rejects unknown and duplicate keys, and
 // collects every problem as FILE:LINE:COL: key.path: message (docs/scenarios.md).
+// The writer (ResolvedYaml) is scenario_write.cc; the perturbation sampler scenario_perturb.cc.
 #include "shapetrack/sim/scenario.h"
 
 #include <yaml-cpp/depthguard.h>
@@ -7,32 +8,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
-#include <tuple>
-#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
+#include "scenario_units.h"
 #include "shapetrack/sim/polygon.h"
 #include "shapetrack/sim/simulation.h"
 #include "text_check.h"
-#include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::sim {
+using internal::kDeg;
 using tracker::Polygon;
 using tracker::Pose2;
 using tracker::Vec2;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 std::string Join(const std::vector<std::string>& v) {
   std::string s;
@@ -935,96 +933,6 @@ std::string StemOf(const std::string& path) {
   return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
 }
 
-// ---- resolved YAML writer ----
-
-std::string D(double v) {  // shortest text that reads back as the same double
-  char buf[64];
-  for (int prec : {15, 16, 17}) {
-    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  std::string s = buf;
-  if (s == "-0") s = "0";
-  return s;
-}
-// Degrees text that converts back (x kDeg, as the loader does) to exactly `rad`.
-std::string Deg(double rad) {
-  char buf[64];
-  for (int prec : {15, 16, 17}) {
-    std::snprintf(buf, sizeof buf, "%.*g", prec, rad / kDeg);
-    if (std::strtod(buf, nullptr) * kDeg == rad) break;
-  }
-  std::string s = buf;
-  if (s == "-0") s = "0";
-  return s;
-}
-
-std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') { out += '\\'; out += static_cast<char>(c); }
-    else if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (c < 0x20) { char b[8]; std::snprintf(b, sizeof b, "\\x%02x", c); out += b; }
-    else out += static_cast<char>(c);
-  }
-  return out + "\"";
-}
-
-std::string PolygonYaml(const Polygon& p) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < p.size(); ++i) s += (i ? ", [" : "[") + D(p[i].x()) + ", " + D(p[i].y()) + "]";
-  return s + "]";
-}
-
-void ShapeYaml(std::ostringstream& o, const ShapeSpec& shape, const std::string& ind) {
-  o << ind << "shape:\n" << ind << "  parts:\n";
-  for (const ShapePart& part : shape.parts) {
-    o << ind << "    - polygon: " << PolygonYaml(part.polygon) << "\n";
-    o << ind << "      height: [" << D(part.z_min) << ", " << D(part.z_max) << "]\n";
-  }
-}
-
-void MotionYaml(std::ostringstream& o, const MotionSpec& m, const std::string& ind) {
-  o << ind << "motion:\n";
-  if (m.kind == MotionSpec::Kind::kSegments) {
-    o << ind << "  start: {x: " << D(m.start.x) << ", y: " << D(m.start.y) << ", yaw_deg: " << Deg(m.start.yaw)
-      << ", speed: " << D(m.start_speed) << "}\n";
-    if (m.segments.empty()) {
-      o << ind << "  segments: []\n";
-    } else {
-      o << ind << "  segments:\n";
-      for (const MotionSegment& seg : m.segments) {
-        o << ind << "    - {duration: " << D(seg.duration);
-        if (seg.set_speed) o << ", speed: " << D(*seg.set_speed);
-        o << ", acceleration: " << D(seg.acceleration) << ", yaw_rate_deg: " << Deg(seg.yaw_rate) << "}\n";
-      }
-    }
-  } else {
-    o << ind << "  waypoints:\n";
-    for (const Waypoint& w : m.waypoints) {
-      o << ind << "    - {x: " << D(w.position.x()) << ", y: " << D(w.position.y()) << ", speed: " << D(w.speed) << "}\n";
-    }
-    o << ind << "  corner_radius: " << D(m.corner_radius) << "\n";
-  }
-}
-
-void ObjectYaml(std::ostringstream& o, const ObjectSpec& obj) {
-  o << "  - id: " << Quote(obj.id) << "\n";
-  o << "    kind: " << Quote(obj.kind) << "\n";
-  ShapeYaml(o, obj.shape, "    ");
-  o << "    appear: " << D(obj.appear) << "\n";
-  if (std::isfinite(obj.disappear)) o << "    disappear: " << D(obj.disappear) << "\n";
-  if (obj.is_static) {
-    o << "    pose: {x: " << D(obj.motion.start.x) << ", y: " << D(obj.motion.start.y)
-      << ", yaw_deg: " << Deg(obj.motion.start.yaw) << "}\n";
-  } else {
-    MotionYaml(o, obj.motion, "    ");
-  }
-}
-
-std::string RangeYaml(const Range& r, double scale = 1.0) { return "[" + D(r.lo / scale) + ", " + D(r.hi / scale) + "]"; }
-
 }  // namespace
 
 std::string Diagnostic::ToString() const {
@@ -1092,114 +1000,6 @@ LoadResult LoadScenarioFile(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return LoadScenarioString(ss.str(), path);
-}
-
-std::string ResolvedYaml(const ScenarioSpec& s) {
-  std::ostringstream o;
-  o << "# Resolved scenario: every default filled in; `shapetrack simulate` on this file reproduces the run.\n";
-  o << "name: " << Quote(s.name) << "\n";
-  o << "description: " << Quote(s.description) << "\n";
-  o << "duration: " << D(s.duration) << "\n";
-  o << "physics_dt: " << D(s.physics_dt) << "\n";
-  o << "ego:\n  kind: " << Quote(s.ego.kind) << "\n";
-  ShapeYaml(o, s.ego.shape, "  ");
-  MotionYaml(o, s.ego.motion, "  ");
-  bool any_moving = false, any_static = false;
-  for (const auto& obj : s.objects) (obj.is_static ? any_static : any_moving) = true;
-  o << "objects:" << (any_moving ? "\n" : " []\n");
-  for (const auto& obj : s.objects) if (!obj.is_static) ObjectYaml(o, obj);
-  o << "statics:" << (any_static ? "\n" : " []\n");
-  for (const auto& obj : s.objects) if (obj.is_static) ObjectYaml(o, obj);
-  o << "sensors:\n";
-  const std::string head = o.str();
-  std::ostringstream so;
-  for (const SensorSpec& x : s.sensors) {
-    so << "  - x: " << D(x.mount.x) << "\n    y: " << D(x.mount.y) << "\n    z: " << D(x.z)
-       << "\n    yaw_deg: " << Deg(x.mount.yaw) << "\n    pitch_deg: " << Deg(x.pitch)
-       << "\n    frequency_hz: " << D(x.frequency) << "\n    step_deg: " << Deg(x.angular_step) << "\n    layers:\n";
-    for (const LayerSpec& l : x.layers) {
-      so << "      - {elevation_deg: " << Deg(l.elevation) << ", min_azimuth_deg: " << Deg(l.min_azimuth)
-         << ", max_azimuth_deg: " << Deg(l.max_azimuth) << "}\n";
-    }
-    so << "    min_range: " << D(x.min_range) << "\n    max_range: " << D(x.max_range)
-       << "\n    range_resolution: " << D(x.range_resolution) << "\n    range_sigma: " << D(x.range_sigma)
-       << "\n    azimuth_jitter_deg: " << Deg(x.azimuth_jitter) << "\n    dropout_rate: " << D(x.dropout_rate)
-       << "\n    incidence_onset_deg: " << Deg(x.incidence_onset) << "\n    incidence_max_deg: " << Deg(x.incidence_max)
-       << "\n    ground: " << (x.ground ? "true" : "false") << "\n    ground_dropout_rate: " << D(x.ground_dropout_rate)
-       << "\n    clutter_rate: " << D(x.clutter_rate) << "\n    clutter_max_range: " << D(x.clutter_max_range) << "\n";
-  }
-  std::ostringstream tail;
-  tail << "ego_noise: {speed_sigma: " << D(s.ego_noise.speed_sigma) << ", yaw_rate_sigma_deg: "
-       << Deg(s.ego_noise.yaw_rate_sigma) << ", speed_bias: " << D(s.ego_noise.speed_bias)
-       << ", yaw_rate_bias_deg: " << Deg(s.ego_noise.yaw_rate_bias) << "}\n";
-  const auto& P = s.perturbations;
-  if (!P.Empty()) {
-    tail << "perturbations:\n";
-    if (P.speed_scale) tail << "  speed_scale: " << RangeYaml(*P.speed_scale) << "\n";
-    if (P.ego_speed_scale) tail << "  ego_speed_scale: " << RangeYaml(*P.ego_speed_scale) << "\n";
-    if (P.longitudinal_offset) tail << "  longitudinal_offset: " << RangeYaml(*P.longitudinal_offset) << "\n";
-    if (P.lateral_offset) tail << "  lateral_offset: " << RangeYaml(*P.lateral_offset) << "\n";
-    if (P.yaw_offset) tail << "  yaw_offset_deg: " << RangeYaml(*P.yaw_offset, kDeg) << "\n";
-    if (P.range_sigma) tail << "  range_sigma: " << RangeYaml(*P.range_sigma) << "\n";
-  }
-  if (!s.lanes.empty()) {
-    tail << "lanes:\n";
-    for (const LaneSpec& l : s.lanes) {
-      tail << "  - {from: [" << D(l.from.x()) << ", " << D(l.from.y()) << "], to: [" << D(l.to.x()) << ", "
-           << D(l.to.y()) << "], width: " << D(l.width) << "}\n";
-    }
-  }
-  return head + so.str() + tail.str();
-}
-
-ScenarioSpec ApplyPerturbations(const ScenarioSpec& spec, uint64_t seed) {
-  const PerturbationSpec& P = spec.perturbations;
-  if (P.Empty()) return spec;
-  ScenarioSpec out = spec;
-  tracker::Rng rng(tracker::DeriveSeed(seed, "perturbations"));
-  auto draw = [&](const std::optional<Range>& r, double none) {
-    if (!r) return none;
-    std::uniform_real_distribution<double> u(r->lo, r->hi);
-    return r->hi > r->lo ? u(rng) : r->lo;
-  };
-  auto scale_motion = [](MotionSpec& m, double k) {
-    m.start_speed *= k;
-    for (auto& seg : m.segments) {
-      if (seg.set_speed) *seg.set_speed *= k;
-      seg.acceleration *= k;
-    }
-    for (auto& w : m.waypoints) w.speed *= k;
-  };
-  // Draws happen in a fixed order for every object (whether or not a range is set), so adding
-  // one range never shifts the others.
-  const double ego_k = draw(P.ego_speed_scale, 1.0);
-  scale_motion(out.ego.motion, ego_k);
-  for (ObjectSpec& o : out.objects) {
-    const double k = draw(P.speed_scale, 1.0);
-    const double dlon = draw(P.longitudinal_offset, 0.0);
-    const double dlat = draw(P.lateral_offset, 0.0);
-    const double dyaw = draw(P.yaw_offset, 0.0);
-    if (o.is_static) continue;
-    scale_motion(o.motion, k);
-    MotionSpec& m = o.motion;
-    double heading = m.start.yaw;
-    if (m.kind == MotionSpec::Kind::kWaypoints) {
-      const Vec2 d = m.waypoints[1].position - m.waypoints[0].position;
-      heading = std::atan2(d.y(), d.x());
-    }
-    const Vec2 shift = tracker::Rotate(Vec2(dlon, dlat), heading);
-    if (m.kind == MotionSpec::Kind::kSegments) {
-      m.start.x += shift.x();
-      m.start.y += shift.y();
-      m.start.yaw = tracker::WrapAngle(m.start.yaw + dyaw);
-    } else {
-      for (auto& w : m.waypoints) w.position += shift;
-    }
-  }
-  const double sigma = draw(P.range_sigma, -1.0);
-  if (P.range_sigma) for (SensorSpec& s : out.sensors) s.range_sigma = sigma;
-  out.perturbations = PerturbationSpec{};  // the drawn scenario reproduces itself
-  return out;
 }
 
 }  // namespace shapetrack::sim
