@@ -105,4 +105,16 @@ MetricMap TrajectoryMetrics(const std::vector<StepSample>& samples, bool with_ti
   return m;
 }
 
+MetricMap SceneMetrics(const SceneSums& sums, std::optional<double> id_switches_total) {
+  const double n = std::max(1, sums.scans);
+  MetricMap m;
+  m["gospa_mean"] = sums.gospa / n;
+  m["gospa_localization_mean"] = sums.assigned_scans > 0 ? sums.localization / sums.assigned_scans
+                                                         : std::numeric_limits<double>::quiet_NaN();
+  m["false_tracks_mean"] = sums.false_tracks / n;
+  m["missed_objects_mean"] = sums.missed_objects / n;
+  if (id_switches_total) m["id_switches_total"] = *id_switches_total;
+  return m;
+}
+
 }  // namespace shapetrack::eval

@@ -90,13 +90,6 @@ tracker::OrientedBox WorldBox(const Pose2& world_T_frame, tracker::OrientedBox b
   return box;
 }
 
-double Mean(const std::vector<double>& v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  double sum = 0.0;
-  for (double x : v) sum += x;
-  return sum / static_cast<double>(v.size());
-}
-
 tracker::Polygon Transform(const Pose2& a_T_b, const tracker::Polygon& polygon_b) {
   tracker::Polygon out;
   out.reserve(polygon_b.size());
@@ -452,8 +445,12 @@ class Runner {
     writer_.AddEstimate(options_.trackers[k], object, est, world_T_vehicle, options_.write_grids);
   }
 
+  // Composes the metrics of eval/metrics.h and eval/shape_metrics.h for every (tracker, target)
+  // pair and every tracker's scene.
   void Score(RunResult& result) {
-    const double nan = std::numeric_limits<double>::quiet_NaN();
+    auto put = [](MetricMap& into, const MetricMap& from) {
+      for (const auto& [key, value] : from) into[key] = value;
+    };
     for (std::size_t k = 0; k < options_.trackers.size(); ++k) {
       for (std::size_t o = 0; o < targets_.size(); ++o) {
         PairState& st = pairs_[k][o];
@@ -466,71 +463,32 @@ class Runner {
         r.metrics = TrajectoryMetrics(steps, options_.timing);
         r.metrics["track_losses"] = std::max(0, st.tracks_created - 1);
         if (options_.association == "pipeline") r.metrics["id_switches"] = st.id_switches;
-        r.metrics["hull_iou_mean"] = Mean(st.hull_iou_all);
-        r.metrics["box_iou_mean"] = Mean(st.box_iou_all);
-        r.metrics["hull_iou"] = r.metrics["hull_coverage"] = r.metrics["hull_excess_area"] = nan;
-        r.metrics["box_iou"] = nan;
-        r.metrics["cell_precision"] = r.metrics["cell_recall"] = r.metrics["cell_recall_seen"] = nan;
+        r.metrics["hull_iou_mean"] = MeanOrNan(st.hull_iou_all);
+        r.metrics["box_iou_mean"] = MeanOrNan(st.box_iou_all);
         const sim::ObjectInfo& info = sim_.Objects()[object_index_.at(targets_[o])];
         CellScoreOptions copt;
         copt.occupied_threshold = options_.tracker_options.grid.hull_threshold;
         const ShadowMap& sh = shadow_[o];
-        if (st.has_final) {
-          const tracker::Polygon truth_world = Transform(st.final_world_T_object, info.polygon);
-          if (st.final_estimate.hull.size() >= 3) {
-            const HullScore h =
-                ScoreHull(truth_world, Transform(st.final_world_T_vehicle, st.final_estimate.hull));
-            r.metrics["hull_iou"] = h.iou;
-            r.metrics["hull_coverage"] = h.coverage;
-            r.metrics["hull_excess_area"] = h.excess_area;
-          }
-          if (st.final_estimate.box.length > 0.0 && st.final_estimate.box.width > 0.0)
-            r.metrics["box_iou"] =
-                BoxIou(WorldBox(st.final_world_T_object, AxisBox(info.polygon)),
-                       WorldBox(st.final_world_T_vehicle, st.final_estimate.box));
-          if (st.final_estimate.has_grid && st.final_estimate.grid.cell_size > 0.0) {
-            const CellScore c = ScoreGridCells(
-                st.final_estimate.grid, st.final_world_T_vehicle * st.final_estimate.grid.vehicle_T_grid,
-                truth_world, copt, Transform(st.final_world_T_object, sh.seen));
-            r.metrics["cell_precision"] = c.precision;
-            r.metrics["cell_recall"] = c.recall;
-            r.metrics["cell_recall_seen"] = c.recall_seen;
-          }
-        }
+        const FinalShape final_shape{st.has_final ? &st.final_estimate : nullptr, st.final_world_T_vehicle,
+                                     st.final_world_T_object};
+        put(r.metrics, FinalShapeMetrics(final_shape, info.polygon, sh.seen, copt));
         // The mapping ceiling of this target (the same for every tracker).
-        r.metrics["map_ceiling_iou"] = r.metrics["map_ceiling_box_iou"] = nan;
-        r.metrics["map_ceiling_cell_precision"] = r.metrics["map_ceiling_cell_recall_seen"] = nan;
-        r.metrics["map_ceiling_iou_mean"] = sh.iou_scans > 0 ? sh.iou_sum / sh.iou_scans : nan;
-        if (sh.has_last) {
-          r.metrics["map_ceiling_iou"] =
-              sh.last.hull.size() >= 3 ? ScoreHull(info.polygon, sh.last.hull).iou : 0.0;
-          r.metrics["map_ceiling_box_iou"] = sh.last.has_cells ? BoxIou(AxisBox(info.polygon), sh.last.box) : 0.0;
-          if (sh.last.grid.width > 0) {
-            const CellScore c = ScoreGridCells(sh.last.grid, sh.last.grid.vehicle_T_grid, info.polygon,
-                                               copt, sh.seen);
-            r.metrics["map_ceiling_cell_precision"] = c.precision;
-            r.metrics["map_ceiling_cell_recall_seen"] = c.recall_seen;
-          }
-        }
+        put(r.metrics, MapCeilingMetrics(sh.has_last ? &sh.last : nullptr, sh.iou_sum, sh.iou_scans,
+                                         info.polygon, sh.seen, copt));
         collision_->AddMetrics(k, o, &r.metrics);  // warn_* (pre-crash evaluation)
         if (options_.keep_samples) r.samples = std::move(st.samples);
         result.objects.push_back(std::move(r));
       }
       {  // scene metrics; oracle: GOSPA between the oracle tracks and the targets
         const SceneAccum& sc = scene_[k];
-        const double n = std::max(1, sc.scans);
-        MetricMap m;
-        m["gospa_mean"] = sc.gospa_sum / n;
-        m["gospa_localization_mean"] =
-            sc.assigned_scans > 0 ? sc.loc_sum / sc.assigned_scans : nan;
-        m["false_tracks_mean"] = sc.false_sum / n;
-        m["missed_objects_mean"] = sc.missed_sum / n;
+        std::optional<double> switches;
         if (options_.association == "pipeline") {
-          double switches = 0;
-          for (const PairState& st : pairs_[k]) switches += st.id_switches;
-          m["id_switches_total"] = switches;
+          switches = 0.0;
+          for (const PairState& st : pairs_[k]) *switches += st.id_switches;
         }
-        result.scene[options_.trackers[k]] = m;
+        result.scene[options_.trackers[k]] = SceneMetrics(
+            SceneSums{sc.gospa_sum, sc.loc_sum, sc.false_sum, sc.missed_sum, sc.scans, sc.assigned_scans},
+            switches);
       }
     }
   }

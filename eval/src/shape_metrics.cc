@@ -12,6 +12,7 @@
 #include <boost/geometry/geometries/polygon.hpp>
 #include <boost/geometry/geometries/segment.hpp>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "shapetrack/tracker/core/validation.h"
@@ -198,6 +199,76 @@ CellScore ScoreGridCells(const tracker::GridShape& grid, const tracker::Pose2& f
   s.recall_seen =
       s.outline_seen > 0 ? static_cast<double>(recalled_seen) / s.outline_seen : std::nan("");
   return s;
+}
+
+tracker::Polygon TransformPolygon(const tracker::Pose2& a_T_b, const tracker::Polygon& polygon_b) {
+  tracker::Polygon out;
+  out.reserve(polygon_b.size());
+  for (const Vec2& p : polygon_b) out.push_back(a_T_b * p);
+  return out;
+}
+
+tracker::OrientedBox TransformBox(const tracker::Pose2& a_T_b, tracker::OrientedBox box_b) {
+  box_b.center = a_T_b * box_b.center;
+  box_b.yaw = tracker::WrapAngle(a_T_b.yaw + box_b.yaw);
+  return box_b;
+}
+
+double MeanOrNan(const std::vector<double>& values) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0.0;
+  for (double x : values) sum += x;
+  return sum / static_cast<double>(values.size());
+}
+
+MetricMap FinalShapeMetrics(const FinalShape& final_shape, const tracker::Polygon& object_polygon,
+                            const std::vector<Vec2>& seen_object, const CellScoreOptions& cell_options) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  MetricMap m;
+  m["hull_iou"] = m["hull_coverage"] = m["hull_excess_area"] = nan;
+  m["box_iou"] = nan;
+  m["cell_precision"] = m["cell_recall"] = m["cell_recall_seen"] = nan;
+  if (!final_shape.estimate) return m;
+  const tracker::TrackEstimate& est = *final_shape.estimate;
+  const tracker::Polygon truth_world = TransformPolygon(final_shape.world_T_object, object_polygon);
+  if (est.hull.size() >= 3) {
+    const HullScore h = ScoreHull(truth_world, TransformPolygon(final_shape.world_T_vehicle, est.hull));
+    m["hull_iou"] = h.iou;
+    m["hull_coverage"] = h.coverage;
+    m["hull_excess_area"] = h.excess_area;
+  }
+  if (est.box.length > 0.0 && est.box.width > 0.0)
+    m["box_iou"] = BoxIou(TransformBox(final_shape.world_T_object, AxisBox(object_polygon)),
+                          TransformBox(final_shape.world_T_vehicle, est.box));
+  if (est.has_grid && est.grid.cell_size > 0.0) {
+    const CellScore c = ScoreGridCells(est.grid, final_shape.world_T_vehicle * est.grid.vehicle_T_grid,
+                                       truth_world, cell_options,
+                                       TransformPolygon(final_shape.world_T_object, seen_object));
+    m["cell_precision"] = c.precision;
+    m["cell_recall"] = c.recall;
+    m["cell_recall_seen"] = c.recall_seen;
+  }
+  return m;
+}
+
+MetricMap MapCeilingMetrics(const tracker::MapShape* last, double iou_sum, int iou_scans,
+                            const tracker::Polygon& object_polygon, const std::vector<Vec2>& seen_object,
+                            const CellScoreOptions& cell_options) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  MetricMap m;
+  m["map_ceiling_iou"] = m["map_ceiling_box_iou"] = nan;
+  m["map_ceiling_cell_precision"] = m["map_ceiling_cell_recall_seen"] = nan;
+  m["map_ceiling_iou_mean"] = iou_scans > 0 ? iou_sum / iou_scans : nan;
+  if (!last) return m;
+  m["map_ceiling_iou"] = last->hull.size() >= 3 ? ScoreHull(object_polygon, last->hull).iou : 0.0;
+  m["map_ceiling_box_iou"] = last->has_cells ? BoxIou(AxisBox(object_polygon), last->box) : 0.0;
+  if (last->grid.width > 0) {
+    const CellScore c = ScoreGridCells(last->grid, last->grid.vehicle_T_grid, object_polygon, cell_options,
+                                       seen_object);
+    m["map_ceiling_cell_precision"] = c.precision;
+    m["map_ceiling_cell_recall_seen"] = c.recall_seen;
+  }
+  return m;
 }
 
 }  // namespace shapetrack::eval

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "shapetrack/eval/metrics.h"
 
@@ -100,4 +101,24 @@ TEST(TrajectoryMetrics, NoInitializedSampleIsNan) {
   const ev::MetricMap m = ev::TrajectoryMetrics({s}, false);
   EXPECT_TRUE(std::isnan(m.at("position_rmse")));
   EXPECT_EQ(m.at("samples"), 0);
+}
+
+TEST(SceneMetrics, MeansPerScanAndPerAssignedScan) {
+  ev::SceneSums s;
+  s.gospa = 6.0;
+  s.localization = 3.0;
+  s.false_tracks = 2.0;
+  s.missed_objects = 1.0;
+  s.scans = 4;
+  s.assigned_scans = 2;
+  const ev::MetricMap m = ev::SceneMetrics(s, std::nullopt);
+  EXPECT_DOUBLE_EQ(m.at("gospa_mean"), 1.5);
+  EXPECT_DOUBLE_EQ(m.at("gospa_localization_mean"), 1.5);
+  EXPECT_DOUBLE_EQ(m.at("false_tracks_mean"), 0.5);
+  EXPECT_DOUBLE_EQ(m.at("missed_objects_mean"), 0.25);
+  EXPECT_EQ(m.count("id_switches_total"), 0u);  // oracle association
+  EXPECT_DOUBLE_EQ(ev::SceneMetrics(s, 3.0).at("id_switches_total"), 3.0);
+  const ev::MetricMap empty = ev::SceneMetrics(ev::SceneSums{}, std::nullopt);
+  EXPECT_EQ(empty.at("gospa_mean"), 0.0);  // no scans: divided by 1, not by 0
+  EXPECT_TRUE(std::isnan(empty.at("gospa_localization_mean")));
 }

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "shapetrack/eval/shape_metrics.h"
 
@@ -160,4 +162,46 @@ TEST(CellMetrics, NoOccupiedCellIsNan) {
   const ev::CellScore s = ev::ScoreGridCells(EmptyGrid(), st::Pose2{}, Rect(0.25, 0.25, 0.75, 0.75));
   EXPECT_TRUE(std::isnan(s.precision));
   EXPECT_EQ(s.recall, 0.0);
+}
+
+// The run's final-shape metrics: poses applied, every key present, NaN where there is no shape.
+TEST(ShapeMetrics, FinalShapeMetricsScoresThePosedEstimate) {
+  const st::Polygon car = Rect(-1, -0.5, 3, 0.5);  // object frame
+  const std::vector<std::string> keys = {"hull_iou",       "hull_coverage", "hull_excess_area", "box_iou",
+                                         "cell_precision", "cell_recall",   "cell_recall_seen"};
+  const ev::MetricMap none = ev::FinalShapeMetrics(ev::FinalShape{}, car, {}, {});
+  ASSERT_EQ(none.size(), keys.size());
+  for (const std::string& k : keys) EXPECT_TRUE(std::isnan(none.at(k))) << k;
+
+  // The object 10 m ahead of the ego turned by 90 deg; the estimate in the vehicle frame.
+  const st::Pose2 world_T_vehicle{5, 2, 0.3};
+  const st::Pose2 world_T_object{12, 4, 1.2};
+  const st::Pose2 vehicle_T_object = world_T_vehicle.Inverse() * world_T_object;
+  st::TrackEstimate est;
+  for (const st::Vec2& p : car) est.hull.push_back(vehicle_T_object * p);
+  est.box.center = vehicle_T_object * st::Vec2(1, 0);
+  est.box.yaw = vehicle_T_object.yaw;
+  est.box.length = 4;
+  est.box.width = 1;
+  const ev::MetricMap m = ev::FinalShapeMetrics(ev::FinalShape{&est, world_T_vehicle, world_T_object}, car, {}, {});
+  EXPECT_NEAR(m.at("hull_iou"), 1.0, 1e-9);
+  EXPECT_NEAR(m.at("hull_coverage"), 1.0, 1e-9);
+  EXPECT_NEAR(m.at("hull_excess_area"), 0.0, 1e-9);
+  EXPECT_NEAR(m.at("box_iou"), 1.0, 1e-9);
+  EXPECT_TRUE(std::isnan(m.at("cell_precision")));  // no grid
+}
+
+TEST(ShapeMetrics, MapCeilingMetrics) {
+  const st::Polygon car = Rect(0, 0, 4, 2);
+  const ev::MetricMap none = ev::MapCeilingMetrics(nullptr, 0.0, 0, car, {}, {});
+  EXPECT_EQ(none.size(), 5u);
+  for (const auto& [k, v] : none) EXPECT_TRUE(std::isnan(v)) << k;
+  EXPECT_DOUBLE_EQ(ev::MapCeilingMetrics(nullptr, 1.5, 2, car, {}, {}).at("map_ceiling_iou_mean"), 0.75);
+  st::MapShape last;
+  last.hull = Rect(0, 0, 2, 2);  // half the car
+  const ev::MetricMap m = ev::MapCeilingMetrics(&last, 0.5, 1, car, {}, {});
+  EXPECT_NEAR(m.at("map_ceiling_iou"), 0.5, 1e-9);
+  EXPECT_EQ(m.at("map_ceiling_box_iou"), 0.0);  // no cells: the box scores 0
+  EXPECT_TRUE(std::isnan(m.at("map_ceiling_cell_precision")));
+  EXPECT_DOUBLE_EQ(m.at("map_ceiling_iou_mean"), 0.5);
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,5 +58,20 @@ inline constexpr double kLeavingWindow = 0.5;
 ///   samples. Values are NaN when there is no initialized sample.
 /// With `with_timing`, also update_ms_mean and update_ms_p99 over all samples.
 MetricMap TrajectoryMetrics(const std::vector<StepSample>& samples, bool with_timing);
+
+/// What a run sums over its scans for one tracker's scene metrics (GOSPA, docs/accuracy.md).
+struct SceneSums {
+  double gospa = 0.0;           ///< sum of the per-scan GOSPA distance
+  double localization = 0.0;    ///< sum of its localization part, over the assigned scans
+  double false_tracks = 0.0;    ///< sum of the per-scan false track count
+  double missed_objects = 0.0;  ///< sum of the per-scan missed object count
+  int scans = 0;
+  int assigned_scans = 0;       ///< scans with at least one assigned pair
+};
+
+/// Scene metrics of one tracker: gospa_mean, false_tracks_mean, missed_objects_mean (per scan;
+/// a run without scans divides by 1), gospa_localization_mean (per assigned scan; NaN if none),
+/// and id_switches_total when `id_switches_total` is given (pipeline association).
+MetricMap SceneMetrics(const SceneSums& sums, std::optional<double> id_switches_total);
 
 }  // namespace shapetrack::eval

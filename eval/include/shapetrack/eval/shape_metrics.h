@@ -2,8 +2,12 @@
 // normally the world frame). Polygon clipping is Boost.Geometry's.
 #pragma once
 
+#include <vector>
+
+#include "shapetrack/eval/metrics.h"
 #include "shapetrack/tracker/core/estimate.h"
 #include "shapetrack/tracker/common/geometry.h"
+#include "shapetrack/tracker/grid/shape_map.h"
 
 namespace shapetrack::eval {
 
@@ -63,5 +67,44 @@ tracker::OrientedBox AxisBox(const tracker::Polygon& polygon);
 
 /// IoU of `box` with `truth_box` (both in one frame); 0 if either has no area.
 double BoxIou(const tracker::OrientedBox& truth_box, const tracker::OrientedBox& box);
+
+/// `polygon_b` (frame b) in frame a.
+tracker::Polygon TransformPolygon(const tracker::Pose2& a_T_b, const tracker::Polygon& polygon_b);
+
+/// `box_b` (frame b) in frame a.
+tracker::OrientedBox TransformBox(const tracker::Pose2& a_T_b, tracker::OrientedBox box_b);
+
+/// Mean of `values`; NaN if there are none (e.g. hull_iou_mean over a pair's estimates).
+double MeanOrNan(const std::vector<double>& values);
+
+/// The final shape of one (tracker, object) pair, which the run scores: its last estimate that had
+/// points, posed with the true ego and object poses at that estimate's time.
+struct FinalShape {
+  const tracker::TrackEstimate* estimate = nullptr;  ///< nullptr: the pair never had points
+  tracker::Pose2 world_T_vehicle;
+  tracker::Pose2 world_T_object;
+};
+
+/// Shape metrics of a pair's final shape against the truth outline `object_polygon` (object
+/// frame), all in the world frame:
+///   hull_iou, hull_coverage, hull_excess_area (ScoreHull; a hull with >= 3 vertices),
+///   box_iou (BoxIou against AxisBox(object_polygon); a box with area),
+///   cell_precision, cell_recall, cell_recall_seen (ScoreGridCells; a grid with a cell size;
+///   `seen_object` = the true hit points in the object frame).
+/// A metric is NaN when the estimate has no such shape; all are NaN without an estimate.
+MetricMap FinalShapeMetrics(const FinalShape& final_shape, const tracker::Polygon& object_polygon,
+                            const std::vector<tracker::Vec2>& seen_object,
+                            const CellScoreOptions& cell_options);
+
+/// The mapping ceiling of one target (docs/accuracy.md), from its shadow map's shapes after the
+/// last scan with returns (`last`, object frame; nullptr if it never had returns):
+///   map_ceiling_iou (0 for a hull with < 3 vertices), map_ceiling_box_iou (0 without cells),
+///   map_ceiling_cell_precision, map_ceiling_cell_recall_seen (a grid with cells),
+///   map_ceiling_iou_mean = iou_sum / iou_scans over the scans with returns.
+/// A metric is NaN when there is nothing to score.
+MetricMap MapCeilingMetrics(const tracker::MapShape* last, double iou_sum, int iou_scans,
+                            const tracker::Polygon& object_polygon,
+                            const std::vector<tracker::Vec2>& seen_object,
+                            const CellScoreOptions& cell_options);
 
 }  // namespace shapetrack::eval
