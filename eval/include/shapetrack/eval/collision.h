@@ -41,7 +41,7 @@ struct CollisionOptions {
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
 };
 
 /// Metric-name suffix of a sweep value: "@hull0.6", "@box0.1" (shortest round-trip form).

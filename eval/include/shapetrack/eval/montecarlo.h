@@ -124,7 +124,7 @@ struct MonteCarloOptions {
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
   /// The run options' problems are nested under "run." (their out_dir is not checked here).
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
 };
 
 /// The identity of the batch `options` describes, for the scenario `scenario_name` whose file

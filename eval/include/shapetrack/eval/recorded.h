@@ -54,7 +54,7 @@ struct TrackRecordedOptions {
   bool write_grids = true;
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
 };
 
 struct TrackRecordedResult {

@@ -51,7 +51,7 @@ struct RunOptions {
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
 };
 
 /// Per-scan sample of one (tracker, object) pair, with what the sensors saw of the object.

@@ -35,7 +35,7 @@ struct CellScoreOptions {
   int tolerance_cells = 1;          ///< Chebyshev neighbourhood that still counts as a hit
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
 };
 
 struct CellScore {

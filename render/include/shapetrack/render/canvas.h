@@ -47,7 +47,7 @@ struct CanvasOptions {
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
 };
 
 enum class HAlign { kLeft, kCenter, kRight };

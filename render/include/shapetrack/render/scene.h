@@ -25,7 +25,7 @@ struct CameraOptions {
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
 };
 
 /// "ego" -> follow ego, "fixed" -> fixed, anything else -> follow that object.
@@ -46,7 +46,7 @@ struct FrameOptions {
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
-  std::string Validate() const;  ///< camera problems nested under "camera."
+  [[nodiscard]] std::string Validate() const;  ///< camera problems nested under "camera."
 };
 
 /// World-to-pixel mapping of one frame (north-up, y up in the world, down on screen).

@@ -27,7 +27,7 @@ struct VideoOptions {
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
 };
 
 /// Parses "WxH" (e.g. "1280x720"); throws std::invalid_argument.

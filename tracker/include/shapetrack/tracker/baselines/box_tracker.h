@@ -87,7 +87,7 @@ struct BoxTrackerOptions {
   /// scanner. Sensors not listed are assumed at the vehicle origin.
   std::vector<Vec2> sensor_origins;
 
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 

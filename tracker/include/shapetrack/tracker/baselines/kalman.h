@@ -29,7 +29,7 @@ struct KalmanOptions {
   double time_tolerance = 0.1;      ///< s; Predict this much into the past keeps the state, more throws
 
   /// Empty if valid, else "field: message; field: message".
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 

@@ -17,7 +17,7 @@ struct TrackerOptions {
   BoxTrackerOptions box;
 
   /// Every member's Validate() with its key prefixed ("grid.alpha: ..."); empty if valid.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 

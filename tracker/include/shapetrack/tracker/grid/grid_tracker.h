@@ -178,7 +178,7 @@ struct GridTrackerOptions {
   bool share_maps = true;           ///< copy-on-write tiles; false = deep copies (baseline)
 
   /// Empty if valid, else "field: message; field: message".
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 

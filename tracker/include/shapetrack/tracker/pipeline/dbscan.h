@@ -27,7 +27,7 @@ struct DbscanOptions {
   int min_points = 2;               ///< neighbours (incl. the point) that make a core point
 
   /// Empty if valid, else "field: message; ...".
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 
   double RadialEps(double range) const { return radial_eps + radial_eps_per_m * range; }

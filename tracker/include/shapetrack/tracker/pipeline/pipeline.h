@@ -31,7 +31,7 @@ struct PipelineOptions {
   MotionClassOptions motion;            ///< static vs moving
 
   /// Every member's problems with its key path ("gating.max_distance: ..."); empty if valid.
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 

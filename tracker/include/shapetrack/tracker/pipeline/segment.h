@@ -22,7 +22,7 @@ struct GroundOptions {
   bool enabled = true;
   double max_height = 0.2;  ///< m; returns computed below this height are ground
 
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
@@ -45,7 +45,7 @@ struct SegmentationOptions {
   DbscanOptions dbscan;
   int min_segment_points = 2;  ///< smaller clusters (and DBSCAN noise) are dropped as clutter
 
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 

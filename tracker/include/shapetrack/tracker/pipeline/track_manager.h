@@ -61,7 +61,7 @@ struct GatingOptions {
   /// parts hidden now (occluder, grazing sides) still gate their object.
   double shape_memory_time = 1.0;
 
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
@@ -85,7 +85,7 @@ struct TrackManagementOptions {
   /// of its reference is a duplicate and deleted.
   double duplicate_distance = 0.5;
 
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
@@ -120,7 +120,7 @@ struct MotionClassOptions {
   double registration_static_distance = 0.2;
   double registration_ratio = 0.8;
 
-  std::string Validate() const;
+  [[nodiscard]] std::string Validate() const;
   void VisitFields(OptionVisitor& v);  ///< lists every field once (option_fields.h)
 };
 
