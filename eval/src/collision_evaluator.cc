@@ -5,6 +5,7 @@
 
 #include "shapetrack/io/files.h"
 #include "shapetrack/tracker/core/factory.h"
+#include "shapetrack/tracker/core/validation.h"
 
 namespace shapetrack::eval {
 using tracker::Polygon;
@@ -34,8 +35,7 @@ CollisionEvaluator::CollisionEvaluator(const sim::Simulation& sim, std::vector<s
                                        std::vector<std::string> targets,
                                        const CollisionOptions& options)
     : sim_(sim), trackers_(std::move(trackers)), targets_(std::move(targets)), options_(options) {
-  if (const std::string e = options_.Validate(); !e.empty())
-    throw std::invalid_argument("collision options: " + e);
+  tracker::ThrowIfInvalid("collision options", options_.Validate());
   pairs_.assign(trackers_.size(), std::vector<Pair>(targets_.size()));
   if (!options_.enabled) return;
   scan_period_ = sim_.ScanPeriod();

@@ -39,8 +39,9 @@ struct CollisionOptions {
   /// Safety-margin sweep of the box tracker: its box grown by each value on every side, m.
   std::vector<double> box_margins = {0.0, 0.1, 0.2, 0.3, 0.5};
 
-  /// Problems as "key: message; key: message" (empty if valid), like the tracker options.
-  std::string Validate() const;
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  [[nodiscard]] std::string Validate() const;
 };
 
 /// Metric-name suffix of a sweep value: "@hull0.6", "@box0.1" (shortest round-trip form).

@@ -49,8 +49,9 @@ struct CanvasOptions {
   std::string font_path = kDefaultFontPath;
   std::string bold_font_path = kDefaultBoldFontPath;
 
-  /// Throws std::invalid_argument naming the bad field.
-  void Validate() const;
+  /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
+  /// (tracker/core/validation.h), like every options struct.
+  [[nodiscard]] std::string Validate() const;
 };
 
 enum class HAlign { kLeft, kCenter, kRight };
