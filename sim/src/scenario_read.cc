@@ -20,6 +20,7 @@
 #include <tuple>
 
 #include "scenario_units.h"
+#include "shapetrack/io/files.h"
 #include "shapetrack/sim/polygon.h"
 #include "shapetrack/sim/simulation.h"
 #include "text_check.h"
@@ -982,12 +983,6 @@ LoadResult LoadScenarioString(const std::string& yaml, const std::string& name) 
 constexpr std::uintmax_t kMaxScenarioFileBytes = 8u << 20;
 
 LoadResult LoadScenarioFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    LoadResult r;
-    r.errors.push_back(Diagnostic{path, 0, 0, "", "cannot open the file"});
-    return r;
-  }
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxScenarioFileBytes) {
@@ -997,9 +992,15 @@ LoadResult LoadScenarioFile(const std::string& path) {
                                                       " bytes = 8 MiB)"});
     return r;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return LoadScenarioString(ss.str(), path);
+  std::string text;
+  try {
+    text = io::ReadFile(path);
+  } catch (const io::InputError&) {
+    LoadResult r;
+    r.errors.push_back(Diagnostic{path, 0, 0, "", "cannot open the file"});
+    return r;
+  }
+  return LoadScenarioString(text, path);
 }
 
 }  // namespace shapetrack::sim

@@ -11,7 +11,7 @@
 
 namespace shapetrack::sim {
 namespace {
-constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * tracker::kPi;
 
 class Ldmrs : public SensorModel {
  public:

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "shapetrack/tracker/common/geometry.h"
+
 namespace shapetrack::tracker {
 
 uint64_t MixSeed(uint64_t x) {
@@ -46,7 +48,7 @@ uint64_t StreamRng::Below(uint64_t n) {
 double StreamRng::Gaussian() {
   const double u1 = 1.0 - Uniform();  // (0, 1]
   const double u2 = Uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
 }
 
 int StreamRng::Poisson(double mean) {

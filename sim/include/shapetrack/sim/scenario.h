@@ -95,17 +95,17 @@ struct SensorSpec {
   double z = 0.5;              ///< m, mount height
   double pitch = 0.0;          ///< rad, positive = nose up
   double frequency = 25.0;     ///< Hz: 12.5, 25 or 50
-  double angular_step = 0.25 * 3.14159265358979323846 / 180.0;  ///< rad
+  double angular_step = 0.25 * tracker::kPi / 180.0;  ///< rad
   std::vector<LayerSpec> layers;
   double min_range = 0.5;      ///< m
   double max_range = 300.0;    ///< m
   double range_resolution = 0.04;  ///< m; 0 = no quantization
   double range_sigma = 0.1;    ///< m, Gaussian range noise (1-sigma)
-  double azimuth_jitter = 0.04 * 3.14159265358979323846 / 180.0;  ///< rad, 1-sigma
+  double azimuth_jitter = 0.04 * tracker::kPi / 180.0;  ///< rad, 1-sigma
   // Dropouts: p = base_rate below incidence_onset, rising quadratically to 1 at incidence_max.
   double dropout_rate = 0.01;
-  double incidence_onset = 60.0 * 3.14159265358979323846 / 180.0;  ///< rad from the normal
-  double incidence_max = 80.0 * 3.14159265358979323846 / 180.0;    ///< rad: nothing beyond
+  double incidence_onset = 60.0 * tracker::kPi / 180.0;  ///< rad from the normal
+  double incidence_max = 80.0 * tracker::kPi / 180.0;    ///< rad: nothing beyond
   bool ground = true;          ///< beams reaching the flat ground (z = 0) return `ground`
   double ground_dropout_rate = 0.5;  ///< asphalt at grazing incidence returns patchily
   double clutter_rate = 0.0;   ///< expected clutter returns per sensor per scan (Poisson)
