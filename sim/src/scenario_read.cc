@@ -983,21 +983,11 @@ LoadResult LoadScenarioString(const std::string& yaml, const std::string& name) 
 constexpr std::uintmax_t kMaxScenarioFileBytes = 8u << 20;
 
 LoadResult LoadScenarioFile(const std::string& path) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxScenarioFileBytes) {
-    LoadResult r;
-    r.errors.push_back(Diagnostic{path, 1, 1, "", "the file is too large (" + std::to_string(size) +
-                                                      " bytes; the limit is " + std::to_string(kMaxScenarioFileBytes) +
-                                                      " bytes = 8 MiB)"});
-    return r;
-  }
   std::string text;
-  try {
-    text = io::ReadFile(path);
-  } catch (const io::InputError&) {
+  if (auto problem = internal::ReadYamlText(path, kMaxScenarioFileBytes,
+                                            std::to_string(kMaxScenarioFileBytes) + " bytes = 8 MiB", &text)) {
     LoadResult r;
-    r.errors.push_back(Diagnostic{path, 0, 0, "", "cannot open the file"});
+    r.errors.push_back(*problem);
     return r;
   }
   return LoadScenarioString(text, path);

@@ -2,8 +2,14 @@
 // tracker configs), so a binary or mis-encoded file is reported with its location.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 #include <string>
+
+#include "shapetrack/io/files.h"
+#include "shapetrack/sim/scenario.h"
 
 namespace shapetrack::sim::internal {
 
@@ -46,6 +52,23 @@ inline TextProblem FindBadText(const std::string& text) {
     i += len;
   }
   return p;
+}
+
+// The whole text of a YAML file for a loader, or the one problem a loader reports instead:
+// "cannot open the file", or "the file is too large (N bytes; the limit is LIMIT)" for a file
+// over `max_bytes`, checked before reading so a huge file is never read.
+inline std::optional<Diagnostic> ReadYamlText(const std::string& path, std::uintmax_t max_bytes,
+                                              const std::string& limit, std::string* text) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    return Diagnostic{path, 1, 1, "", "the file is too large (" + std::to_string(size) + " bytes; the limit is " + limit + ")"};
+  try {
+    *text = io::ReadFile(path);
+  } catch (const io::InputError&) {
+    return Diagnostic{path, 0, 0, "", "cannot open the file"};
+  }
+  return std::nullopt;
 }
 
 }  // namespace shapetrack::sim::internal

@@ -253,20 +253,10 @@ TrackerConfigLoad LoadTrackerConfigString(const std::string& yaml, const std::st
 }
 
 TrackerConfigLoad LoadTrackerConfigFile(const std::string& path, const std::string& cli_preset) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxConfigFileBytes) {
-    TrackerConfigLoad r;
-    r.errors.push_back(Diagnostic{path, 1, 1, "", "the file is too large (" + std::to_string(size) +
-                                                     " bytes; the limit is 1 MiB)"});
-    return r;
-  }
   std::string text;
-  try {
-    text = io::ReadFile(path);
-  } catch (const io::InputError&) {
+  if (auto problem = internal::ReadYamlText(path, kMaxConfigFileBytes, "1 MiB", &text)) {
     TrackerConfigLoad r;
-    r.errors.push_back(Diagnostic{path, 0, 0, "", "cannot open the file"});
+    r.errors.push_back(*problem);
     return r;
   }
   return LoadTrackerConfigString(text, path, cli_preset);
