@@ -15,7 +15,7 @@
 #include "shapetrack/eval/montecarlo.h"
 #include "shapetrack/eval/options_json.h"
 #include "shapetrack/eval/statistics.h"
-#include "shapetrack/eval/writers.h"
+#include "shapetrack/io/run_folder.h"
 #include "shapetrack/io/csv.h"
 #include "shapetrack/tracker/common/random.h"
 
@@ -91,7 +91,7 @@ std::string RunRecordJson(const RunRecord& r) {
   ordered_json m = ordered_json::object();
   for (const auto& [tracker, objects] : r.metrics) {
     ordered_json o = ordered_json::object();
-    for (const auto& [object, metrics] : objects) o[object] = MetricsToJson(metrics);
+    for (const auto& [object, metrics] : objects) o[object] = io::MetricValuesToJson(metrics);
     m[tracker] = o;
   }
   j["metrics"] = m;
@@ -117,7 +117,7 @@ RunRecord ParseRunRecord(const std::string& text, const std::string& path) {
     auto& objects = r.metrics[t.key()];
     for (auto o = t->begin(); o != t->end(); ++o) {
       try {
-        objects[o.key()] = MetricsFromJson(*o);
+        objects[o.key()] = io::MetricValuesFromJson(*o);
       } catch (const std::invalid_argument& e) {
         throw io::InputError(path, 0, "metrics." + t.key() + "." + o.key() + ": " + e.what());
       }

@@ -18,7 +18,6 @@
 
 #include "batch_files.h"
 #include "shapetrack/eval/statistics.h"
-#include "shapetrack/eval/writers.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/io/files.h"
 #include "shapetrack/tracker/common/random.h"

@@ -4,9 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -16,32 +14,29 @@
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/sim/simulation.h"
 #include "shapetrack/tracker/core/factory.h"
-#include "shapetrack/io/csv.h"
+#include "shapetrack/io/run_folder.h"
 #include "shapetrack/tracker/common/random.h"
 
 namespace shapetrack::eval {
 namespace fs = std::filesystem;
 
 RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego_csv) {
-  const io::CsvTable ego = io::CsvTable::Read(ego_csv, {"time", "speed", "yaw_rate"});
-  if (ego.rows() == 0) throw io::InputError(ego_csv, 0, "no ego motion rows");
+  const std::vector<io::EgoRow> ego = io::ReadEgoCsv(ego_csv);
+  if (ego.empty()) throw io::InputError(ego_csv, 0, "no ego motion rows");
   RecordedLog log;
   std::vector<double> ends;
-  for (std::size_t r = 0; r < ego.rows(); ++r) {
-    const double t = ego.Number(r, "time");
-    const double v = ego.Number(r, "speed");
-    const double w = ego.Number(r, "yaw_rate");
-    if (!std::isfinite(t) || !std::isfinite(v) || !std::isfinite(w))
-      throw io::InputError(ego_csv, ego.Line(r), "time, speed and yaw_rate must be finite");
-    if (!ends.empty() && !(t > ends.back()))
-      throw io::InputError(ego_csv, ego.Line(r), "time must increase (previous row " +
-                                                          io::FormatFixed(ends.back(), 6) + ")");
-    ends.push_back(t);
+  for (const io::EgoRow& row : ego) {
+    if (!std::isfinite(row.time) || !std::isfinite(row.speed) || !std::isfinite(row.yaw_rate))
+      throw io::InputError(ego_csv, row.line, "time, speed and yaw_rate must be finite");
+    if (!ends.empty() && !(row.time > ends.back()))
+      throw io::InputError(ego_csv, row.line, "time must increase (previous row " +
+                                                  io::FormatFixed(ends.back(), 6) + ")");
+    ends.push_back(row.time);
     RecordedSweep s;
-    s.end_time = t;
-    s.ego.end_time = t;
-    s.ego.speed = v;
-    s.ego.yaw_rate = w;
+    s.end_time = row.time;
+    s.ego.end_time = row.time;
+    s.ego.speed = row.speed;
+    s.ego.yaw_rate = row.yaw_rate;
     log.sweeps.push_back(s);
   }
   const double first_period = ends.size() > 1 ? ends[1] - ends[0] : 0.0;
@@ -50,24 +45,16 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
     log.sweeps[i].start_time = log.sweeps[i].ego.start_time = start;
   }
 
-  const io::CsvTable scans = io::CsvTable::Read(
-      scans_csv, {"time", "sensor", "layer", "azimuth", "range", "x", "y"});
+  const std::vector<io::ScanRow> scans = io::ReadScansCsv(scans_csv);
   // One ego row gives no sweep period: its sweep would be empty and every point silently dropped.
   if (ends.size() < 2)
-    throw io::InputError(ego_csv, ego.Line(0),
-                              "only one ego row: at least 2 are needed (the sweep period is the time between rows)");
+    throw io::InputError(ego_csv, ego.front().line,
+                         "only one ego row: at least 2 are needed (the sweep period is the time between rows)");
   std::set<int> ids;
   std::vector<std::map<int, std::vector<tracker::ScanPoint>>> by_sweep(log.sweeps.size());
-  for (std::size_t r = 0; r < scans.rows(); ++r) {
-    tracker::ScanPoint p;
-    p.time = scans.Number(r, "time");
-    p.sensor = static_cast<int>(scans.Integer(r, "sensor"));
-    p.layer = static_cast<int>(scans.Integer(r, "layer"));
-    p.azimuth = scans.Number(r, "azimuth");
-    p.range = scans.Number(r, "range");
-    p.p_vehicle = tracker::Vec2(scans.Number(r, "x"), scans.Number(r, "y"));
-    if (!std::isfinite(p.time))
-      throw io::InputError(scans_csv, scans.Line(r), "column 'time': not finite");
+  for (const io::ScanRow& row : scans) {
+    const tracker::ScanPoint& p = row.point;
+    if (!std::isfinite(p.time)) throw io::InputError(scans_csv, row.line, "column 'time': not finite");
     ids.insert(p.sensor);
     ++log.points;
     // Sweep i holds [start_i, end_i): the first end strictly greater than the time.
@@ -98,21 +85,7 @@ RecordedLog ReadRecordedLog(const std::string& scans_csv, const std::string& ego
   return log;
 }
 
-std::vector<tracker::SensorInfo> ReadSensorsFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw io::InputError(path, 0, "cannot read file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw io::InputError(path, 0, std::string("invalid JSON: ") + e.what());
-  }
-  if (j.is_object()) {
-    if (!j.contains("sensors")) throw io::InputError(path, 0, "no \"sensors\" key");
-    return SensorsFromJson(j.at("sensors"), path);
-  }
-  return SensorsFromJson(j, path);
-}
+std::vector<tracker::SensorInfo> ReadSensorsFile(const std::string& path) { return io::ReadSensorsFile(path); }
 
 void TrackRecordedOptions::Validate() const {
   if (scans_path.empty() || ego_path.empty())
@@ -191,23 +164,22 @@ TrackRecordedResult TrackRecorded(const TrackRecordedOptions& options) {
   }
   fs::create_directories(options.out_dir);
   writer.Write(options.out_dir);
-  nlohmann::ordered_json j;
-  j["scenario"] = "";
-  j["recorded"] = true;
-  j["scans_file"] = options.scans_path;
-  j["ego_file"] = options.ego_path;
-  j["sensors_file"] = result.sensors_from;
-  j["frame"] = "odometry: the ego pose dead-reckoned from ego.csv, identity at the first sweep's end";
-  j["seed"] = options.seed;
-  j["trackers"] = options.trackers;
-  j["association"] = "pipeline";
-  j["duration"] = log.sweeps.empty() ? 0.0 : log.sweeps.back().end_time - log.sweeps.front().start_time;
-  j["scan_period"] = log.sweeps.size() > 1 ? log.sweeps[1].end_time - log.sweeps[0].end_time : 0.0;
-  j["scans"] = result.sweeps;
-  j["sensors"] = SensorsToJson(sensors);
-  j["preset"] = options.preset;
-  j["tracker_options"] = OptionsToJson(options.tracker_options, options.pipeline_options, true);
-  io::WriteFileAtomic(options.out_dir + "/run.json", j.dump(2) + "\n");
+  io::RunInfo run;
+  run.recorded = true;
+  run.inputs.scans_file = options.scans_path;
+  run.inputs.ego_file = options.ego_path;
+  run.inputs.sensors_file = result.sensors_from;
+  run.inputs.frame = "odometry: the ego pose dead-reckoned from ego.csv, identity at the first sweep's end";
+  run.seed = options.seed;
+  run.trackers = options.trackers;
+  run.association = "pipeline";
+  run.duration = log.sweeps.empty() ? 0.0 : log.sweeps.back().end_time - log.sweeps.front().start_time;
+  run.scan_period = log.sweeps.size() > 1 ? log.sweeps[1].end_time - log.sweeps[0].end_time : 0.0;
+  run.scans = result.sweeps;
+  run.sensors = sensors;
+  run.preset = options.preset;
+  run.tracker_options = OptionsToJson(options.tracker_options, options.pipeline_options, true);
+  io::WriteFileAtomic(options.out_dir + "/run.json", io::RunJson(run));
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -21,7 +21,7 @@
 #include "shapetrack/sim/simulation.h"
 #include "shapetrack/tracker/core/factory.h"
 #include "shapetrack/eval/gospa.h"
-#include "shapetrack/io/files.h"
+#include "shapetrack/io/run_folder.h"
 #include "shapetrack/tracker/common/random.h"
 #include "shapetrack/tracker/grid/shape_map.h"
 
@@ -552,48 +552,34 @@ class Runner {
     for (std::size_t o = 0; o < targets_.size(); ++o) {
       const ShadowMap& sh = shadow_[o];
       if (!sh.has_last || sh.last.grid.width == 0) continue;
-      const Pose2 world_T_grid =
-          sim_.TruthAt(targets_[o], sh.last_time).world_T_object * sh.last.grid.vehicle_T_grid;
-      nlohmann::ordered_json j;
-      j["time"] = sh.last_time;
-      j["object"] = targets_[o];
-      j["cell_size"] = sh.last.grid.cell_size;
-      j["width"] = sh.last.grid.width;
-      j["height"] = sh.last.grid.height;
-      j["world_T_grid"] = {world_T_grid.x, world_T_grid.y, world_T_grid.yaw};
-      j["p"] = EncodeGridHex(sh.last.grid);
-      out += j.dump() + "\n";
+      io::GridRecord g =
+          GridRecordOf(sh.last.grid, sim_.TruthAt(targets_[o], sh.last_time).world_T_object, sh.last_time);
+      g.object = targets_[o];
+      out += io::CeilingJsonLine(g);
     }
     return out;
   }
 
   std::string RunJson(const RunResult& result) const {
-    nlohmann::ordered_json j;
-    j["scenario"] = spec_.name;
-    j["scenario_file"] = options_.scenario_path;
-    j["seed"] = options_.seed;
-    j["trackers"] = options_.trackers;
-    j["association"] = options_.association;
-    j["perturbed"] = options_.perturb;
-    j["duration"] = result.duration;
-    j["scan_period"] = sim_.ScanPeriod();
-    j["scans"] = result.scans;
-    j["sensors"] = SensorsToJson(sim_.Sensors());
-    if (!spec_.lanes.empty()) {
-      j["lanes"] = nlohmann::ordered_json::array();
-      for (const sim::LaneSpec& l : spec_.lanes)
-        j["lanes"].push_back({{"from", {l.from.x(), l.from.y()}}, {"to", {l.to.x(), l.to.y()}},
-                              {"width", l.width}});
-    }
-    nlohmann::ordered_json statics = nlohmann::ordered_json::array();
+    io::RunInfo r;
+    r.scenario = spec_.name;
+    r.scenario_file = options_.scenario_path;
+    r.seed = options_.seed;
+    r.trackers = options_.trackers;
+    r.association = options_.association;
+    r.perturbed = options_.perturb;
+    r.duration = result.duration;
+    r.scan_period = sim_.ScanPeriod();
+    r.scans = result.scans;
+    r.sensors = sim_.Sensors();
+    for (const sim::LaneSpec& l : spec_.lanes) r.lanes.push_back({l.from, l.to, l.width});
     for (const sim::ObjectInfo& o : sim_.Objects())
-      if (o.is_static) statics.push_back(o.id);
-    if (!statics.empty()) j["statics"] = statics;
-    j["targets"] = targets_;
-    j["preset"] = options_.preset;
+      if (o.is_static) r.statics.push_back(o.id);
+    r.targets = targets_;
+    r.preset = options_.preset;
     // Without the thread/memory settings: a run folder is byte-identical whatever the threads.
-    j["tracker_options"] = OptionsToJson(options_.tracker_options, options_.pipeline_options, true);
-    return j.dump(2) + "\n";
+    r.tracker_options = OptionsToJson(options_.tracker_options, options_.pipeline_options, true);
+    return io::RunJson(r);
   }
 
   const sim::ScenarioSpec& spec_;
@@ -633,19 +619,20 @@ RunResult RunScenario(const RunOptions& options) {
 }
 
 std::string MetricsJson(const RunResult& result) {
-  nlohmann::ordered_json j;
-  j["scenario"] = result.scenario;
-  j["seed"] = result.seed;
-  j["association"] = result.association;
-  j["trackers"] = nlohmann::ordered_json::object();
+  io::RunMetrics m;
+  m.scenario = result.scenario;
+  m.seed = result.seed;
+  m.association = result.association;
   for (const std::string& t : result.trackers) {
-    nlohmann::ordered_json objects = nlohmann::ordered_json::object();
+    io::TrackerMetrics tm;
+    tm.tracker = t;
     for (const ObjectResult& o : result.objects)
-      if (o.tracker == t) objects[o.object] = MetricsToJson(o.metrics);
-    j["trackers"][t]["objects"] = objects;
-    if (result.scene.count(t)) j["trackers"][t]["scene"] = MetricsToJson(result.scene.at(t));
+      if (o.tracker == t) tm.objects.emplace_back(o.object, o.metrics);
+    tm.has_scene = result.scene.count(t) > 0;
+    if (tm.has_scene) tm.scene = result.scene.at(t);
+    m.trackers.push_back(std::move(tm));
   }
-  return j.dump(2) + "\n";
+  return io::MetricsJson(m);
 }
 
 }  // namespace shapetrack::eval

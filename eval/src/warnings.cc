@@ -2,15 +2,10 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <nlohmann/json.hpp>
 
-#include "shapetrack/io/csv.h"
+#include "shapetrack/io/run_folder.h"
 
 namespace shapetrack::eval {
-using io::FormatFixed;
-
 namespace {
 
 const double kNan = std::numeric_limits<double>::quiet_NaN();
@@ -75,8 +70,6 @@ void ErrorStats(const std::vector<double>& errors, double* mean, double* rmse) {
   *rmse = std::sqrt(sq / static_cast<double>(errors.size()));
 }
 
-std::string Ttc(double v) { return std::isfinite(v) ? FormatFixed(v, 4) : "nan"; }
-
 }  // namespace
 
 MetricMap WarningMetrics(const std::vector<WarningSample>& s, double scan_period) {
@@ -128,54 +121,37 @@ void AddSweepMetrics(const std::vector<WarningSample>& samples, double scan_peri
     (*metrics)[name + suffix] = m.at(name);
 }
 
-const char* kWarningsHeader =
-    "time,tracker,track,object,warn,ttc,reference_warn,reference_ttc,actual_collision,actual_ttc\n";
-
 std::string WarningRow(const std::string& tracker, const std::string& object, const WarningSample& s) {
-  return FormatFixed(s.time, 6) + "," + io::CsvEscape(tracker) + "," +
-         (s.track >= 0 ? std::to_string(s.track) : std::string()) + "," + io::CsvEscape(object) +
-         "," + (s.warn ? "1" : "0") + "," + Ttc(s.ttc) + "," + (s.reference_warn ? "1" : "0") + "," +
-         Ttc(s.reference_ttc) + "," + (s.actual ? "1" : "0") + "," + Ttc(s.actual_ttc) + "\n";
+  std::string row;
+  io::AppendWarningRow(row, {s.time, tracker, s.track, object, s.warn, s.ttc, s.reference_warn, s.reference_ttc,
+                             s.actual, s.actual_ttc});
+  return row;
 }
 
 std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> ParseWarningsCsv(
     const std::string& text, const std::string& name) {
-  const io::CsvTable t = io::CsvTable::Parse(
-      text, name,
-      {"time", "tracker", "track", "object", "warn", "ttc", "reference_warn", "reference_ttc",
-       "actual_collision", "actual_ttc"});
   std::map<std::pair<std::string, std::string>, std::vector<WarningSample>> out;
-  for (std::size_t r = 0; r < t.rows(); ++r) {
-    auto flag = [&](const char* column) {
-      const std::string& f = t.Field(r, column);
-      if (f != "0" && f != "1")
-        throw io::InputError(name, t.Line(r), std::string("column '") + column + "': '" + f +
-                                                       "' is not 0 or 1");
-      return f == "1";
-    };
-    WarningSample s;
-    s.time = t.Number(r, "time");
-    if (!std::isfinite(s.time))
-      throw io::InputError(name, t.Line(r), "column 'time': not a finite number");
-    s.track = t.Field(r, "track").empty() ? -1 : static_cast<int>(t.Integer(r, "track"));
-    s.warn = flag("warn");
-    s.ttc = t.Number(r, "ttc");
-    s.reference_warn = flag("reference_warn");
-    s.reference_ttc = t.Number(r, "reference_ttc");
-    s.actual = flag("actual_collision");
-    s.actual_ttc = t.Number(r, "actual_ttc");
+  for (const io::WarningRow& w : io::ParseWarningsCsv(text, name)) {
+    if (!std::isfinite(w.time)) throw io::InputError(name, w.line, "column 'time': not a finite number");
     auto need_ttc = [&](const char* column, bool flagged, double ttc) {
       if (flagged && !(std::isfinite(ttc) && ttc >= 0.0))
-        throw io::InputError(name, t.Line(r), std::string("column '") + column +
-                                                       "': a warning needs a finite ttc >= 0");
+        throw io::InputError(name, w.line, std::string("column '") + column + "': a warning needs a finite ttc >= 0");
     };
-    need_ttc("ttc", s.warn, s.ttc);
-    need_ttc("reference_ttc", s.reference_warn, s.reference_ttc);
-    need_ttc("actual_ttc", s.actual, s.actual_ttc);
-    auto& timeline = out[{t.Field(r, "tracker"), t.Field(r, "object")}];
+    need_ttc("ttc", w.warn, w.ttc);
+    need_ttc("reference_ttc", w.reference_warn, w.reference_ttc);
+    need_ttc("actual_ttc", w.actual, w.actual_ttc);
+    WarningSample s;
+    s.time = w.time;
+    s.track = w.track;
+    s.warn = w.warn;
+    s.ttc = w.ttc;
+    s.reference_warn = w.reference_warn;
+    s.reference_ttc = w.reference_ttc;
+    s.actual = w.actual;
+    s.actual_ttc = w.actual_ttc;
+    auto& timeline = out[{w.tracker, w.object}];
     if (!timeline.empty() && s.time < timeline.back().time)
-      throw io::InputError(name, t.Line(r), "time goes back for tracker '" + t.Field(r, "tracker") +
-                                                     "' and object '" + t.Field(r, "object") + "'");
+      throw io::InputError(name, w.line, "time goes back for tracker '" + w.tracker + "' and object '" + w.object + "'");
     timeline.push_back(s);
   }
   return out;
@@ -185,16 +161,8 @@ std::map<std::pair<std::string, std::string>, MetricMap> WarningMetricsFromRunFo
     const std::string& dir) {
   const std::string run_path = (std::filesystem::path(dir) / "run.json").string();
   const std::string csv_path = (std::filesystem::path(dir) / "warnings.csv").string();
-  nlohmann::json run;
-  try {
-    run = nlohmann::json::parse(io::ReadFile(run_path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw io::InputError(run_path, 0, std::string("invalid JSON: ") + e.what());
-  }
-  if (!run.is_object() || !run.contains("scan_period") || !run["scan_period"].is_number() ||
-      !(run["scan_period"].get<double>() > 0.0))
-    throw io::InputError(run_path, 0, "scan_period: expected a number > 0");
-  const double period = run["scan_period"].get<double>();
+  const double period = io::ReadRunJson(run_path).scan_period;
+  if (!(period > 0.0)) throw io::InputError(run_path, 0, "scan_period: expected a number > 0");
   std::map<std::pair<std::string, std::string>, MetricMap> out;
   for (const auto& [key, samples] : ParseWarningsCsv(io::ReadFile(csv_path), csv_path))
     out[key] = WarningMetrics(samples, period);

@@ -1,124 +1,56 @@
 #include "shapetrack/sim/recorder.h"
 
-#include <nlohmann/json.hpp>
-
-#include <charconv>
-#include <cmath>
-#include <system_error>
 #include <filesystem>
 #include <stdexcept>
+#include <system_error>
 
-#include "shapetrack/io/csv.h"
+#include "shapetrack/io/run_folder.h"
 
 namespace shapetrack::sim {
-using io::FormatFixed;
 
 namespace {
-// Appends io::FormatFixed(value, decimals) without a temporary string: std::to_chars in
-// fixed notation is correctly rounded like printf("%.*f"); same "-0" and nan/inf rules.
-void AppendFixed(std::string& out, double value, int decimals) {
-  if (std::isnan(value)) { out += "nan"; return; }
-  if (std::isinf(value)) { out += value > 0 ? "inf" : "-inf"; return; }
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed, decimals);
-  if (res.ec != std::errc()) {
-    out += FormatFixed(value, decimals);
-    return;
-  }
-  const char* begin = buf;
-  if (buf[0] == '-') {
-    bool all_zero = true;
-    for (const char* p = buf + 1; p < res.ptr; ++p) if (*p != '0' && *p != '.') all_zero = false;
-    if (all_zero) begin = buf + 1;
-  }
-  out.append(begin, static_cast<std::size_t>(res.ptr - begin));
-}
-
-nlohmann::ordered_json PolygonJson(const tracker::Polygon& p) {
-  nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  for (const auto& v : p) a.push_back({std::stod(FormatFixed(v.x(), 6)), std::stod(FormatFixed(v.y(), 6))});
-  return a;
-}
-
-nlohmann::ordered_json ObjectJson(const ObjectInfo& o) {
-  nlohmann::ordered_json j;
-  j["polygon"] = PolygonJson(o.polygon);
-  j["height"] = {o.z_min, o.z_max};
-  j["kind"] = o.kind;
-  j["static"] = o.is_static;
-  j["appear"] = o.appear;
-  j["disappear"] = std::isfinite(o.disappear) ? nlohmann::ordered_json(o.disappear) : nlohmann::ordered_json(nullptr);
-  nlohmann::ordered_json parts = nlohmann::ordered_json::array();
-  for (const ShapePart& p : o.parts) parts.push_back({{"polygon", PolygonJson(p.polygon)}, {"height", {p.z_min, p.z_max}}});
-  j["parts"] = parts;
-  return j;
+io::ObjectRecord ObjectRecordOf(const std::string& id, const ObjectInfo& o) {
+  io::ObjectRecord r;
+  r.id = id;
+  r.polygon = o.polygon;
+  r.z_min = o.z_min;
+  r.z_max = o.z_max;
+  r.kind = o.kind;
+  r.is_static = o.is_static;
+  r.appear = o.appear;
+  r.disappear = o.disappear;
+  for (const ShapePart& p : o.parts) r.parts.push_back({p.polygon, p.z_min, p.z_max});
+  return r;
 }
 }  // namespace
 
 SimulationRecorder::SimulationRecorder(const Simulation& sim, const ScenarioSpec& spec)
     : objects_(sim.Objects()), ego_(sim.Ego()), scenario_yaml_(ResolvedYaml(spec)) {
-  scans_ = "time,sensor,layer,azimuth,range,x,y,label,true_x,true_y\n";
-  truth_ = "time,object,x,y,yaw,vx,vy,yaw_rate,cog_x,cog_y\n";
-  ego_rows_ = "time,speed,yaw_rate\n";
-  visibility_ = "time,object,sensor,points,in_fov,visible_fraction\n";
+  scans_ = io::kScansCsvHeader;
+  truth_ = io::kTruthCsvHeader;
+  ego_rows_ = io::kEgoCsvHeader;
+  visibility_ = io::kVisibilityCsvHeader;
 }
 
 void SimulationRecorder::Add(const SimFrame& f) {
+  io::ScanRow row;
   for (std::size_t s = 0; s < f.scans.size(); ++s) {
     const auto& pts = f.scans[s].points;
     for (std::size_t i = 0; i < pts.size(); ++i) {
-      const auto& p = pts[i];
-      const auto& t = f.point_truth[s][i];
-      AppendFixed(scans_, p.time, 6);
-      scans_ += ',';
-      scans_ += std::to_string(p.sensor);
-      scans_ += ',';
-      scans_ += std::to_string(p.layer);
-      scans_ += ',';
-      AppendFixed(scans_, p.azimuth, 6);
-      scans_ += ',';
-      AppendFixed(scans_, p.range, 4);
-      scans_ += ',';
-      AppendFixed(scans_, p.p_vehicle.x(), 4);
-      scans_ += ',';
-      AppendFixed(scans_, p.p_vehicle.y(), 4);
-      scans_ += ',';
-      scans_ += io::CsvEscape(t.label);
-      scans_ += ',';
-      AppendFixed(scans_, t.true_world.x(), 4);
-      scans_ += ',';
-      AppendFixed(scans_, t.true_world.y(), 4);
-      scans_ += '\n';
+      row.point = pts[i];
+      row.label = f.point_truth[s][i].label;
+      row.true_world = f.point_truth[s][i].true_world;
+      io::AppendScanRow(scans_, row);
     }
   }
   for (const TruthState& t : f.truth) {
     if (!t.present) continue;
-    const double v[] = {t.world_T_object.x, t.world_T_object.y, t.world_T_object.yaw, t.velocity.x(),
-                        t.velocity.y(), t.yaw_rate, t.cog_world.x(), t.cog_world.y()};
-    AppendFixed(truth_, t.time, 6);
-    truth_ += ',';
-    truth_ += io::CsvEscape(t.object);
-    for (double x : v) {
-      truth_ += ',';
-      AppendFixed(truth_, x, 6);
-    }
-    truth_ += '\n';
+    io::AppendTruthRow(truth_, {t.time, t.object, t.world_T_object, t.velocity, t.yaw_rate, t.cog_world});
   }
-  for (const ObjectScanStats& st : f.stats) {
-    AppendFixed(visibility_, f.start_time, 6);
-    visibility_ += ',';
-    visibility_ += io::CsvEscape(st.object);
-    visibility_ += ',' + std::to_string(st.sensor) + ',' + std::to_string(st.points) + ',' + (st.in_fov ? "1" : "0") + ',';
-    AppendFixed(visibility_, st.visible_fraction, 4);
-    visibility_ += '\n';
-  }
+  for (const ObjectScanStats& st : f.stats)
+    io::AppendVisibilityRow(visibility_, {f.start_time, st.object, st.sensor, st.points, st.in_fov, st.visible_fraction});
   // One row per scan, stamped with the end of the interval it covers.
-  AppendFixed(ego_rows_, f.ego.end_time, 6);
-  ego_rows_ += ',';
-  AppendFixed(ego_rows_, f.ego.speed, 6);
-  ego_rows_ += ',';
-  AppendFixed(ego_rows_, f.ego.yaw_rate, 6);
-  ego_rows_ += '\n';
+  io::AppendEgoRow(ego_rows_, {f.ego.end_time, f.ego.speed, f.ego.yaw_rate});
 }
 
 std::string SimulationRecorder::ScansCsv() const { return scans_; }
@@ -128,10 +60,10 @@ std::string SimulationRecorder::ScenarioYaml() const { return scenario_yaml_; }
 std::string SimulationRecorder::VisibilityCsv() const { return visibility_; }
 
 std::string SimulationRecorder::ObjectsJson() const {
-  nlohmann::ordered_json j = nlohmann::ordered_json::object();
-  j["ego"] = ObjectJson(ego_);
-  for (const ObjectInfo& o : objects_) j[o.id] = ObjectJson(o);
-  return j.dump(2) + "\n";
+  std::vector<io::ObjectRecord> records;
+  records.push_back(ObjectRecordOf("ego", ego_));
+  for (const ObjectInfo& o : objects_) records.push_back(ObjectRecordOf(o.id, o));
+  return io::ObjectsJson(records);
 }
 
 void SimulationRecorder::Write(const std::string& dir) const {

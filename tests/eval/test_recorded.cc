@@ -85,21 +85,21 @@ TEST(Recorded, SensorsJsonRoundTripAndErrors) {
   s.mount_height = 0.45;
   s.max_range = 120;
   s.layer_elevation = {-0.01, 0.01};
-  const auto j = nlohmann::json::parse(ev::SensorsToJson({s}).dump());
-  const auto back = ev::SensorsFromJson(j, "s.json");
+  const auto j = nlohmann::json::parse(shapetrack::io::SensorsToJson({s}).dump());
+  const auto back = shapetrack::io::SensorsFromJson(j, "s.json");
   ASSERT_EQ(back.size(), 1u);
   EXPECT_EQ(back[0].id, 3);
   EXPECT_DOUBLE_EQ(back[0].vehicle_T_sensor.y, -0.8);
   EXPECT_DOUBLE_EQ(back[0].mount_height, 0.45);
   EXPECT_EQ(back[0].layer_elevation, s.layer_elevation);
   try {
-    ev::SensorsFromJson(nlohmann::json::parse(R"([{"id": 0}, {"id": 1, "max_range": "far"}])"), "s.json");
+    shapetrack::io::SensorsFromJson(nlohmann::json::parse(R"([{"id": 0}, {"id": 1, "max_range": "far"}])"), "s.json");
     FAIL();
   } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("s.json: sensors[1].max_range: expected a number"), std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(ev::SensorsFromJson(nlohmann::json::parse(R"([{"id": 0}, {"id": 0}])"), "s.json"),
+  EXPECT_THROW(shapetrack::io::SensorsFromJson(nlohmann::json::parse(R"([{"id": 0}, {"id": 0}])"), "s.json"),
                shapetrack::io::InputError);
 }
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "shapetrack/eval/metrics.h"
+#include "shapetrack/io/run_folder.h"
 
 namespace shapetrack::eval {
 
@@ -57,8 +58,8 @@ MetricMap WarningMetrics(const std::vector<WarningSample>& samples, double scan_
 void AddSweepMetrics(const std::vector<WarningSample>& samples, double scan_period,
                      const std::string& suffix, MetricMap* metrics);
 
-/// warnings.csv: the header and one row.
-extern const char* kWarningsHeader;
+/// warnings.csv (io/run_folder.h): the header and one row.
+inline constexpr const char* kWarningsHeader = io::kWarningsCsvHeader;
 std::string WarningRow(const std::string& tracker, const std::string& object, const WarningSample& s);
 
 /// Timelines per (tracker, object) of a warnings.csv text, in file order. Throws

@@ -1,11 +1,10 @@
-// Writers of the run-folder files the harness adds (docs/outputs.md): tracks.csv, shapes.csv,
-// grids.jsonl, and the JSON form of metric maps (NaN as null).
+// The run-folder files of tracker estimates (docs/outputs.md): tracks.csv, shapes.csv and
+// grids.jsonl. The format is io/run_folder.h's; this maps estimates to its world-frame records.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
 
-#include "shapetrack/eval/metrics.h"
+#include "shapetrack/io/run_folder.h"
 #include "shapetrack/tracker/core/estimate.h"
 #include "shapetrack/tracker/core/scan.h"
 
@@ -31,25 +30,14 @@ class TrackWriter {
   static const char* kShapesHeader;
 
  private:
-  std::string tracks_ = kTracksHeader;
-  std::string shapes_ = kShapesHeader;
+  std::string tracks_ = io::kTracksCsvHeader;
+  std::string shapes_ = io::kShapesCsvHeader;
   std::string grids_;
   bool grids_enabled_ = false;
 };
 
-/// "p" of grids.jsonl: two lowercase hex digits per cell, round(P * 255), row-major.
-std::string EncodeGridHex(const tracker::GridShape& grid);
-
-/// run.json "sensors": id, x, y, z (mount height), yaw, pitch, min_azimuth, max_azimuth,
-/// max_range, range_sigma, azimuth_sigma, layer_elevation (vehicle frame, m, rad).
-nlohmann::ordered_json SensorsToJson(const std::vector<tracker::SensorInfo>& sensors);
-/// Inverse of SensorsToJson; missing optional keys keep SensorInfo's defaults (only id is
-/// required). Throws io::InputError(file, 0, "sensors[i].key: message").
-std::vector<tracker::SensorInfo> SensorsFromJson(const nlohmann::json& sensors, const std::string& file);
-
-/// Metric map as an ordered JSON object; non-finite values become null.
-nlohmann::ordered_json MetricsToJson(const MetricMap& metrics);
-/// Inverse of MetricsToJson (null -> NaN). Throws std::invalid_argument on a non-number.
-MetricMap MetricsFromJson(const nlohmann::json& j);
+/// A grid (vehicle frame at `time`) as a grids.jsonl / ceiling.jsonl record in the frame that
+/// `world_T_vehicle` maps to; tracker, track and object are left for the caller.
+io::GridRecord GridRecordOf(const tracker::GridShape& grid, const tracker::Pose2& world_T_vehicle, double time);
 
 }  // namespace shapetrack::eval
