@@ -248,28 +248,38 @@ std::string WarningTimelines(Canvas& canvas, const RunRecord& rec, const ReportO
   return html + "</div>\n";
 }
 
+// metrics.json as tracker -> object -> metrics, both sorted by name (the tables' row order).
+using SortedMetrics = std::map<std::string, std::map<std::string, const io::MetricValues*>>;
+
+SortedMetrics Sorted(const io::RunMetrics& metrics) {
+  SortedMetrics out;
+  for (const io::TrackerMetrics& t : metrics.trackers) {
+    auto& objects = out[t.tracker];
+    for (const auto& [object, m] : t.objects) objects[object] = &m;
+  }
+  return out;
+}
+
 // The safety-margin sweep metrics of metrics.json: one row per tracker, object and sweep value.
-std::string SweepTable(const json& metrics) {
-  if (!metrics.is_object() || !metrics.contains("trackers") || !metrics["trackers"].is_object()) return "";
+std::string SweepTable(const std::optional<io::RunMetrics>& metrics) {
+  if (!metrics) return "";
   static const char* kColumns[] = {"warn_false_per_min", "warn_false_time_share", "warn_missed",
                                    "warn_false_per_min_actual", "warn_missed_actual", "warn_lead_time",
                                    "warn_delay_reference"};
   std::string rows;
-  for (const auto& [tracker, t] : metrics["trackers"].items()) {
-    if (!t.is_object() || !t.contains("objects") || !t["objects"].is_object()) continue;
-    for (const auto& [object, m] : t["objects"].items()) {
-      if (!m.is_object()) continue;
+  for (const auto& [tracker, objects] : Sorted(*metrics)) {
+    for (const auto& [object, m] : objects) {
       std::set<std::string> suffixes;  // "@hull0.6", in name order
-      for (const auto& item : m.items()) {
-        const std::size_t at = item.key().find('@');
-        if (at != std::string::npos) suffixes.insert(item.key().substr(at));
+      for (const auto& item : *m) {
+        const std::size_t at = item.first.find('@');
+        if (at != std::string::npos) suffixes.insert(item.first.substr(at));
       }
       for (const std::string& suffix : suffixes) {
         rows += "<tr><td class=\"l\">" + HtmlEscape(tracker) + "</td><td class=\"l\">" + HtmlEscape(object) +
                 "</td><td class=\"l\">" + HtmlEscape(suffix.substr(1)) + "</td>";
         for (const char* c : kColumns) {
-          const std::string name = c + suffix;
-          rows += "<td>" + (m.contains(name) ? Metric(ReadDouble(m[name])) : std::string()) + "</td>";
+          const auto it = m->find(c + suffix);
+          rows += "<td>" + (it != m->end() ? Metric(it->second) : std::string()) + "</td>";
         }
         rows += "</tr>\n";
       }
@@ -282,28 +292,26 @@ std::string SweepTable(const json& metrics) {
   return html + "</tr>\n" + rows + "</table>\n";
 }
 
-std::string MetricsTable(const json& metrics) {
+std::string MetricsTable(const std::optional<io::RunMetrics>& metrics) {
   // Sweep metrics ("warn_missed@hull0.6") have their own table in "Collision warnings".
-  if (!metrics.is_object() || !metrics.contains("trackers") || !metrics["trackers"].is_object())
-    return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
+  if (!metrics) return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
+  const SortedMetrics sorted = Sorted(*metrics);
   std::vector<std::string> columns;
   std::set<std::string> seen;
-  for (const auto& [tracker, t] : metrics["trackers"].items()) {
-    if (!t.is_object() || !t.contains("objects") || !t["objects"].is_object()) continue;
-    for (const auto& [object, m] : t["objects"].items())
-      if (m.is_object())
-        for (const auto& [name, v] : m.items())
-          if (!IsSweepMetric(name) && seen.insert(name).second) columns.push_back(name);
-  }
+  for (const auto& [tracker, objects] : sorted)
+    for (const auto& [object, m] : objects)
+      for (const auto& [name, v] : *m)
+        if (!IsSweepMetric(name) && seen.insert(name).second) columns.push_back(name);
   std::string html = "<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>";
   for (const std::string& c : columns) html += "<th>" + HtmlEscape(c) + "</th>";
   html += "</tr>\n";
-  for (const auto& [tracker, t] : metrics["trackers"].items()) {
-    if (!t.is_object() || !t.contains("objects") || !t["objects"].is_object()) continue;
-    for (const auto& [object, m] : t["objects"].items()) {
+  for (const auto& [tracker, objects] : sorted) {
+    for (const auto& [object, m] : objects) {
       html += "<tr><td class=\"l\">" + HtmlEscape(tracker) + "</td><td class=\"l\">" + HtmlEscape(object) + "</td>";
-      for (const std::string& c : columns)
-        html += "<td>" + (m.is_object() && m.contains(c) ? Metric(ReadDouble(m[c])) : std::string("")) + "</td>";
+      for (const std::string& c : columns) {
+        const auto it = m->find(c);
+        html += "<td>" + (it != m->end() ? Metric(it->second) : std::string("")) + "</td>";
+      }
       html += "</tr>\n";
     }
   }
@@ -486,8 +494,7 @@ std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
   auto row = [&](const std::string& k, const std::string& v) {
     body += "<tr><th class=\"l\">" + HtmlEscape(k) + "</th><td>" + HtmlEscape(v) + "</td></tr>\n";
   };
-  if (rec.run_json.is_object() && rec.run_json.contains("scenario_file") && rec.run_json["scenario_file"].is_string())
-    row("scenario file", rec.run_json["scenario_file"].get<std::string>());
+  if (rec.run && !rec.run->scenario_file.empty()) row("scenario file", rec.run->scenario_file);
   row("seed", std::to_string(rec.seed));
   row("duration", Num(t1 - t0, 2) + " s");
   row("scan period", Num(rec.scan_period, 3) + " s");
@@ -576,8 +583,8 @@ std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
     for (const std::string& id : objects) body += ObjectPlots(canvas, rec, id, o);
   }
   if (!rec.warnings.empty())
-    body += "<h2>Collision warnings</h2>\n" + WarningTimelines(canvas, rec, o) + SweepTable(rec.metrics_json);
-  body += "<h2>Metrics</h2>\n" + MetricsTable(rec.metrics_json);
+    body += "<h2>Collision warnings</h2>\n" + WarningTimelines(canvas, rec, o) + SweepTable(rec.metrics);
+  body += "<h2>Metrics</h2>\n" + MetricsTable(rec.metrics);
   return Page(rec.scenario + " — shapetrack report", body);
 }
 

@@ -296,7 +296,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
   // Sensor fields of view.
   if (options_.draw_fov && ego) {
     const double reach = std::hypot(W, H) / view.pixels_per_meter;
-    for (const SensorRecord& s : record_.sensors) {
+    for (const tracker::SensorInfo& s : record_.sensors) {
       const Pose2 world_T_sensor = ego->world_T_object * s.vehicle_T_sensor;
       const double r = std::min(s.max_range, reach);
       std::vector<Vec2> wedge = {world_T_sensor.Translation()};
@@ -355,7 +355,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
     for (const PointRecord* p : points) {
       const auto ego_at = record_.TruthAt("ego", p->time);
       if (!ego_at) continue;
-      for (const SensorRecord& s : record_.sensors)
+      for (const tracker::SensorInfo& s : record_.sensors)
         if (s.id == p->sensor) {
           const Vec2 origin = ego_at->world_T_object * s.vehicle_T_sensor.Translation();
           canvas.StrokeLine(view.ToPixel(origin), view.ToPixel(p->p_world), 0.7, LayerColor(p->layer).WithAlpha(0.18f));

@@ -32,7 +32,8 @@ TEST(RunRecord, LoadsEveryFileOfTheContract) {
   EXPECT_FALSE(rec.grids.empty());
   EXPECT_EQ(rec.grids.front().p.size(), 30u * 14u);
   EXPECT_EQ(rec.tracks.front().tracker == "grid" ? rec.tracks.front().hull.size() : 4u, 4u);
-  EXPECT_TRUE(rec.metrics_json.is_object());
+  ASSERT_TRUE(rec.metrics.has_value());
+  EXPECT_EQ(rec.metrics->trackers.size(), 2u);
   EXPECT_NEAR(rec.StartTime(), 0.0, 1e-12);
   EXPECT_NEAR(rec.EndTime(), 2.0, 1e-9);
 }

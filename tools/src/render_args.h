@@ -35,16 +35,7 @@ class TempDir {
 
 /// Sensors and lanes of the scenario, for drawing FOVs and roads of a simulate-only folder.
 inline void AddScenarioLayout(const sim::ScenarioSpec& spec, const sim::Simulation& sim, render::RunRecord& rec) {
-  if (rec.sensors.empty())
-    for (const tracker::SensorInfo& s : sim.Sensors()) {
-      render::SensorRecord r;
-      r.id = s.id;
-      r.vehicle_T_sensor = s.vehicle_T_sensor;
-      r.min_azimuth = s.min_azimuth;
-      r.max_azimuth = s.max_azimuth;
-      r.max_range = s.max_range;
-      rec.sensors.push_back(r);
-    }
+  if (rec.sensors.empty()) rec.sensors = sim.Sensors();
   if (rec.lanes.empty())
     for (const sim::LaneSpec& l : spec.lanes) rec.lanes.push_back({l.from, l.to, l.width});
   rec.scan_period = sim.ScanPeriod();

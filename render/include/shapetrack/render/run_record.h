@@ -1,5 +1,7 @@
 // A recorded run folder (docs/outputs.md), loaded for rendering: everything render/ draws comes
-// from here, never from a live simulation, so any saved run can be re-rendered.
+// from here, never from a live simulation, so any saved run can be re-rendered. The files are
+// read with io/run_folder.h (the format's one owner); this joins them (hulls to their tracks,
+// points to the world frame) and answers the questions of a frame.
 //
 // Required: truth.csv, objects.json. Optional (drawn when present): scans.csv, ego.csv,
 // run.json, tracks.csv, shapes.csv, grids.jsonl, metrics.json, warnings.csv. Malformed files throw
@@ -12,21 +14,17 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "shapetrack/io/run_folder.h"
 #include "shapetrack/tracker/common/geometry.h"
+#include "shapetrack/tracker/core/scan.h"
 
 namespace shapetrack::render {
 
 using tracker::Pose2;
 using tracker::Vec2;
 
-struct ObjectRecord {
-  std::string id;
-  tracker::Polygon polygon;  ///< object frame, CCW
-  double zmin = 0.0, zmax = 0.0;
-  std::string kind;          ///< "car", "pedestrian", "static", "ego", ...
-};
+/// objects.json entry; `kind` "ego" for the ego when the file names none.
+using ObjectRecord = io::ObjectRecord;
 
 struct TruthRecord {
   double time = 0.0;
@@ -46,21 +44,8 @@ struct PointRecord {
   std::string label;
 };
 
-struct EgoRecord {
-  double time = 0.0, speed = 0.0, yaw_rate = 0.0;
-};
-
-struct SensorRecord {
-  int id = 0;
-  Pose2 vehicle_T_sensor;
-  double z = 0.0, pitch = 0.0;
-  double min_azimuth = -0.96, max_azimuth = 0.96, max_range = 80.0;
-};
-
-struct LaneRecord {
-  Vec2 from = Vec2::Zero(), to = Vec2::Zero();
-  double width = 3.5;
-};
+using EgoRecord = io::EgoRow;
+using LaneRecord = io::LaneRecord;
 
 /// One row of tracks.csv (world frame) with its hull from shapes.csv.
 struct TrackRecord {
@@ -76,29 +61,10 @@ struct TrackRecord {
 };
 
 /// One line of grids.jsonl.
-struct GridRecord {
-  double time = 0.0;
-  std::string tracker;
-  int track = -1;
-  double cell_size = 0.0;
-  int width = 0, height = 0;
-  Pose2 world_T_grid;             ///< lower-left corner of cell (0, 0)
-  std::vector<std::uint8_t> p;    ///< round(P * 255), row-major
-};
+using GridRecord = io::GridRecord;
 
 /// One row of warnings.csv (the collision warnings of a (tracker, object) pair at one sweep).
-struct WarningRecord {
-  double time = 0.0;
-  std::string tracker;
-  int track = -1;       ///< -1: the tracker had no estimate of the object
-  std::string object;
-  bool warn = false;
-  double ttc = 0.0;     ///< NaN unless warn
-  bool reference_warn = false;
-  double reference_ttc = 0.0;
-  bool actual = false;  ///< the bodies truly overlap within the horizon
-  double actual_ttc = 0.0;
-};
+using WarningRecord = io::WarningRow;
 
 struct RunRecord {
   std::string dir;
@@ -107,7 +73,7 @@ struct RunRecord {
   double scan_period = 0.08;
   std::string association;
   std::vector<std::string> trackers;  ///< run.json order, else first appearance in tracks.csv
-  std::vector<SensorRecord> sensors;
+  std::vector<tracker::SensorInfo> sensors;
   std::vector<LaneRecord> lanes;
   std::map<std::string, ObjectRecord> objects;
   std::map<std::string, std::vector<TruthRecord>> truth;  ///< per object, sorted by time
@@ -116,8 +82,8 @@ struct RunRecord {
   std::vector<TrackRecord> tracks;                          ///< sorted by time (stable)
   std::vector<GridRecord> grids;                            ///< sorted by time (stable)
   std::vector<WarningRecord> warnings;                      ///< sorted by time (stable)
-  nlohmann::json run_json;      ///< null if absent
-  nlohmann::json metrics_json;  ///< null if absent
+  std::optional<io::RunInfo> run;          ///< run.json, if present
+  std::optional<io::RunMetrics> metrics;   ///< metrics.json, if present
 
   double StartTime() const;
   double EndTime() const;
