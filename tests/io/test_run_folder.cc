@@ -83,7 +83,7 @@ TEST(RunFolder, RecordedScansNeedOnlyTheMeasuredColumns) {
   EXPECT_TRUE(rows[0].label.empty());
   EXPECT_TRUE(std::isnan(rows[0].true_world.x()));
   // The truth columns are not read from a recorded log, whatever they hold.
-  EXPECT_EQ(io::ReadScansCsv(Write(dir, "t.csv", "time,sensor,layer,azimuth,range,x,y,true_x\n0,0,0,0,1,1,1,?\n")).size(), 1u);
+  EXPECT_EQ(io::ReadScansCsv(Write(dir, "t.csv", "time,sensor,layer,azimuth,range,x,y,label,true_x\n0,0,0,0,1,1,1,car,?\n")).size(), 1u);
   const std::string no_truth = ErrorOf([&] { io::ReadScansCsv(dir + "/t.csv", true); });
   EXPECT_TRUE(Has(no_truth, "true_y")) << no_truth;
   const std::string missing = ErrorOf([&] { io::ReadScansCsv(Write(dir, "bad.csv", "time,sensor,layer,azimuth,x,y\n")); });
