@@ -81,7 +81,7 @@ ordered_json SummaryToJson(const Summary& s) {
 
 }  // namespace
 
-std::string RunRecordJson(const RunRecord& r) {
+std::string McRunFileJson(const McRunFile& r) {
   ordered_json j;
   j["run"] = r.run;
   j["seed"] = r.seed;
@@ -98,10 +98,10 @@ std::string RunRecordJson(const RunRecord& r) {
   return j.dump(1) + "\n";
 }
 
-RunRecord ParseRunRecord(const std::string& text, const std::string& path) {
+McRunFile ParseMcRunFile(const std::string& text, const std::string& path) {
   const json j = ParseJson(text, path);
   if (!j.is_object()) throw io::InputError(path, 0, "expected a JSON object");
-  RunRecord r;
+  McRunFile r;
   r.run = Get<int>(j, "run", path);
   r.seed = Get<uint64_t>(j, "seed", path);
   if (j.contains("batch")) r.batch = Get<std::string>(j, "batch", path);  // absent: older version
@@ -126,8 +126,8 @@ RunRecord ParseRunRecord(const std::string& text, const std::string& path) {
   return r;
 }
 
-RunRecord MakeRunRecord(int run, uint64_t seed, const RunResult& result) {
-  RunRecord r;
+McRunFile MakeMcRunFile(int run, uint64_t seed, const RunResult& result) {
+  McRunFile r;
   r.run = run;
   r.seed = seed;
   for (const std::string& t : result.trackers) r.metrics[t];
@@ -323,16 +323,16 @@ BatchInfo ParseBatchInfo(const std::string& text, const std::string& path) {
   return b;
 }
 
-std::string RunsCsv(const std::vector<RunRecord>& records) {
+std::string RunsCsv(const std::vector<McRunFile>& records) {
   std::set<std::string> names;
-  for (const RunRecord& r : records)
+  for (const McRunFile& r : records)
     for (const auto& [t, objects] : r.metrics)
       for (const auto& [o, m] : objects)
         for (const auto& [name, v] : m) names.insert(name);
   std::string out = "run,seed,tracker,object,status,error";
   for (const std::string& n : names) out += "," + n;
   out += "\n";
-  auto row = [&](const RunRecord& r, const std::string& t, const std::string& o, const MetricMap* m) {
+  auto row = [&](const McRunFile& r, const std::string& t, const std::string& o, const MetricMap* m) {
     out += std::to_string(r.run) + "," + std::to_string(r.seed) + "," + io::CsvEscape(t) + "," +
            io::CsvEscape(o) + "," + r.status + "," + io::CsvEscape(r.error);
     for (const std::string& n : names) {
@@ -341,7 +341,7 @@ std::string RunsCsv(const std::vector<RunRecord>& records) {
     }
     out += "\n";
   };
-  for (const RunRecord& r : records) {
+  for (const McRunFile& r : records) {
     if (r.metrics.empty()) row(r, "", "", nullptr);
     for (const auto& [t, objects] : r.metrics) {
       if (objects.empty()) row(r, t, "", nullptr);
@@ -351,9 +351,9 @@ std::string RunsCsv(const std::vector<RunRecord>& records) {
   return out;
 }
 
-std::string SummaryJson(const BatchInfo& info, const std::vector<RunRecord>& records) {
+std::string SummaryJson(const BatchInfo& info, const std::vector<McRunFile>& records) {
   int ok = 0, failed = 0;
-  for (const RunRecord& r : records) (r.status == "ok" ? ok : failed)++;
+  for (const McRunFile& r : records) (r.status == "ok" ? ok : failed)++;
   ordered_json j;
   j["scenario"] = info.scenario;
   j["runs"] = info.runs;
@@ -366,7 +366,7 @@ std::string SummaryJson(const BatchInfo& info, const std::vector<RunRecord>& rec
   for (const std::string& t : info.trackers) {
     std::map<std::string, std::vector<double>> pooled;
     std::map<std::string, std::map<std::string, std::vector<double>>> per_object;
-    for (const RunRecord& r : records) {
+    for (const McRunFile& r : records) {
       if (r.status != "ok" || !r.metrics.count(t)) continue;
       for (const auto& [o, m] : r.metrics.at(t))
         for (const auto& [name, v] : m) {
@@ -393,7 +393,7 @@ std::string SummaryJson(const BatchInfo& info, const std::vector<RunRecord>& rec
       const std::string& ta = info.trackers[a];
       const std::string& tb = info.trackers[b];
       std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> values;
-      for (const RunRecord& r : records) {
+      for (const McRunFile& r : records) {
         if (r.status != "ok" || !r.metrics.count(ta) || !r.metrics.count(tb)) continue;
         const auto& ma = r.metrics.at(ta);
         const auto& mb = r.metrics.at(tb);
@@ -432,8 +432,8 @@ std::vector<std::string> RunFiles(const std::string& dir) {
   return files;
 }
 
-RunRecord ReadRunFile(const std::string& f) {
-  RunRecord r = ParseRunRecord(ReadFile(f), f);
+McRunFile ReadRunFile(const std::string& f) {
+  McRunFile r = ParseMcRunFile(ReadFile(f), f);
   if (fs::path(f).filename().string() != RunFileName(r.run))
     throw io::InputError(f, 0, "holds run " + std::to_string(r.run));
   return r;
@@ -441,18 +441,18 @@ RunRecord ReadRunFile(const std::string& f) {
 
 }  // namespace
 
-std::vector<RunRecord> ReadRunRecords(const std::string& dir) {
-  std::vector<RunRecord> records;
+std::vector<McRunFile> ReadMcRunFiles(const std::string& dir) {
+  std::vector<McRunFile> records;
   for (const std::string& f : RunFiles(dir)) records.push_back(ReadRunFile(f));
   return records;
 }
 
-std::vector<RunRecord> ReadRunRecords(const std::string& dir, const std::string& batch_id) {
-  std::vector<RunRecord> records;
+std::vector<McRunFile> ReadMcRunFiles(const std::string& dir, const std::string& batch_id) {
+  std::vector<McRunFile> records;
   std::vector<std::string> problems;
   for (const std::string& f : RunFiles(dir)) {
     try {
-      RunRecord r = ReadRunFile(f);
+      McRunFile r = ReadRunFile(f);
       if (r.batch.empty())
         problems.push_back(f + ": has no batch id (written by an older shapetrack)");
       else if (r.batch != batch_id)
@@ -475,7 +475,7 @@ std::vector<RunRecord> ReadRunRecords(const std::string& dir, const std::string&
 }
 
 void WriteBatchOutputs(const std::string& dir, const BatchInfo& info,
-                       const std::vector<RunRecord>& records) {
+                       const std::vector<McRunFile>& records) {
   io::WriteFileAtomic(dir + "/runs.csv", RunsCsv(records));
   io::WriteFileAtomic(dir + "/summary.json", SummaryJson(info, records));
 }
@@ -485,7 +485,7 @@ void MergeMonteCarlo(const std::vector<std::string>& dirs, const std::string& ou
   if (dirs.empty()) throw io::InputError("mc-merge", 0, "no shard folders given");
   std::optional<BatchInfo> info;
   std::map<int, std::string> texts;  // run -> canonical JSON
-  std::map<int, RunRecord> records;
+  std::map<int, McRunFile> records;
   for (const std::string& d : dirs) {
     const std::string path = d + "/mc.json";
     if (!fs::exists(path))
@@ -496,8 +496,8 @@ void MergeMonteCarlo(const std::vector<std::string>& dirs, const std::string& ou
                                 "not a shard of the same batch as " + dirs.front() + ": " +
                                     DescribeDifferences(DiffBatches(*info, b), dirs.front(), d));
     if (!info) info = b;
-    for (RunRecord& r : ReadRunRecords(d, b.BatchId())) {
-      const std::string text = RunRecordJson(r);
+    for (McRunFile& r : ReadMcRunFiles(d, b.BatchId())) {
+      const std::string text = McRunFileJson(r);
       if (texts.count(r.run) && texts.at(r.run) != text)
         throw io::InputError(d + "/runs/" + RunFileName(r.run), 0,
                                   "differs from the same run in another folder");
@@ -524,7 +524,7 @@ void MergeMonteCarlo(const std::vector<std::string>& dirs, const std::string& ou
   merged.shard_index = 0;
   merged.shard_count = 1;
   io::WriteFileAtomic(out_dir + "/mc.json", BatchInfoJson(merged));
-  std::vector<RunRecord> sorted;
+  std::vector<McRunFile> sorted;
   for (auto& [run, r] : records) sorted.push_back(std::move(r));
   WriteBatchOutputs(out_dir, merged, sorted);
 }

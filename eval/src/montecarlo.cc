@@ -130,7 +130,7 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
   io::WriteFileAtomic(info_path, BatchInfoJson(info));
 
   std::set<int> done;
-  for (const RunRecord& r : ReadRunRecords(dir, batch_id)) {
+  for (const McRunFile& r : ReadMcRunFiles(dir, batch_id)) {
     if (r.run >= options.runs || r.run % options.shard_count != options.shard_index)
       throw io::InputError(dir + "/runs/" + RunFileName(r.run), 0,
                                 "run is not part of this batch or shard");
@@ -155,7 +155,7 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
       if (n >= pending.size()) return;
       const int i = pending[n];
       const uint64_t seed = MonteCarloRunSeed(options.seed, i);
-      RunRecord record;
+      McRunFile record;
       try {
         RunOptions ro = options.run;
         ro.seed = seed;
@@ -165,10 +165,10 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
         ro.keep_samples = false;
         const sim::ScenarioSpec perturbed =
             sim::ApplyPerturbations(spec, tracker::DeriveSeed(seed, "perturbation"));
-        record = MakeRunRecord(i, seed, run_fn(perturbed, ro, i));
+        record = MakeMcRunFile(i, seed, run_fn(perturbed, ro, i));
         record.batch = batch_id;
       } catch (const std::exception& e) {
-        record = RunRecord{};
+        record = McRunFile{};
         record.run = i;
         record.seed = seed;
         record.batch = batch_id;
@@ -177,7 +177,7 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
         for (const std::string& t : options.run.trackers) record.metrics[t];
       }
       try {
-        io::WriteFileAtomic(dir + "/runs/" + RunFileName(i), RunRecordJson(record));
+        io::WriteFileAtomic(dir + "/runs/" + RunFileName(i), McRunFileJson(record));
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mu);
         if (io_error.empty()) io_error = e.what();
@@ -193,13 +193,13 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
   for (std::thread& t : threads) t.join();
   if (!io_error.empty()) throw std::runtime_error(io_error);
 
-  const std::vector<RunRecord> records = ReadRunRecords(dir, batch_id);
+  const std::vector<McRunFile> records = ReadMcRunFiles(dir, batch_id);
   WriteBatchOutputs(dir, info, records);
   MonteCarloSummary s;
   s.planned = planned;
   s.skipped = static_cast<int>(done.size());
   s.ran = static_cast<int>(pending.size());
-  for (const RunRecord& r : records) s.failed += r.status != "ok";
+  for (const McRunFile& r : records) s.failed += r.status != "ok";
   s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }

@@ -119,7 +119,7 @@ int TrackerIndex(const std::vector<std::string>& trackers, const std::string& na
 }
 
 // Section: speed / position error / heading error over time for one object.
-std::string ObjectPlots(Canvas& canvas, const RunRecord& rec, const std::string& object, const ReportOptions& o) {
+std::string ObjectPlots(Canvas& canvas, const LoadedRun& rec, const std::string& object, const ReportOptions& o) {
   const auto truth_it = rec.truth.find(object);
   if (truth_it == rec.truth.end()) return "";
   LinePlot speed, pos, head;
@@ -179,7 +179,7 @@ std::string ObjectPlots(Canvas& canvas, const RunRecord& rec, const std::string&
 
 // Section: per tracker and object, its collision warnings over time against the references
 // (warnings.csv): the predicted time to collision while each warns (a gap = no warning).
-std::string WarningTimelines(Canvas& canvas, const RunRecord& rec, const ReportOptions& o) {
+std::string WarningTimelines(Canvas& canvas, const LoadedRun& rec, const ReportOptions& o) {
   std::map<std::pair<std::string, std::string>, std::vector<const WarningRecord*>> by_pair;
   std::set<std::string> flagged;  // objects with any warning or reference
   for (const WarningRecord& w : rec.warnings) {
@@ -479,7 +479,7 @@ std::string HtmlEscape(const std::string& text) {
   return out;
 }
 
-std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
+std::string RunReportHtml(const LoadedRun& rec, const ReportOptions& o) {
   o.Validate();
   CanvasOptions co;
   co.width = o.snapshot_width;
@@ -589,7 +589,7 @@ std::string RunReportHtml(const RunRecord& rec, const ReportOptions& o) {
 }
 
 void WriteRunReport(const std::string& run_dir, const ReportOptions& options) {
-  const RunRecord rec = LoadRunRecord(run_dir);
+  const LoadedRun rec = LoadRun(run_dir);
   io::WriteFileAtomic((fs::path(run_dir) / "report.html").string(), RunReportHtml(rec, options));
 }
 

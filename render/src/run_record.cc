@@ -34,7 +34,7 @@ void SortByTime(std::vector<R>& rows) {
   std::stable_sort(rows.begin(), rows.end(), [](const R& a, const R& b) { return a.time < b.time; });
 }
 
-void LoadObjects(RunRecord& rec, const std::string& path) {
+void LoadObjects(LoadedRun& rec, const std::string& path) {
   for (io::ObjectRecord& obj : io::ReadObjectsJson(path)) {
     if (obj.id == "ego" && obj.kind.empty()) obj.kind = "ego";
     const std::string id = obj.id;
@@ -42,13 +42,13 @@ void LoadObjects(RunRecord& rec, const std::string& path) {
   }
 }
 
-void LoadTruth(RunRecord& rec, const std::string& path) {
+void LoadTruth(LoadedRun& rec, const std::string& path) {
   for (const io::TruthRow& t : io::ReadTruthCsv(path))
     rec.truth[t.object].push_back({t.time, t.world_T_object, t.velocity, t.yaw_rate, t.cog});
   for (auto& [id, rows] : rec.truth) SortByTime(rows);
 }
 
-void LoadScans(RunRecord& rec, const std::string& path) {
+void LoadScans(LoadedRun& rec, const std::string& path) {
   const std::vector<io::ScanRow> rows = io::ReadScansCsv(path);
   rec.points.reserve(rows.size());
   for (const io::ScanRow& r : rows) {
@@ -65,7 +65,7 @@ void LoadScans(RunRecord& rec, const std::string& path) {
   SortByTime(rec.points);
 }
 
-void LoadTracks(RunRecord& rec, const std::string& path) {
+void LoadTracks(LoadedRun& rec, const std::string& path) {
   for (const io::TrackRow& r : io::ReadTracksCsv(path)) {
     TrackRecord tr;
     tr.time = r.time;
@@ -83,7 +83,7 @@ void LoadTracks(RunRecord& rec, const std::string& path) {
   SortByTime(rec.tracks);
 }
 
-void LoadShapes(RunRecord& rec, const std::string& path) {
+void LoadShapes(LoadedRun& rec, const std::string& path) {
   // (time bits, tracker, track) -> vertices ordered by vertex index.
   std::map<std::tuple<double, std::string, int>, std::map<long long, Vec2>> hulls;
   for (const io::ShapeRow& r : io::ReadShapesCsv(path)) hulls[{r.time, r.tracker, r.track}][r.vertex] = r.point;
@@ -94,7 +94,7 @@ void LoadShapes(RunRecord& rec, const std::string& path) {
   }
 }
 
-void LoadRunJson(RunRecord& rec, const std::string& path) {
+void LoadRunJson(LoadedRun& rec, const std::string& path) {
   rec.run = io::ReadRunJson(path);
   const io::RunInfo& r = *rec.run;
   if (!r.scenario.empty()) rec.scenario = r.scenario;
@@ -108,8 +108,8 @@ void LoadRunJson(RunRecord& rec, const std::string& path) {
 
 }  // namespace
 
-RunRecord LoadRunRecord(const std::string& dir) {
-  RunRecord rec;
+LoadedRun LoadRun(const std::string& dir) {
+  LoadedRun rec;
   rec.dir = dir;
   if (!fs::is_directory(dir)) throw InputError(dir, 0, "not a run folder (no such directory)");
   auto file = [&](const char* name) { return (fs::path(dir) / name).string(); };
@@ -161,21 +161,21 @@ RunRecord LoadRunRecord(const std::string& dir) {
   return rec;
 }
 
-double RunRecord::StartTime() const {
+double LoadedRun::StartTime() const {
   double t = std::numeric_limits<double>::infinity();
   for (const auto& [id, rows] : truth)
     if (!rows.empty()) t = std::min(t, rows.front().time);
   return std::isfinite(t) ? t : 0.0;
 }
 
-double RunRecord::EndTime() const {
+double LoadedRun::EndTime() const {
   double t = -std::numeric_limits<double>::infinity();
   for (const auto& [id, rows] : truth)
     if (!rows.empty()) t = std::max(t, rows.back().time);
   return std::isfinite(t) ? t : 0.0;
 }
 
-std::optional<TruthRecord> RunRecord::TruthAt(const std::string& object, double t) const {
+std::optional<TruthRecord> LoadedRun::TruthAt(const std::string& object, double t) const {
   const auto it = truth.find(object);
   if (it == truth.end() || it->second.empty()) return std::nullopt;
   const auto& rows = it->second;
@@ -199,7 +199,7 @@ std::optional<TruthRecord> RunRecord::TruthAt(const std::string& object, double 
   return r;
 }
 
-std::vector<const PointRecord*> RunRecord::PointsIn(double t0, double t1) const {
+std::vector<const PointRecord*> LoadedRun::PointsIn(double t0, double t1) const {
   auto begin = std::upper_bound(points.begin(), points.end(), t0 + 1e-9,
                                 [](double v, const PointRecord& p) { return v < p.time; });
   auto end = std::upper_bound(points.begin(), points.end(), t1 + 1e-9,
@@ -209,15 +209,15 @@ std::vector<const PointRecord*> RunRecord::PointsIn(double t0, double t1) const 
   return out;
 }
 
-std::vector<const TrackRecord*> RunRecord::TracksAt(double t, double max_age) const {
+std::vector<const TrackRecord*> LoadedRun::TracksAt(double t, double max_age) const {
   return LatestPerTrack(tracks, t, max_age);
 }
 
-std::vector<const GridRecord*> RunRecord::GridsAt(double t, double max_age) const {
+std::vector<const GridRecord*> LoadedRun::GridsAt(double t, double max_age) const {
   return LatestPerTrack(grids, t, max_age);
 }
 
-std::vector<const WarningRecord*> RunRecord::WarningsAt(double t, double max_age) const {
+std::vector<const WarningRecord*> LoadedRun::WarningsAt(double t, double max_age) const {
   std::map<std::pair<std::string, std::string>, const WarningRecord*> latest;
   auto end = std::upper_bound(warnings.begin(), warnings.end(), t + 1e-9,
                               [](double v, const WarningRecord& r) { return v < r.time; });
@@ -229,7 +229,7 @@ std::vector<const WarningRecord*> RunRecord::WarningsAt(double t, double max_age
   return out;
 }
 
-std::vector<const GridRecord*> RunRecord::FinalGrids() const {
+std::vector<const GridRecord*> LoadedRun::FinalGrids() const {
   return LatestPerTrack(grids, std::numeric_limits<double>::max() / 4, std::numeric_limits<double>::max() / 2);
 }
 

@@ -194,7 +194,7 @@ Color LayerColor(int layer) {
   return kLayers[static_cast<std::size_t>(((layer % 4) + 4) % 4)];
 }
 
-FrameRenderer::FrameRenderer(const RunRecord& record, const FrameOptions& options)
+FrameRenderer::FrameRenderer(const LoadedRun& record, const FrameOptions& options)
     : record_(record), options_(options) {
   options_.Validate();
   if (options_.camera.mode == CameraMode::kFollowObject && !record_.truth.count(options_.camera.object))
@@ -519,7 +519,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
   }
 }
 
-Image RenderGridSnapshot(Canvas& canvas, const RunRecord& record, const GridRecord& grid, int size) {
+Image RenderGridSnapshot(Canvas& canvas, const LoadedRun& record, const GridRecord& grid, int size) {
   if (canvas.width() != size || canvas.height() != size) canvas.Resize(size, size);
   View view;
   view.width = size;

@@ -146,7 +146,7 @@ void VideoEncoder::Finish() {
   }
 }
 
-std::vector<double> VideoFrameTimes(const RunRecord& record, double fps) {
+std::vector<double> VideoFrameTimes(const LoadedRun& record, double fps) {
   const double t0 = record.StartTime(), t1 = record.EndTime();
   const long n = static_cast<long>(std::floor((t1 - t0) * fps + 1e-6)) + 1;
   std::vector<double> times;
@@ -173,7 +173,7 @@ void Progress(int done, int total, double seconds) {
 }
 }  // namespace
 
-VideoStats RenderRunVideo(const RunRecord& record, const FrameOptions& frame_options, const VideoOptions& options,
+VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_options, const VideoOptions& options,
                           const std::string& path) {
   options.Validate();
   using Clock = std::chrono::steady_clock;

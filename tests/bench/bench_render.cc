@@ -65,7 +65,7 @@ std::string WriteBusyRun(double duration) {
 
 void BM_RenderFrame1280x720(benchmark::State& state) {
   const std::string dir = WriteBusyRun(2.0);
-  const RunRecord rec = LoadRunRecord(dir);
+  const LoadedRun rec = LoadRun(dir);
   FrameOptions fo;
   fo.draw_beams = state.range(0) == 1;
   const FrameRenderer renderer(rec, fo);
@@ -86,7 +86,7 @@ BENCHMARK(BM_RenderFrame1280x720)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMill
 void BM_Video1280x720(benchmark::State& state) {
   const double duration = 4.0;
   const std::string dir = WriteBusyRun(duration);
-  const RunRecord rec = LoadRunRecord(dir);
+  const LoadedRun rec = LoadRun(dir);
   VideoOptions vo;
   vo.progress = false;
   double wall = 0, video = 0, cpu = 0;

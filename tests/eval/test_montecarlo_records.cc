@@ -16,8 +16,8 @@ namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
 
 namespace {
-ev::RunRecord Record(int run, double grid_speed, double kf_speed) {
-  ev::RunRecord r;
+ev::McRunFile Record(int run, double grid_speed, double kf_speed) {
+  ev::McRunFile r;
   r.run = run;
   r.seed = ev::MonteCarloRunSeed(7, run);
   r.metrics["grid"]["car"] = {{"speed_rmse", grid_speed}, {"hull_iou", 0.8}};
@@ -47,14 +47,14 @@ fs::path TempDir(const std::string& name) {
   fs::create_directories(p);
   return p;
 }
-void Persist(const fs::path& dir, const ev::BatchInfo& info, const std::vector<ev::RunRecord>& rs) {
+void Persist(const fs::path& dir, const ev::BatchInfo& info, const std::vector<ev::McRunFile>& rs) {
   fs::create_directories(dir / "runs");
   shapetrack::io::WriteFileAtomic((dir / "mc.json").string(), ev::BatchInfoJson(info));
-  for (ev::RunRecord r : rs) {
+  for (ev::McRunFile r : rs) {
     r.batch = info.BatchId();  // as RunMonteCarlo stamps every run file
     char name[32];
     std::snprintf(name, sizeof(name), "run-%06d.json", r.run);
-    shapetrack::io::WriteFileAtomic((dir / "runs" / name).string(), ev::RunRecordJson(r));
+    shapetrack::io::WriteFileAtomic((dir / "runs" / name).string(), ev::McRunFileJson(r));
   }
 }
 std::string MergeError(const std::vector<std::string>& dirs, const fs::path& out) {
@@ -74,29 +74,29 @@ TEST(MonteCarloRecords, RunSeedsAreStableAndDistinct) {
 }
 
 TEST(MonteCarloRecords, RecordRoundTripKeepsNanAndBits) {
-  ev::RunRecord r = Record(12, 0.1234567890123, 3.5);
-  const std::string text = ev::RunRecordJson(r);
-  const ev::RunRecord back = ev::ParseRunRecord(text, "x.json");
+  ev::McRunFile r = Record(12, 0.1234567890123, 3.5);
+  const std::string text = ev::McRunFileJson(r);
+  const ev::McRunFile back = ev::ParseMcRunFile(text, "x.json");
   EXPECT_EQ(back.run, 12);
   EXPECT_EQ(back.seed, r.seed);
   EXPECT_EQ(back.metrics.at("grid").at("car").at("speed_rmse"), 0.1234567890123);
   EXPECT_TRUE(std::isnan(back.metrics.at("kf").at("car").at("hull_iou")));
-  EXPECT_EQ(ev::RunRecordJson(back), text);
+  EXPECT_EQ(ev::McRunFileJson(back), text);
 }
 
 TEST(MonteCarloRecords, MalformedRecordNamesTheFile) {
   try {
-    ev::ParseRunRecord("{\"run\": 1, \"seed\": 2, \"status\": \"maybe\", \"error\": \"\"}", "runs/r.json");
+    ev::ParseMcRunFile("{\"run\": 1, \"seed\": 2, \"status\": \"maybe\", \"error\": \"\"}", "runs/r.json");
     FAIL();
   } catch (const shapetrack::io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("runs/r.json"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("status"), std::string::npos);
   }
-  EXPECT_THROW(ev::ParseRunRecord("{not json", "bad.json"), shapetrack::io::InputError);
+  EXPECT_THROW(ev::ParseMcRunFile("{not json", "bad.json"), shapetrack::io::InputError);
 }
 
 TEST(MonteCarloRecords, RunsCsvRowsAndFailedRun) {
-  ev::RunRecord failed;
+  ev::McRunFile failed;
   failed.run = 1;
   failed.seed = 99;
   failed.status = "error";
@@ -117,7 +117,7 @@ TEST(MonteCarloRecords, RunsCsvRowsAndFailedRun) {
 }
 
 TEST(MonteCarloRecords, SummaryStatsAndPairedDifference) {
-  const std::vector<ev::RunRecord> rs{Record(0, 0.1, 2.1), Record(1, 0.3, 2.3), Record(2, 0.2, 4.2)};
+  const std::vector<ev::McRunFile> rs{Record(0, 0.1, 2.1), Record(1, 0.3, 2.3), Record(2, 0.2, 4.2)};
   const auto j = nlohmann::json::parse(ev::SummaryJson(Info(3), rs));
   EXPECT_EQ(j["runs"], 3);
   EXPECT_EQ(j["completed"], 3);
@@ -139,11 +139,11 @@ TEST(MonteCarloRecords, SummaryStatsAndPairedDifference) {
 }
 
 TEST(MonteCarloRecords, ShardsMergeToTheUnshardedBytes) {
-  std::vector<ev::RunRecord> all;
+  std::vector<ev::McRunFile> all;
   for (int i = 0; i < 5; ++i) all.push_back(Record(i, 0.1 * i, 1.0 + i));
   const fs::path whole = TempDir("mc-whole");
   Persist(whole, Info(5), all);
-  ev::WriteBatchOutputs(whole.string(), Info(5), ev::ReadRunRecords(whole.string()));
+  ev::WriteBatchOutputs(whole.string(), Info(5), ev::ReadMcRunFiles(whole.string()));
 
   ev::BatchInfo s0 = Info(5), s1 = Info(5);
   s0.shard_count = s1.shard_count = 2;
@@ -154,7 +154,7 @@ TEST(MonteCarloRecords, ShardsMergeToTheUnshardedBytes) {
   ev::MergeMonteCarlo({a.string(), b.string()}, out.string());
   EXPECT_EQ(Slurp((out / "runs.csv").string()), Slurp((whole / "runs.csv").string()));
   EXPECT_EQ(Slurp((out / "summary.json").string()), Slurp((whole / "summary.json").string()));
-  EXPECT_EQ(ev::ReadRunRecords(out.string()).size(), 5u);
+  EXPECT_EQ(ev::ReadMcRunFiles(out.string()).size(), 5u);
 }
 
 TEST(MonteCarloRecords, MergeRejectsMissingConflictingAndForeignShards) {
@@ -177,7 +177,7 @@ TEST(MonteCarloRecords, ReadIgnoresTemporariesOfAnInterruptedWrite) {
   const fs::path d = TempDir("mc-tmpfiles");
   Persist(d, Info(2), {Record(0, 0.1, 1)});
   std::ofstream(d / "runs" / "run-000001.json.tmp.123") << "{half";
-  const auto rs = ev::ReadRunRecords(d.string());
+  const auto rs = ev::ReadMcRunFiles(d.string());
   ASSERT_EQ(rs.size(), 1u);
   EXPECT_EQ(rs[0].run, 0);
 }
@@ -294,17 +294,17 @@ TEST(MonteCarloIdentity, MergeRefusesShardsOfOtherBatchesNamingWhatDiffers) {
 TEST(MonteCarloIdentity, ForeignAndCorruptRunFilesAreNamed) {
   const fs::path a = TempDir("mc-foreign-a"), out = TempDir("mc-foreign-out");
   Persist(a, Info(3), {Record(0, 0.1, 1), Record(1, 0.2, 1), Record(2, 0.3, 1)});
-  EXPECT_EQ(ev::ReadRunRecords(a.string(), Info(3).BatchId()).size(), 3u);
+  EXPECT_EQ(ev::ReadMcRunFiles(a.string(), Info(3).BatchId()).size(), 3u);
   // run 1 from another batch (seed 8), run 2 cut short.
   ev::BatchInfo other = Info(3);
   other.seed = 8;
-  ev::RunRecord foreign = Record(1, 0.2, 1);
+  ev::McRunFile foreign = Record(1, 0.2, 1);
   foreign.batch = other.BatchId();
-  shapetrack::io::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::RunRecordJson(foreign));
+  shapetrack::io::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::McRunFileJson(foreign));
   const std::string good = Slurp((a / "runs" / "run-000002.json").string());
   shapetrack::io::WriteFileAtomic((a / "runs" / "run-000002.json").string(), good.substr(0, good.size() / 2));
   try {
-    ev::ReadRunRecords(a.string(), Info(3).BatchId());
+    ev::ReadMcRunFiles(a.string(), Info(3).BatchId());
     FAIL() << "foreign and corrupt run files were counted";
   } catch (const shapetrack::io::InputError& e) {
     const std::string what = e.what();
@@ -315,8 +315,8 @@ TEST(MonteCarloIdentity, ForeignAndCorruptRunFilesAreNamed) {
   const std::string merged = MergeError({a.string()}, out);
   EXPECT_NE(merged.find("run-000001.json: belongs to another batch"), std::string::npos) << merged;
   // A run file without a batch id (an older version) is not counted either.
-  ev::RunRecord old = Record(1, 0.2, 1);
-  shapetrack::io::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::RunRecordJson(old));
+  ev::McRunFile old = Record(1, 0.2, 1);
+  shapetrack::io::WriteFileAtomic((a / "runs" / "run-000001.json").string(), ev::McRunFileJson(old));
   shapetrack::io::WriteFileAtomic((a / "runs" / "run-000002.json").string(), good);
   const std::string older = MergeError({a.string()}, out);
   EXPECT_NE(older.find("run-000001.json: has no batch id"), std::string::npos) << older;

@@ -269,15 +269,15 @@ TEST(MonteCarlo, BytesDoNotDependOnJobsOrShards) {
 TEST(MonteCarlo, OneRunReRunAloneGivesTheSameNumbers) {
   const fs::path dir = TempDir("mc-rerun");
   ev::RunMonteCarlo(Mc(dir.string(), 2));
-  const auto records = ev::ReadRunRecords(dir.string());
+  const auto records = ev::ReadMcRunFiles(dir.string());
   ASSERT_EQ(records.size(), 4u);
   ev::RunOptions o = Options();
   o.seed = records[2].seed;
   o.perturb = true;
-  ev::RunRecord alone = ev::MakeRunRecord(2, o.seed, ev::RunScenario(o));
+  ev::McRunFile alone = ev::MakeMcRunFile(2, o.seed, ev::RunScenario(o));
   EXPECT_EQ(records[2].batch.size(), 64u);
   alone.batch = records[2].batch;  // the batch id is the folder's, not the run's
-  EXPECT_EQ(ev::RunRecordJson(alone), ev::RunRecordJson(records[2]));
+  EXPECT_EQ(ev::McRunFileJson(alone), ev::McRunFileJson(records[2]));
   // Perturbations differ between runs: so do the numbers.
   EXPECT_NE(records[1].metrics.at("kf").at("car").at("speed_rmse"),
             records[2].metrics.at("kf").at("car").at("speed_rmse"));

@@ -12,10 +12,10 @@ namespace {
 using testing::TestDir;
 using testing::WriteSyntheticRun;
 
-TEST(RunRecord, LoadsEveryFileOfTheContract) {
+TEST(LoadedRun, LoadsEveryFileOfTheContract) {
   const std::string dir = TestDir("LoadsEveryFile");
   WriteSyntheticRun(dir);
-  const RunRecord rec = LoadRunRecord(dir);
+  const LoadedRun rec = LoadRun(dir);
   EXPECT_EQ(rec.scenario, "synthetic");
   EXPECT_EQ(rec.seed, 7u);
   ASSERT_EQ(rec.trackers.size(), 2u);
@@ -38,20 +38,20 @@ TEST(RunRecord, LoadsEveryFileOfTheContract) {
   EXPECT_NEAR(rec.EndTime(), 2.0, 1e-9);
 }
 
-TEST(RunRecord, PointsAreInTheWorldFrame) {
+TEST(LoadedRun, PointsAreInTheWorldFrame) {
   const std::string dir = TestDir("PointsWorld");
   WriteSyntheticRun(dir);
-  const RunRecord rec = LoadRunRecord(dir);
+  const LoadedRun rec = LoadRun(dir);
   for (const PointRecord& p : rec.points) {
     // Every synthetic point lies on car1's front edge x = Car1X(t) - 2.3 in the world.
     EXPECT_NEAR(p.p_world.x(), testing::Car1X(p.time) - 2.3, 1e-3);
   }
 }
 
-TEST(RunRecord, TruthIsInterpolatedAndYawWrapsTheShortWay) {
+TEST(LoadedRun, TruthIsInterpolatedAndYawWrapsTheShortWay) {
   const std::string dir = TestDir("Interp");
   WriteSyntheticRun(dir);
-  RunRecord rec = LoadRunRecord(dir);
+  LoadedRun rec = LoadRun(dir);
   const auto car = rec.TruthAt("car1", 0.04);
   ASSERT_TRUE(car);
   EXPECT_NEAR(car->world_T_object.x, testing::Car1X(0.04), 1e-3);
@@ -66,10 +66,10 @@ TEST(RunRecord, TruthIsInterpolatedAndYawWrapsTheShortWay) {
   EXPECT_GT(std::abs(mid->world_T_object.yaw), 3.1);
 }
 
-TEST(RunRecord, TracksAtReturnsTheLatestAliveRecordPerTrack) {
+TEST(LoadedRun, TracksAtReturnsTheLatestAliveRecordPerTrack) {
   const std::string dir = TestDir("TracksAt");
   WriteSyntheticRun(dir);
-  const RunRecord rec = LoadRunRecord(dir);
+  const LoadedRun rec = LoadRun(dir);
   const auto tracks = rec.TracksAt(1.0, 0.12);
   ASSERT_EQ(tracks.size(), 2u);
   for (const TrackRecord* t : tracks) EXPECT_NEAR(t->time, 0.96, 1e-9);
@@ -78,12 +78,12 @@ TEST(RunRecord, TracksAtReturnsTheLatestAliveRecordPerTrack) {
   EXPECT_NEAR(rec.FinalGrids()[0]->time, 2.0, 1e-9);
 }
 
-TEST(RunRecord, RunWithoutHarnessFilesLoads) {
+TEST(LoadedRun, RunWithoutHarnessFilesLoads) {
   const std::string dir = TestDir("SimOnly");
   testing::SyntheticRunOptions o;
   o.with_tracks = false;
   WriteSyntheticRun(dir, o);
-  const RunRecord rec = LoadRunRecord(dir);
+  const LoadedRun rec = LoadRun(dir);
   EXPECT_TRUE(rec.tracks.empty());
   EXPECT_TRUE(rec.sensors.empty());
   EXPECT_NEAR(rec.scan_period, 0.08, 1e-6);  // from the truth time steps
@@ -93,26 +93,26 @@ void Append(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::app) << text;
 }
 
-TEST(RunRecord, MalformedFilesNameFileAndLine) {
+TEST(LoadedRun, MalformedFilesNameFileAndLine) {
   const std::string dir = TestDir("Malformed");
   WriteSyntheticRun(dir);
   Append(dir + "/truth.csv", "1.0,car1,abc,0,0,0,0,0,0,0\n");
   try {
-    LoadRunRecord(dir);
+    LoadRun(dir);
     FAIL() << "expected InputError";
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("truth.csv:80"), std::string::npos) << e.what();
   }
 }
 
-TEST(RunRecord, BadGridLineIsReportedWithItsLineNumber) {
+TEST(LoadedRun, BadGridLineIsReportedWithItsLineNumber) {
   const std::string dir = TestDir("BadGrid");
   WriteSyntheticRun(dir);
   Append(dir + "/grids.jsonl",
          R"({"time":2.1,"tracker":"grid","track":1,"cell_size":0.2,"width":2,"height":2,"world_T_grid":[0,0,0],"p":"00ff"})"
          "\n");
   try {
-    LoadRunRecord(dir);
+    LoadRun(dir);
     FAIL() << "expected InputError";
   } catch (const io::InputError& e) {
     const std::string what = e.what();
@@ -121,19 +121,19 @@ TEST(RunRecord, BadGridLineIsReportedWithItsLineNumber) {
   }
 }
 
-TEST(RunRecord, BadObjectsJsonNamesTheKeyPath) {
+TEST(LoadedRun, BadObjectsJsonNamesTheKeyPath) {
   const std::string dir = TestDir("BadObjects");
   WriteSyntheticRun(dir);
   io::WriteFileAtomic(dir + "/objects.json", R"({"car1": {"polygon": [[0,0],[1,0],[1,"x"]]}})");
   try {
-    LoadRunRecord(dir);
+    LoadRun(dir);
     FAIL();
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("car1.polygon[2][1]"), std::string::npos) << e.what();
   }
   io::WriteFileAtomic(dir + "/objects.json", "{\"car1\": [1,2,\n");
-  EXPECT_THROW(LoadRunRecord(dir), io::InputError);
-  EXPECT_THROW(LoadRunRecord(dir + "/nope"), io::InputError);
+  EXPECT_THROW(LoadRun(dir), io::InputError);
+  EXPECT_THROW(LoadRun(dir + "/nope"), io::InputError);
 }
 
 }  // namespace

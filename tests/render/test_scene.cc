@@ -17,10 +17,10 @@ struct Fixture : ::testing::Test {
   void SetUp() override {
     dir = TestDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
     WriteSyntheticRun(dir);
-    rec = LoadRunRecord(dir);
+    rec = LoadRun(dir);
   }
   std::string dir;
-  RunRecord rec;
+  LoadedRun rec;
 };
 
 FrameOptions Bare() {
@@ -214,7 +214,7 @@ TEST(SceneWarnings, AWarningMarksTheFrameAndTheTrack) {
   testing::SyntheticRunOptions so;
   so.with_warnings = true;
   testing::WriteSyntheticRun(dir, so);
-  const RunRecord rec = LoadRunRecord(dir);
+  const LoadedRun rec = LoadRun(dir);
   ASSERT_FALSE(rec.warnings.empty());
   const auto at = rec.WarningsAt(1.2, 1.5 * rec.scan_period);
   ASSERT_EQ(at.size(), 2u);  // the latest row of (grid, car1) and (kf, car1)
@@ -240,7 +240,7 @@ TEST(SceneWarnings, AWarningMarksTheFrameAndTheTrack) {
   EXPECT_FALSE(red(At(r.Render(canvas, 0.5), {2, 200})));
   const std::string plain_dir = testing::TestDir("SceneNoWarnings");
   testing::WriteSyntheticRun(plain_dir);
-  const RunRecord plain = LoadRunRecord(plain_dir);
+  const LoadedRun plain = LoadRun(plain_dir);
   EXPECT_TRUE(plain.warnings.empty());
   FrameRenderer rp(plain, o);
   EXPECT_FALSE(red(At(rp.Render(canvas, 1.2), {2, 200})));

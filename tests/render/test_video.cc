@@ -29,7 +29,7 @@ TEST(Video, FfprobeSeesH264Yuv420pWithEveryFrameAtRealTime) {
       << "ffmpeg/ffprobe are project dependencies (apt-get install ffmpeg)";
   const std::string dir = testing::TestDir("Video");
   testing::WriteSyntheticRun(dir);
-  const RunRecord rec = LoadRunRecord(dir);
+  const LoadedRun rec = LoadRun(dir);
   VideoOptions o;
   o.width = 320;
   o.height = 180;

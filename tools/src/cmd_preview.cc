@@ -52,7 +52,7 @@ void AddPreview(CLI::App& app, int& exit_code) {
     }
     TempDir tmp("shapetrack-preview");
     recorder.Write(tmp.path());
-    render::RunRecord record = render::LoadRunRecord(tmp.path());
+    render::LoadedRun record = render::LoadRun(tmp.path());
     AddScenarioLayout(spec, sim, record);
     render::FrameOptions fo;
     fo.label_objects = true;

@@ -84,7 +84,7 @@ void AddVideo(CLI::App& app, int& exit_code) {
       std::fprintf(stderr, "video: ran %s (seed %llu, %d scans) in %.1f s\n", result.scenario.c_str(),
                    static_cast<unsigned long long>(result.seed), result.scans, result.wall_seconds);
     }
-    const render::RunRecord record = render::LoadRunRecord(dir);
+    const render::LoadedRun record = render::LoadRun(dir);
     if (fo.camera.mode == render::CameraMode::kFollowObject && !record.truth.count(fo.camera.object))
       throw BadInput("video: --follow: no object '" + fo.camera.object + "' in the run");
     const render::VideoStats stats = render::RenderRunVideo(record, fo, vo, args->out);

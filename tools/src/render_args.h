@@ -1,5 +1,5 @@
 // Helpers shared by the render commands (video, preview): a temporary run folder that removes
-// itself, and the scenario's sensors/lanes copied into a RunRecord for folders without run.json.
+// itself, and the scenario's sensors/lanes copied into a LoadedRun for folders without run.json.
 #pragma once
 
 #include <stdlib.h>
@@ -34,7 +34,7 @@ class TempDir {
 };
 
 /// Sensors and lanes of the scenario, for drawing FOVs and roads of a simulate-only folder.
-inline void AddScenarioLayout(const sim::ScenarioSpec& spec, const sim::Simulation& sim, render::RunRecord& rec) {
+inline void AddScenarioLayout(const sim::ScenarioSpec& spec, const sim::Simulation& sim, render::LoadedRun& rec) {
   if (rec.sensors.empty()) rec.sensors = sim.Sensors();
   if (rec.lanes.empty())
     for (const sim::LaneSpec& l : spec.lanes) rec.lanes.push_back({l.from, l.to, l.width});

@@ -27,7 +27,7 @@ namespace shapetrack::eval {
 uint64_t MonteCarloRunSeed(uint64_t batch_seed, int index);
 
 /// The outcome of one run as persisted in runs/run-NNNNNN.json.
-struct RunRecord {
+struct McRunFile {
   int run = 0;
   uint64_t seed = 0;
   /// BatchInfo::BatchId() of the batch the run belongs to (empty: a file of an older version).
@@ -38,11 +38,11 @@ struct RunRecord {
   std::map<std::string, std::map<std::string, MetricMap>> metrics;
 };
 
-std::string RunRecordJson(const RunRecord& record);
+std::string McRunFileJson(const McRunFile& record);
 /// Throws io::InputError(path, 0, ...) for malformed files.
-RunRecord ParseRunRecord(const std::string& text, const std::string& path);
+McRunFile ParseMcRunFile(const std::string& text, const std::string& path);
 /// The record of a finished run (timing metrics dropped: they are not reproducible).
-RunRecord MakeRunRecord(int run, uint64_t seed, const RunResult& result);
+McRunFile MakeMcRunFile(int run, uint64_t seed, const RunResult& result);
 
 /// SHA-256 of `bytes` as 64 lowercase hex digits (OpenSSL).
 std::string Sha256Hex(std::string_view bytes);
@@ -97,20 +97,20 @@ BatchInfo ParseBatchInfo(const std::string& text, const std::string& path);
 /// runs.csv: run,seed,tracker,object,status,error,<metrics...>; one row per run x tracker x
 /// object (a failed run: one row per tracker with an empty object). Metric columns: the union
 /// of all metric names, sorted. Records must be sorted by run.
-std::string RunsCsv(const std::vector<RunRecord>& records);
+std::string RunsCsv(const std::vector<McRunFile>& records);
 /// summary.json: stats per tracker and metric over all (run, object) rows of successful runs,
 /// per object too ("objects"), and paired differences "<a>-<b>" over the same (run, object).
-std::string SummaryJson(const BatchInfo& info, const std::vector<RunRecord>& records);
+std::string SummaryJson(const BatchInfo& info, const std::vector<McRunFile>& records);
 
 /// Reads every DIR/runs/run-*.json (sorted by run). Throws io::InputError on bad files.
-std::vector<RunRecord> ReadRunRecords(const std::string& dir);
+std::vector<McRunFile> ReadMcRunFiles(const std::string& dir);
 /// The same, and every file must belong to the batch `batch_id`. Throws io::InputError
 /// naming every run file that is corrupt or from another batch (one a line), so none is
 /// silently counted.
-std::vector<RunRecord> ReadRunRecords(const std::string& dir, const std::string& batch_id);
+std::vector<McRunFile> ReadMcRunFiles(const std::string& dir, const std::string& batch_id);
 /// Writes runs.csv and summary.json into `dir` from `records` (sorted by run).
 void WriteBatchOutputs(const std::string& dir, const BatchInfo& info,
-                       const std::vector<RunRecord>& records);
+                       const std::vector<McRunFile>& records);
 
 struct MonteCarloOptions {
   RunOptions run;        ///< scenario_path, trackers, association, tracker options; seed unused

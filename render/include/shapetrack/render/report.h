@@ -27,7 +27,7 @@ struct ReportOptions {
 };
 
 /// The run report's HTML.
-std::string RunReportHtml(const RunRecord& record, const ReportOptions& options = {});
+std::string RunReportHtml(const LoadedRun& record, const ReportOptions& options = {});
 /// Loads `run_dir` and writes run_dir/report.html atomically. Throws io::InputError for a
 /// malformed run folder.
 void WriteRunReport(const std::string& run_dir, const ReportOptions& options = {});

@@ -66,7 +66,7 @@ using GridRecord = io::GridRecord;
 /// One row of warnings.csv (the collision warnings of a (tracker, object) pair at one sweep).
 using WarningRecord = io::WarningRow;
 
-struct RunRecord {
+struct LoadedRun {
   std::string dir;
   std::string scenario;  ///< name (run.json, else the folder name)
   std::uint64_t seed = 0;
@@ -103,6 +103,6 @@ struct RunRecord {
 };
 
 /// Loads a run folder. Throws io::InputError for missing/malformed files.
-RunRecord LoadRunRecord(const std::string& dir);
+LoadedRun LoadRun(const std::string& dir);
 
 }  // namespace shapetrack::render

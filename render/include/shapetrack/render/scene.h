@@ -59,7 +59,7 @@ struct View {
 class FrameRenderer {
  public:
   /// Keeps a reference to `record`; it must outlive the renderer.
-  FrameRenderer(const RunRecord& record, const FrameOptions& options);
+  FrameRenderer(const LoadedRun& record, const FrameOptions& options);
 
   View ViewAt(double t, int width, int height) const;
   /// Clears `canvas` and draws the frame at time `t` into it (call canvas.Read() for pixels).
@@ -68,7 +68,7 @@ class FrameRenderer {
   void RenderInto(Canvas& canvas, double t, Image& image) const;
 
  private:
-  const RunRecord& record_;
+  const LoadedRun& record_;
   FrameOptions options_;
   Vec2 fixed_center_ = Vec2::Zero();
   double fixed_width_ = 1.0, fixed_height_ = 1.0;
@@ -76,7 +76,7 @@ class FrameRenderer {
 
 /// A track's grid map with its hull, anchor and reference point, framed tightly (Fig. 6/7),
 /// with the truth outline of its matched object at the same time and a 1 m scale bar.
-Image RenderGridSnapshot(Canvas& canvas, const RunRecord& record, const GridRecord& grid, int size);
+Image RenderGridSnapshot(Canvas& canvas, const LoadedRun& record, const GridRecord& grid, int size);
 
 /// Gray level of an occupancy probability: free white, unknown (0.5) light gray, occupied dark.
 Color OccupancyColor(std::uint8_t p255);

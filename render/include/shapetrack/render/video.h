@@ -67,10 +67,10 @@ struct VideoStats {
 };
 
 /// Frame times of a video of the run: t0 + k / fps for every k with t <= end.
-std::vector<double> VideoFrameTimes(const RunRecord& record, double fps);
+std::vector<double> VideoFrameTimes(const LoadedRun& record, double fps);
 
 /// Renders every frame of the run and encodes it to `path` (.mp4).
-VideoStats RenderRunVideo(const RunRecord& record, const FrameOptions& frame_options, const VideoOptions& options,
+VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_options, const VideoOptions& options,
                           const std::string& path);
 
 }  // namespace shapetrack::render
