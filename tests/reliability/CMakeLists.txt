@@ -1,5 +1,6 @@
 # Reliability tests (issue 8, docs/reliability.md).
 #  reliability_unit_tests (label unit): tracker input robustness against the public tracker API,
+#    eval::FolderLock between forked processes,
 #    and a replay of the checked-in fuzz corpora through the fuzz properties — these also run
 #    in the ASan + UBSan build of .ci/run.
 #  reliability_cli_tests (label reliability): drive the real bin/shapetrack: bad inputs give
@@ -12,6 +13,7 @@ if(TARGET shapetrack_sim)
   target_include_directories(reliability_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/fuzz)
   if(TARGET shapetrack_eval)
     target_link_libraries(reliability_unit_tests PRIVATE shapetrack::eval)
+    target_sources(reliability_unit_tests PRIVATE test_folder_lock.cc)
     target_compile_definitions(reliability_unit_tests PRIVATE SHAPETRACK_HAVE_EVAL=1)
   endif()
 endif()
