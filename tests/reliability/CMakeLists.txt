@@ -5,7 +5,8 @@
 #    in the ASan + UBSan build of .ci/run.
 #  reliability_cli_tests (label reliability): drive the real bin/shapetrack: bad inputs give
 #    located messages and exit 2, same seed => same bytes (repeated runs, --jobs, grid threads),
-#    a Monte-Carlo batch killed with SIGKILL resumes.
+#    a Monte-Carlo batch killed with SIGKILL resumes, one writer per output folder (eval's
+#    FolderLock held by the test process or by a second shapetrack).
 if(TARGET shapetrack_sim)
   shapetrack_test(reliability_unit_tests
     SOURCES test_tracker_inputs.cc test_fuzz_corpus.cc
@@ -22,7 +23,7 @@ if(TARGET shapetrack AND TARGET shapetrack_sim)
   file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_*.cc)
   shapetrack_test(reliability_cli_tests
     SOURCES cli.cc ${cli_sources}
-    LIBS shapetrack::tracker nlohmann_json::nlohmann_json
+    LIBS shapetrack::tracker shapetrack::eval nlohmann_json::nlohmann_json
     LABELS reliability)
   target_compile_definitions(reliability_cli_tests PRIVATE SHAPETRACK_BIN="$<TARGET_FILE:shapetrack>")
   add_dependencies(reliability_cli_tests shapetrack)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "command.h"
+#include "output_lock.h"
 #include "run_args.h"
 #include "shapetrack/eval/montecarlo.h"
 #include "shapetrack/render/report.h"
@@ -65,6 +66,7 @@ void AddMc(CLI::App& app, int& exit_code) {
     o.progress = !args->quiet;
     ParseShard(args->shard, o.shard_index, o.shard_count);
     RequireValid("mc", o.Validate());
+    const auto lock = LockOutputFolder(args->out, "mc");
     const eval::MonteCarloSummary s = eval::RunMonteCarlo(o);
     if (o.shard_count == 1) render::WriteMonteCarloReport(args->out);
     std::fprintf(stderr, "mc: shard %d/%d: %d runs (%d resumed, %d run now, %d failed) in %.1f s -> %s\n",

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "command.h"
+#include "output_lock.h"
 #include "shapetrack/eval/montecarlo.h"
 #include "shapetrack/render/report.h"
 
@@ -26,6 +27,10 @@ void AddMcMerge(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "merged output folder")->required();
   cmd->add_flag("--partial", args->partial, "merge even if runs are missing");
   cmd->callback([args, &exit_code]() {
+    // A shard folder that an mc still writes is refused, not merged half-done. The shards are
+    // checked before the output is locked, so merging into one of them stays possible.
+    for (const std::string& d : args->dirs) eval::RequireFolderNotLocked(d);
+    const auto lock = LockOutputFolder(args->out, "mc-merge");
     eval::MergeMonteCarlo(args->dirs, args->out, args->partial);
     render::WriteMonteCarloReport(args->out);
     std::fprintf(stderr, "mc-merge: %zu folders -> %s\n", args->dirs.size(), args->out.c_str());

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "command.h"
+#include "output_lock.h"
 #include "run_args.h"
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/render/report.h"
@@ -41,6 +42,7 @@ void AddRun(CLI::App& app, int& exit_code) {
     options.write_grids = !args->no_grids;
     ApplyTrackerArgs(args->trackers, options);
     RequireValid("run", options.Validate());
+    const auto lock = LockOutputFolder(args->out, "run");
     const eval::RunResult result = eval::RunScenario(options);
     render::WriteRunReport(args->out);
     std::fprintf(stderr, "run: %s seed %llu, %d scans in %.1f s -> %s\n", result.scenario.c_str(),

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "command.h"
+#include "output_lock.h"
 #include "scenario_args.h"
 #include "shapetrack/sim/recorder.h"
 #include "shapetrack/sim/scenario.h"
@@ -29,6 +30,7 @@ void AddSimulate(CLI::App& app, int& exit_code) {
   cmd->callback([args, &exit_code]() {
     sim::ScenarioSpec spec = LoadScenarioArg(args->scenario);
     if (args->perturb) spec = sim::ApplyPerturbations(spec, args->seed);
+    const auto lock = LockOutputFolder(args->out, "simulate");
     sim::SimulateToFolder(spec, args->seed, args->out);
     std::fprintf(stderr, "simulate: %s -> %s (seed %llu)\n", args->scenario.c_str(), args->out.c_str(),
                  static_cast<unsigned long long>(args->seed));

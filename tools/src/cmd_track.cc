@@ -8,6 +8,7 @@
 #include <string>
 
 #include "command.h"
+#include "output_lock.h"
 #include "run_args.h"
 #include "shapetrack/eval/recorded.h"
 
@@ -50,6 +51,7 @@ void AddTrack(CLI::App& app, int& exit_code) {
     o.pipeline_options = config.pipeline;
     o.preset = config.preset;
     RequireValid("track", o.Validate());
+    const auto lock = LockOutputFolder(args->out, "track");
     const eval::TrackRecordedResult r = eval::TrackRecorded(o);
     std::fprintf(stderr, "track: %d sweeps, %d points (%d outside every sweep), sensors from %s, %.1f s -> %s\n",
                  r.sweeps, r.points, r.dropped_points, r.sensors_from.c_str(), r.wall_seconds,

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "command.h"
+#include "shapetrack/eval/folder_lock.h"
 #include "shapetrack/io/files.h"
 
 namespace shapetrack::tools {
@@ -39,6 +40,9 @@ int main(int argc, char** argv) {
   } catch (const io::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
+  } catch (const eval::FolderInUse& e) {  // another writer holds the output folder
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "shapetrack: error: %s\n", e.what());
     return 1;
