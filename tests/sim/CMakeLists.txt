@@ -37,8 +37,10 @@ endif()
 #   sha256sum /tmp/g/scans.csv /tmp/g/ego.csv
 # paste the two hashes below and say why in the commit (the Monte-Carlo figures of
 # docs/accuracy.md are then to be rechecked, as for the portable-randomness change).
+# It runs the shapetrack program, so it carries _cli_ in its name: the sanitizer stage of .ci/run
+# builds the unit-test executables only and leaves the _cli_ tests out.
 if(TARGET shapetrack)
-  add_test(NAME sim_golden_scans_hash COMMAND sh -c [=[
+  add_test(NAME sim_cli_golden_scans_hash COMMAND sh -c [=[
     d=$(mktemp -d) && trap 'rm -rf "$d"' EXIT
     "$1" simulate "$2/tests/sim/data/golden.yaml" --out "$d/run" --seed 13 --perturb >/dev/null || exit 1
     cd "$d/run" && sha256sum -c <<SUMS
@@ -46,5 +48,5 @@ if(TARGET shapetrack)
 aabb9935a722b41c7e8d2eeba42218f23020432670fc0c3f28e495d2f42d2248  ego.csv
 SUMS
   ]=] sh $<TARGET_FILE:shapetrack> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(sim_golden_scans_hash PROPERTIES LABELS unit)
+  set_tests_properties(sim_cli_golden_scans_hash PROPERTIES LABELS unit)
 endif()
