@@ -238,6 +238,17 @@ bool String(Loader& L, MapReader& m, const std::string& key, std::string* out, b
     L.Error(n, m.Sub(key), "expected a string");
     return false;
   }
+  // The file text is valid UTF-8 (ReadYamlText), but a double-quoted escape such as "\_" or
+  // "\xA0" decodes to a single byte that is not: refuse it here, or the resolved scenario that
+  // scenario_write echoes back would not be valid UTF-8 either.
+  const internal::TextProblem bad = internal::FindBadText(n.Scalar());
+  if (!bad.message.empty()) {
+    const bool nul = bad.message.find("NUL") != std::string::npos;
+    L.Error(n, m.Sub(key), std::string(nul ? "the string holds a NUL character" : "the string is not valid UTF-8") +
+                               " once its escapes are decoded (character " + std::to_string(bad.column) +
+                               " of the value)");
+    return false;
+  }
   *out = n.Scalar();
   return true;
 }

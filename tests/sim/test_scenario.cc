@@ -108,6 +108,10 @@ TEST(Scenario, EachBadInputClassGivesItsMessage) {
       {"deep nesting", std::string(3000, '[') + std::string(3000, ']') + "\n", "", "nesting is too deep"},
       {"not a mapping", "- 1\n- 2\n", "", "expected a mapping"},
       {"empty", "", "", "empty"},
+      // yaml-cpp decodes the escape "\_" to the lone byte 0xA0 (found by fuzz_scenario_loader).
+      {"escape not UTF-8", "name: \"a\\_b\"\n", "name", "not valid UTF-8 once its escapes are decoded"},
+      {"escaped NUL", "objects:\n  - id: \"a\\0\"\n    shape: car\n    motion: {}\n", "objects[0].id",
+       "holds a NUL character"},
   };
   for (const BadCase& c : cases) {
     LoadResult r;

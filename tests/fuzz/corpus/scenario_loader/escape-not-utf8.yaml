@@ -1,0 +1,2 @@
+name: "a\_b"
+duration: 2
