@@ -1,6 +1,7 @@
 #include "shapetrack/tracker/grid/grid_tracker.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -192,6 +193,22 @@ void MarkOffsetCell(Particle& q, int cx, int cy) {
   q.bb_y1 = std::max(q.bb_y1, cy);
 }
 
+/// The weigh memo of one thread (GridTrackerImpl::weigh_slot): entry ((slot * h + cy) * w + cx)
+/// * 16 + bin of the update whose stamp's low 32 bits are `stamp`. Stamps come from one process
+/// counter, so a table shared by every track a thread weighs never mistakes another update's
+/// entry for its own; when the counter's high bits move on, the table is cleared.
+struct WeighMemoCell {
+  uint32_t stamp;
+  float value;
+};
+struct WeighMemo {
+  std::vector<WeighMemoCell> cells;
+  uint32_t epoch = 0;
+};
+std::atomic<uint64_t> g_weigh_stamp{0};
+/// Memo tables above this many entries (8 bytes each) are not used: plain sums instead.
+constexpr std::size_t kMaxWeighMemo = std::size_t{1} << 22;
+
 /// Largest window (cells) of the aggregated update: 12 bytes of per-thread scratch per cell.
 constexpr std::size_t kMaxAggregateCells = std::size_t{1} << 18;
 
@@ -207,6 +224,9 @@ struct PreparedPoint {
   /// The set's entries as window slot offsets (dy << agg_shift) + dx, parallel to `entries`
   /// (see GridTrackerImpl::agg_shift).
   const struct AggregateEntry* agg = nullptr;
+  /// shared_map: the set's entries as offsets dy * weigh_w + dx in the dense weigh window,
+  /// parallel to `entries` (see GridTrackerImpl::PrepareWeighWindow).
+  const int32_t* window_offset = nullptr;
 };
 
 struct AggregateEntry {
@@ -242,6 +262,23 @@ struct HitCell {
 inline bool KernelInOneTile(const HitCell& h, int r, int tx, int ty) {
   return ((h.ix - r) >> kTileShift) == tx && ((h.ix + r) >> kTileShift) == tx &&
          ((h.iy - r) >> kTileShift) == ty && ((h.iy + r) >> kTileShift) == ty;
+}
+
+/// Cell (ix, iy) and sub-cell bin by * 4 + bx of each point (x[k], y[k]) in the map frame of a
+/// particle at (ax, ay) with (c, s) = (cos yaw, sin yaw) / cell size: LocateHit of the point's
+/// map coordinates, bin = -1 outside |u|, |v| < lim. The arithmetic of ComputeHits, so the
+/// same cells and bins.
+inline void LocateHits(const double* x, const double* y, std::size_t n, double ax, double ay, double c,
+                       double s, double lim, int32_t* ix, int32_t* iy, int32_t* bin) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = x[k] - ax, dy = y[k] - ay;
+    const double u = c * dx + s * dy, v = -s * dx + c * dy;
+    const bool inside = std::abs(u) < lim && std::abs(v) < lim;
+    const CellHit h = LocateHit(inside ? u : 0.0, inside ? v : 0.0);
+    ix[k] = h.ix;
+    iy[k] = h.iy;
+    bin[k] = inside ? h.by * HitKernelBank::kSubcellBins + h.bx : -1;
+  }
 }
 
 }  // namespace
@@ -399,8 +436,35 @@ class GridTrackerImpl {
   std::vector<MapRay> RaysInMap(const Pose2& vehicle_T_anchor) const;
   /// shared_map: Eq. (24) from the shared map, copied to every particle.
   void UpdateSharedOffset();
-  /// log p(Z | X, S) of particle q against the shared map (bounds-checked reads).
-  double SharedLogLikelihood(const Particle& q, HitCell* hits) const;
+  /// log p(Z | X, S) of particle q against the shared map: dense window reads where a hit's
+  /// kernel lies in the window, bounds-checked map reads elsewhere (the same values).
+  double SharedLogLikelihood(const Particle& q) const;
+  /// shared_map: the weighed value lut[raw] of every cell of the shared map's tile table, plus
+  /// the kernels' reach on each side, as one dense row-major float array, built once per update
+  /// before any particle is weighed (the map only changes when the scan is inserted after
+  /// weighing). A hit's Eq. (21) sum then reads cells by one offset each instead of a tile
+  /// lookup; cells outside the table hold lut[0], which is what the map reads there.
+  void PrepareWeighWindow();
+  std::vector<float> weigh_window;
+  int weigh_x0 = 0, weigh_y0 = 0, weigh_w = 0, weigh_h = 0;  ///< window origin (cells) and size
+  std::vector<int32_t> weigh_offsets;  ///< every kernel set used this update, as window offsets
+  std::vector<int> weigh_base;         ///< kernel set id -> first entry in weigh_offsets
+  /// Memo of the Eq. (21) sums: a hit's covered occupancy O(z) depends only on its cell, its
+  /// sub-cell bin and its kernel set, and the particles' hits fall again and again on the same
+  /// few (cell, bin, set) combinations, so each is summed once per update and thread (per-thread
+  /// table, entries valid for this update's stamp). The memo stores the float the sum gave, so
+  /// the result has the same bits as summing every time.
+  std::vector<int> weigh_slot;     ///< kernel set id -> memo slot (-1: not used this update)
+  std::vector<double> weigh_px, weigh_py;  ///< the prepared points, as arrays for LocateHits
+  /// What the weighing loop needs of a prepared point when its sum is in the memo.
+  struct WeighHot {
+    float weight;   ///< PreparedPoint::weight
+    int16_t reach;  ///< of its kernel set
+    int16_t slot;   ///< memo slot of its kernel set
+  };
+  std::vector<WeighHot> weigh_hot;
+  std::size_t weigh_memo_size = 0; ///< entries this update needs (0: no memo)
+  uint64_t weigh_stamp = 0;
   /// Systematic resampling of the particles (maps shared by copy-on-write) when ESS is low.
   void ResampleIfNeeded(const std::vector<double>& w);
   /// The CTRV point for offset C (Eq. 2) and the occupied box [x0, x1] x [y0, y1] (m, map frame)
@@ -1120,23 +1184,133 @@ void GridTrackerImpl::UpdateSharedOffset() {
   }
 }
 
-double GridTrackerImpl::SharedLogLikelihood(const Particle& q, HitCell* hits) const {
-  const HitBox box = ComputeHits(q, hits);
-  if (box.Empty()) return 0.0;
+void GridTrackerImpl::PrepareWeighWindow() {
+  weigh_window.clear();
+  weigh_w = weigh_h = 0;
+  weigh_memo_size = 0;
+  if (!shared || prepared.empty()) return;
+  constexpr int kBins = HitKernelBank::kSubcellBins * HitKernelBank::kSubcellBins;
+  weigh_slot.assign(kernels.NumSets(), -1);
+  int slots = 0, reach = 0;
+  for (int id : kernel_ids)
+    if (weigh_slot[id] < 0) weigh_slot[id] = slots++;
+  weigh_px.resize(prepared.size());
+  weigh_py.resize(prepared.size());
+  weigh_hot.resize(prepared.size());
+  for (std::size_t k = 0; k < prepared.size(); ++k) {
+    const PreparedPoint& pp = prepared[k];
+    weigh_px[k] = pp.x;
+    weigh_py[k] = pp.y;
+    weigh_hot[k] = WeighHot{pp.weight, static_cast<int16_t>(pp.reach),
+                            static_cast<int16_t>(std::min(weigh_slot[kernel_ids[k]], 32767))};
+    reach = std::max(reach, pp.reach);
+  }
+  const LogOddsGrid& m = shared->weigh_grid();
+  const int pad = reach + 1;
+  weigh_x0 = m.tile_x0() * kTileSize - pad;
+  weigh_y0 = m.tile_y0() * kTileSize - pad;
+  weigh_w = m.tiles_x() * kTileSize + 2 * pad;
+  weigh_h = m.tiles_y() * kTileSize + 2 * pad;
+  if (static_cast<std::size_t>(weigh_w) * weigh_h > kMaxAggregateCells * 16) {  // > 16 MB: tile reads
+    weigh_w = weigh_h = 0;
+    return;
+  }
+  const float* lut = weigh_lut_base;
+  weigh_window.assign(static_cast<std::size_t>(weigh_w) * weigh_h, lut[0]);
+  for (int tj = 0; tj < m.tiles_y(); ++tj)
+    for (int ti = 0; ti < m.tiles_x(); ++ti) {
+      const GridTile* t = m.TileAt(m.tile_x0() + ti, m.tile_y0() + tj);
+      if (!t) continue;
+      for (int r = 0; r < kTileSize; ++r) {
+        float* row = weigh_window.data() + static_cast<std::size_t>(pad + tj * kTileSize + r) * weigh_w +
+                     pad + ti * kTileSize;
+        const int16_t* cells = t->cells.data() + r * kTileSize;
+        for (int c = 0; c < kTileSize; ++c) row[c] = lut[cells[c]];
+      }
+    }
+  weigh_base.assign(kernels.NumSets(), -1);
+  weigh_offsets.clear();
+  for (int id : kernel_ids) {
+    if (weigh_base[id] >= 0) continue;
+    weigh_base[id] = static_cast<int>(weigh_offsets.size());
+    const KernelEntry* b = kernels.Entries(id);
+    const KernelEntry* e = b + kernels.Starts(id)[kBins];
+    for (const KernelEntry* k = b; k != e; ++k) weigh_offsets.push_back(k->dy * weigh_w + k->dx);
+  }
+  for (std::size_t k = 0; k < prepared.size(); ++k)
+    prepared[k].window_offset = weigh_offsets.data() + weigh_base[kernel_ids[k]];
+  if (slots <= 32767) weigh_memo_size = static_cast<std::size_t>(slots) * weigh_w * weigh_h * kBins;
+  if (weigh_memo_size > kMaxWeighMemo) weigh_memo_size = 0;
+  // Low 32 bits never 0: a fresh table entry (stamp 0) is never valid.
+  do weigh_stamp = g_weigh_stamp.fetch_add(1, std::memory_order_relaxed) + 1;
+  while (static_cast<uint32_t>(weigh_stamp) == 0);
+}
+
+double GridTrackerImpl::SharedLogLikelihood(const Particle& q) const {
+  const std::size_t n = prepared.size();
+  if (n == 0) return 0.0;
+  // Cell and sub-cell bin of every hit in the map frame of q (what ComputeHits gives).
+  thread_local std::vector<int32_t> cell_x, cell_y, cell_bin;
+  if (cell_x.size() < n) cell_x.resize(n), cell_y.resize(n), cell_bin.resize(n);
+  const double inv_cs = 1.0 / opt.cell_size;
+  LocateHits(weigh_px.data(), weigh_py.data(), n, q.s.x, q.s.y, std::cos(q.s.yaw) * inv_cs,
+             std::sin(q.s.yaw) * inv_cs, static_cast<double>(max_cells), cell_x.data(), cell_y.data(),
+             cell_bin.data());
   const LogOddsGrid& m = shared->weigh_grid();
   const float* lut = weigh_lut_base;  // occupancy of the weighed map by raw cell value
   const bool counts_weigh = !count_lut.empty();  // unknown cells weigh 0, not 0.5
+  const float* window = weigh_window.data();
+  const bool has_window = !weigh_window.empty();
+  WeighMemoCell* memo = nullptr;
+  const uint32_t stamp = static_cast<uint32_t>(weigh_stamp);
+  if (has_window && weigh_memo_size > 0) {
+    thread_local WeighMemo t_memo;
+    const uint32_t epoch = static_cast<uint32_t>(weigh_stamp >> 32);
+    if (t_memo.epoch != epoch) {
+      t_memo.cells.assign(t_memo.cells.size(), WeighMemoCell{0, 0.f});
+      t_memo.epoch = epoch;
+    }
+    if (t_memo.cells.size() < weigh_memo_size) t_memo.cells.resize(weigh_memo_size, WeighMemoCell{0, 0.f});
+    memo = t_memo.cells.data();
+  }
+  constexpr int kBins = HitKernelBank::kSubcellBins * HitKernelBank::kSubcellBins;
+  // Locals, not members: the memo stores could alias them and force reloads in the loop.
+  const int ww = weigh_w, wh = weigh_h, x0 = weigh_x0, y0 = weigh_y0;
+  const int32_t* const bins = cell_bin.data();
+  const int32_t* const xs = cell_x.data();
+  const int32_t* const ys = cell_y.data();
+  const WeighHot* const hots = weigh_hot.data();
   double sum_o = 0.0;
-  const std::size_t n = prepared.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const HitCell& h = hits[i];
-    if (h.bin < 0) continue;
+    const int bin = bins[i];
+    if (bin < 0) continue;
+    const WeighHot hot = hots[i];
+    const int cx = xs[i] - x0, cy = ys[i] - y0, r = hot.reach;
+    const bool in_window = has_window && cx >= r && cy >= r && cx < ww - r && cy < wh - r;
+    WeighMemoCell* mc = nullptr;
+    if (in_window && memo) {
+      mc = memo + ((static_cast<std::size_t>(hot.slot) * wh + cy) * ww + cx) * kBins + bin;
+      if (mc->stamp == stamp) {
+        sum_o += hot.weight * mc->value;
+        continue;
+      }
+    }
     const PreparedPoint& pp = prepared[i];
+    const int j0 = pp.start[bin], j1 = pp.start[bin + 1];
     float o = 0.f;
-    for (const KernelEntry *k = pp.entries + pp.start[h.bin], *e = pp.entries + pp.start[h.bin + 1];
-         k != e; ++k)
-      o += k->weight * lut[m.Get(h.ix + k->dx, h.iy + k->dy)];  // Eq. (21)
-    sum_o += pp.weight * (o - (counts_weigh ? 0.f : pp.prior[h.bin]));
+    if (in_window) {
+      // The same products summed in the same order as the tile reads below: equal bits.
+      const float* c = window + static_cast<std::ptrdiff_t>(cy) * ww + cx;
+      for (int j = j0; j < j1; ++j) o += pp.entries[j].weight * c[pp.window_offset[j]];  // Eq. (21)
+    } else {
+      for (int j = j0; j < j1; ++j) {
+        const KernelEntry& k = pp.entries[j];
+        o += k.weight * lut[m.Get(xs[i] + k.dx, ys[i] + k.dy)];  // Eq. (21)
+      }
+    }
+    const float d = o - (counts_weigh ? 0.f : pp.prior[bin]);
+    if (mc) *mc = WeighMemoCell{stamp, d};
+    sum_o += hot.weight * d;
   }
   return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
 }
@@ -1223,7 +1397,7 @@ void GridTrackerImpl::ShiftProposal() {
     q.s.y += d.y();
     // The map term only: the FOV term penalizes every particle alike while an object leaves the
     // field of view, and a shift that escapes it is no evidence of a better pose.
-    return SharedLogLikelihood(q, hits.data());
+    return SharedLogLikelihood(q);
   };
   const double base = ll_at(Vec2::Zero());
   const double step = 0.5 * opt.cell_size;
@@ -1279,13 +1453,12 @@ void GridTrackerImpl::ShiftProposal() {
 void GridTrackerImpl::UpdateShared(const std::vector<ScanPoint>& points) {
   const int n = static_cast<int>(particles.size());
   PrepareFov(points);
+  PrepareWeighWindow();
   if (opt.shift_fraction > 0.0) ShiftProposal();
   std::vector<double> logw(n);
   ForParticles(n, [&](int i) {
-    thread_local std::vector<HitCell> hits;
-    hits.resize(prepared.size());
     Particle& q = particles[i];
-    const double ll = SharedLogLikelihood(q, hits.data()) + FovLogLikelihood(q);  // Eq. (23)
+    const double ll = SharedLogLikelihood(q) + FovLogLikelihood(q);  // Eq. (23)
     q.last_log_likelihood = ll;
     logw[i] = q.log_weight + ll;
   });
