@@ -13,7 +13,7 @@ JOBS=${JOBS:-$(nproc)}
 PACKAGES=(
   cmake g++ ninja-build pkg-config git
   libbox2d-dev libeigen3-dev libyaml-cpp-dev libosmesa6-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev
   libstb-dev fonts-dejavu-core libboost-dev libcli11-dev nlohmann-json3-dev libssl-dev
   ffmpeg chromium clang libclang-rt-14-dev
 )

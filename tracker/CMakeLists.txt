@@ -17,3 +17,23 @@ target_sources(shapetrack_tracker PUBLIC
 target_include_directories(shapetrack_tracker PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(shapetrack_tracker PUBLIC Eigen3::Eigen Threads::Threads)
 shapetrack_warnings(shapetrack_tracker)
+
+# Portable SIMD for the shared-map weighing (src/grid/weigh_simd.cc): Highway from Debian's
+# libhwy-dev, dynamic dispatch. Optional: without it the scalar definition (equal results) is
+# used. SHAPETRACK_SIMD=OFF builds without it even when found.
+option(SHAPETRACK_SIMD "Use Highway (libhwy-dev) for the grid tracker's SIMD kernels if found" ON)
+if(SHAPETRACK_SIMD)
+  find_package(hwy 1.0 CONFIG QUIET)
+endif()
+if(SHAPETRACK_SIMD AND hwy_FOUND)
+  target_link_libraries(shapetrack_tracker PRIVATE hwy::hwy)
+  target_compile_definitions(shapetrack_tracker PRIVATE SHAPETRACK_HAVE_HWY=1)
+  set(SHAPETRACK_TRACKER_USES_HWY ON CACHE INTERNAL "tracker links Highway")
+  message(STATUS "shapetrack: grid tracker SIMD through Highway ${hwy_VERSION}")
+else()
+  set(SHAPETRACK_TRACKER_USES_HWY OFF CACHE INTERNAL "tracker links Highway")
+  message(STATUS "shapetrack: grid tracker SIMD off (Highway not found or SHAPETRACK_SIMD=OFF)")
+endif()
+# The same double operations as the scalar definition, lane by lane: no contraction to FMA.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/grid/weigh_simd.cc
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -1,4 +1,5 @@
 #include "shapetrack/tracker/grid/grid_tracker.h"
+#include "grid/weigh_simd.h"
 
 #include <algorithm>
 #include <atomic>
@@ -445,6 +446,12 @@ class GridTrackerImpl {
   /// weighing). A hit's Eq. (21) sum then reads cells by one offset each instead of a tile
   /// lookup; cells outside the table hold lut[0], which is what the map reads there.
   void PrepareWeighWindow();
+  /// SharedLogLikelihood with the memo: every hit's memo entry from internal::LocateMemoIndices
+  /// (the SIMD switch), its sum from the memo or computed once into it.
+  double MemoLogLikelihood(const Particle& q) const;
+  /// O(z) - prior of prepared point i for particle q by tile reads (a hit whose kernel leaves
+  /// the window).
+  float TileCoveredOccupancy(const Particle& q, std::size_t i, double inv_cs) const;
   std::vector<float> weigh_window;
   int weigh_x0 = 0, weigh_y0 = 0, weigh_w = 0, weigh_h = 0;  ///< window origin (cells) and size
   std::vector<int32_t> weigh_offsets;  ///< every kernel set used this update, as window offsets
@@ -456,6 +463,9 @@ class GridTrackerImpl {
   /// the result has the same bits as summing every time.
   std::vector<int> weigh_slot;     ///< kernel set id -> memo slot (-1: not used this update)
   std::vector<double> weigh_px, weigh_py;  ///< the prepared points, as arrays for LocateHits
+  /// Per prepared point, for internal::LocateMemoIndices: the first memo entry of its kernel
+  /// set's slot, and its kernel's reach (as doubles, the kernel's lanes).
+  std::vector<double> weigh_slot_base, weigh_reach;
   /// What the weighing loop needs of a prepared point when its sum is in the memo.
   struct WeighHot {
     float weight;   ///< PreparedPoint::weight
@@ -1241,14 +1251,89 @@ void GridTrackerImpl::PrepareWeighWindow() {
     prepared[k].window_offset = weigh_offsets.data() + weigh_base[kernel_ids[k]];
   if (slots <= 32767) weigh_memo_size = static_cast<std::size_t>(slots) * weigh_w * weigh_h * kBins;
   if (weigh_memo_size > kMaxWeighMemo) weigh_memo_size = 0;
+  weigh_slot_base.resize(prepared.size());
+  weigh_reach.resize(prepared.size());
+  for (std::size_t k = 0; k < prepared.size(); ++k) {
+    weigh_slot_base[k] = static_cast<double>(weigh_hot[k].slot) * weigh_w * weigh_h * kBins;
+    weigh_reach[k] = weigh_hot[k].reach;
+  }
   // Low 32 bits never 0: a fresh table entry (stamp 0) is never valid.
   do weigh_stamp = g_weigh_stamp.fetch_add(1, std::memory_order_relaxed) + 1;
   while (static_cast<uint32_t>(weigh_stamp) == 0);
 }
 
+double GridTrackerImpl::MemoLogLikelihood(const Particle& q) const {
+  const std::size_t n = prepared.size();
+  thread_local std::vector<int32_t> codes;
+  if (codes.size() < n) codes.resize(n);
+  const double inv_cs = 1.0 / opt.cell_size;
+  internal::LocateParams lp;
+  lp.ax = q.s.x;
+  lp.ay = q.s.y;
+  lp.c = std::cos(q.s.yaw) * inv_cs;
+  lp.s = std::sin(q.s.yaw) * inv_cs;
+  lp.lim = static_cast<double>(max_cells);
+  lp.x0 = weigh_x0;
+  lp.y0 = weigh_y0;
+  lp.w = weigh_w;
+  lp.h = weigh_h;
+  internal::LocateMemoIndices(weigh_px.data(), weigh_py.data(), weigh_slot_base.data(), weigh_reach.data(),
+                              n, lp, codes.data());
+  thread_local WeighMemo t_memo;
+  const uint32_t epoch = static_cast<uint32_t>(weigh_stamp >> 32);
+  if (t_memo.epoch != epoch) {
+    t_memo.cells.assign(t_memo.cells.size(), WeighMemoCell{0, 0.f});
+    t_memo.epoch = epoch;
+  }
+  if (t_memo.cells.size() < weigh_memo_size) t_memo.cells.resize(weigh_memo_size, WeighMemoCell{0, 0.f});
+  WeighMemoCell* const memo = t_memo.cells.data();
+  const uint32_t stamp = static_cast<uint32_t>(weigh_stamp);
+  const bool counts_weigh = !count_lut.empty();  // unknown cells weigh 0, not 0.5
+  const int32_t* const code = codes.data();
+  const WeighHot* const hots = weigh_hot.data();
+  const std::size_t slot_cells = static_cast<std::size_t>(weigh_w) * weigh_h * 16;
+  double sum_o = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int32_t k = code[i];
+    if (k >= 0) {
+      WeighMemoCell& mc = memo[k];
+      if (mc.stamp != stamp) {
+        // First time this update (and thread): the Eq. (21) sum from the window.
+        const PreparedPoint& pp = prepared[i];
+        const std::size_t rest = static_cast<std::size_t>(k) % slot_cells;
+        const int bin = static_cast<int>(rest & 15), cell = static_cast<int>(rest >> 4);
+        const float* c = weigh_window.data() + cell;
+        float o = 0.f;
+        for (int j = pp.start[bin], j1 = pp.start[bin + 1]; j < j1; ++j)
+          o += pp.entries[j].weight * c[pp.window_offset[j]];  // Eq. (21)
+        mc = WeighMemoCell{stamp, o - (counts_weigh ? 0.f : pp.prior[bin])};
+      }
+      sum_o += hots[i].weight * mc.value;
+    } else if (k == internal::kOutsideWindow) {
+      sum_o += hots[i].weight * TileCoveredOccupancy(q, i, inv_cs);
+    }
+  }
+  return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
+}
+
+float GridTrackerImpl::TileCoveredOccupancy(const Particle& q, std::size_t i, double inv_cs) const {
+  const PreparedPoint& pp = prepared[i];
+  const double c = std::cos(q.s.yaw) * inv_cs, s = std::sin(q.s.yaw) * inv_cs;
+  int32_t ix, iy, bin;
+  LocateHits(&pp.x, &pp.y, 1, q.s.x, q.s.y, c, s, static_cast<double>(max_cells), &ix, &iy, &bin);
+  const LogOddsGrid& m = shared->weigh_grid();
+  float o = 0.f;
+  for (int j = pp.start[bin], j1 = pp.start[bin + 1]; j < j1; ++j) {
+    const KernelEntry& k = pp.entries[j];
+    o += k.weight * weigh_lut_base[m.Get(ix + k.dx, iy + k.dy)];  // Eq. (21)
+  }
+  return o - (count_lut.empty() ? pp.prior[bin] : 0.f);
+}
+
 double GridTrackerImpl::SharedLogLikelihood(const Particle& q) const {
   const std::size_t n = prepared.size();
   if (n == 0) return 0.0;
+  if (weigh_memo_size > 0) return MemoLogLikelihood(q);
   // Cell and sub-cell bin of every hit in the map frame of q (what ComputeHits gives).
   thread_local std::vector<int32_t> cell_x, cell_y, cell_bin;
   if (cell_x.size() < n) cell_x.resize(n), cell_y.resize(n), cell_bin.resize(n);
