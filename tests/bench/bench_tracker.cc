@@ -32,6 +32,7 @@
 
 #include "shapetrack/tracker/core/factory.h"
 #include "shapetrack/tracker/grid/grid_tracker.h"
+#include "shapetrack/tracker/grid/simd.h"
 #include "shapetrack/tracker/baselines/kalman.h"
 #include "shapetrack/tracker/core/option_fields.h"
 #include "shapetrack/tracker/pipeline/pipeline.h"
@@ -47,7 +48,8 @@ constexpr double kPeriod = 0.04;  // 25 Hz
 /// side, with 3 cm noise.
 class CarScans {
  public:
-  CarScans(int points, uint64_t seed, double y = 5.0) : points_(points), rng_(seed), y_(y) {}
+  CarScans(int points, uint64_t seed, double y = 5.0, double length = 4.5, double width = 1.8)
+      : points_(points), rng_(seed), y_(y), L_(length), W_(width) {}
 
   st::EgoMotion Ego(double t) const { return {t - kPeriod, t, 5.0, 0.0}; }
 
@@ -57,7 +59,7 @@ class CarScans {
     const st::Pose2 world_T_ego = st::CtrvDelta(5.0, 0.0, t);
     const st::Pose2 v_T_o = world_T_ego.Inverse() * world_T_obj;
     std::normal_distribution<double> n(0.0, 0.03);
-    const double L = 4.5, W = 1.8, total = L + W;
+    const double L = L_, W = W_, total = L + W;
     std::vector<st::ScanPoint> out(points_);
     for (int i = 0; i < points_; ++i) {
       const double s = total * (i + 0.5) / points_;
@@ -74,7 +76,7 @@ class CarScans {
  private:
   int points_;
   std::mt19937_64 rng_;
-  double y_;
+  double y_, L_, W_;
 };
 
 st::GridTrackerOptions Options(const benchmark::State& state, bool share, int threads,
@@ -124,8 +126,9 @@ constexpr int kWindow = 25;
 
 /// One track in its window: tracker, scan source and time.
 struct GridRun {
-  GridRun(const st::GridTrackerOptions& o, int points, uint64_t scan_seed)
-      : scans(points, scan_seed), tracker(o, 11, 0) {
+  GridRun(const st::GridTrackerOptions& o, int points, uint64_t scan_seed, double length = 4.5,
+          double width = 1.8)
+      : scans(points, scan_seed, 5.0, length, width), tracker(o, 11, 0) {
     WarmUp(tracker, scans, &t);
   }
   CarScans scans;
@@ -134,12 +137,13 @@ struct GridRun {
   int used = 0;  ///< updates of the window done
 };
 
-void RunGrid(benchmark::State& state, bool share, int threads, bool ratio, bool paper = false) {
+void RunGrid(benchmark::State& state, bool share, int threads, bool ratio, bool paper = false,
+             double length = 4.5, double width = 1.8) {
   const int points = static_cast<int>(state.range(2));
   const st::GridTrackerOptions o = Options(state, share, threads, paper);
   std::unique_ptr<GridRun> run;
   int64_t updates = 0, resamples = 0;
-  double memory = 0.0, tiles = 0.0;
+  double memory = 0.0, tiles = 0.0, map_bytes = 0.0;
   int windows = 0;
   auto close_window = [&] {
     if (!run) return;
@@ -153,7 +157,7 @@ void RunGrid(benchmark::State& state, bool share, int threads, bool ratio, bool 
     if (!run || run->used == kWindow) {
       close_window();
       run.reset();  // free the old track before warming up the next
-      run = std::make_unique<GridRun>(o, points, 7);
+      run = std::make_unique<GridRun>(o, points, 7, length, width);
       resamples -= run->tracker.ResampleCount();
     }
     run->t += kPeriod;
@@ -163,12 +167,19 @@ void RunGrid(benchmark::State& state, bool share, int threads, bool ratio, bool 
     run->tracker.Update(pts);
     ++run->used;
     ++updates;
+    map_bytes += static_cast<double>(run->tracker.MapBytesTouched());
   }
   close_window();
   state.counters["memory_MB"] = windows ? memory / windows / 1e6 : 0.0;
   state.counters["tiles"] = windows ? tiles / windows : 0.0;
   state.counters["resample_rate"] = updates ? static_cast<double>(resamples) / updates : 0.0;
   state.counters["points"] = points;
+  // Map bytes an update must read at least once (GridTracker::MapBytesTouched), and that
+  // traffic per second of update time: compare with BM_StreamTriad's bytes_per_second.
+  state.counters["map_bytes"] = updates ? map_bytes / updates : 0.0;
+  state.counters["map_bytes_per_second"] =
+      benchmark::Counter(map_bytes, benchmark::Counter::kIsRate);
+  state.counters["simd"] = st::SimdEnabled() ? 1 : 0;
   if (ratio) {
     // One window each, same scans and seed, shared and deep maps alternating update by update:
     // only the map copying differs. Thread CPU time (the machine may be shared).
@@ -216,6 +227,57 @@ void BM_GridTrackerUpdatePaper(benchmark::State& state) { RunGrid(state, true, 1
 BENCHMARK(BM_GridTrackerUpdatePaper)->Apply(GridArgs);
 BENCHMARK(BM_GridTrackerUpdateDeepCopy)->Apply(GridArgs);
 BENCHMARK(BM_GridTrackerUpdateParallel)->Apply(GridArgs);
+
+// A bus-sized object (12 m x 2.5 m, rear and right side visible) on both cores: issue 14's
+// 5000-particle case. Wall time counts (UseRealTime).
+void BM_GridTrackerBus(benchmark::State& state) { RunGrid(state, true, 0, false, false, 12.0, 2.5); }
+BENCHMARK(BM_GridTrackerBus)->Args({5000, 100, 200})->Args({1000, 100, 200})->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Cost growth with Google Benchmark's complexity fit: one parameter varied, the others at the
+// key configuration (0.1 m cells; 200 points / 1000 particles). BigO and RMS in the output.
+void BM_GridTrackerScaleN(benchmark::State& state) {
+  state.SetComplexityN(state.range(0));
+  RunGrid(state, true, 1, false);
+}
+BENCHMARK(BM_GridTrackerScaleN)
+    ->Args({100, 100, 200})->Args({300, 100, 200})->Args({1000, 100, 200})->Args({3000, 100, 200})
+    ->Args({5000, 100, 200})->Complexity(benchmark::oN)->Unit(benchmark::kMillisecond);
+void BM_GridTrackerScalePoints(benchmark::State& state) {
+  state.SetComplexityN(state.range(2));
+  RunGrid(state, true, 1, false);
+}
+BENCHMARK(BM_GridTrackerScalePoints)
+    ->Args({1000, 100, 50})->Args({1000, 100, 100})->Args({1000, 100, 200})->Args({1000, 100, 400})
+    ->Args({1000, 100, 800})->Complexity(benchmark::oN)->Unit(benchmark::kMillisecond);
+
+// This machine's memory bandwidth, STREAM-style, in the same binary as the tracker figures:
+// copy (a = b, 16 B per element moved) and triad (a = b + s c, 24 B), on arrays of 64 MB each,
+// far beyond the caches. bytes_per_second is the achieved bandwidth.
+constexpr std::size_t kStreamElements = std::size_t{1} << 23;
+void BM_StreamCopy(benchmark::State& state) {
+  std::vector<double> a(kStreamElements, 1.0), b(kStreamElements, 2.0);
+  for (auto _ : state) {
+    std::copy(b.begin(), b.end(), a.begin());
+    benchmark::DoNotOptimize(a.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(2 * sizeof(double) * kStreamElements));
+}
+BENCHMARK(BM_StreamCopy)->Unit(benchmark::kMillisecond);
+void BM_StreamTriad(benchmark::State& state) {
+  std::vector<double> a(kStreamElements, 1.0), b(kStreamElements, 2.0), c(kStreamElements, 0.5);
+  const double scalar = 3.0;
+  for (auto _ : state) {
+    double* pa = a.data();
+    const double *pb = b.data(), *pc = c.data();
+    for (std::size_t i = 0; i < kStreamElements; ++i) pa[i] = pb[i] + scalar * pc[i];
+    benchmark::DoNotOptimize(a.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(3 * sizeof(double) * kStreamElements));
+}
+BENCHMARK(BM_StreamTriad)->Unit(benchmark::kMillisecond);
 
 // Ten tracked objects, N = 500 each, 0.1 m cells, 200 points each, two scanners interleaved
 // at 25 Hz in total: one iteration = one 40 ms cycle (every object updated once), particles

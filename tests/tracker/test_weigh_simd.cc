@@ -154,5 +154,7 @@ TEST(WeighSimd, SwitchReportsItsTarget) {
   EXPECT_STREQ(st::SimdTarget(), "scalar");
   st::SetSimdEnabled(true);
   EXPECT_EQ(st::SimdEnabled(), st::SimdAvailable());
-  if (st::SimdAvailable()) EXPECT_STRNE(st::SimdTarget(), "scalar");
+  if (st::SimdAvailable()) {
+    EXPECT_STRNE(st::SimdTarget(), "scalar");
+  }
 }

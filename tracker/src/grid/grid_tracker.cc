@@ -317,6 +317,7 @@ class GridTrackerImpl {
   TrackEstimate Estimate() const;
   std::size_t MemoryBytes() const;
   std::size_t DistinctTiles() const;
+  std::size_t last_map_bytes = 0;  ///< GridTracker::MapBytesTouched
 
   GridTrackerOptions opt;
   std::map<int, Vec2> sensor_origin;  ///< scanner id -> mount position, vehicle frame
@@ -1539,6 +1540,11 @@ void GridTrackerImpl::UpdateShared(const std::vector<ScanPoint>& points) {
   const int n = static_cast<int>(particles.size());
   PrepareFov(points);
   PrepareWeighWindow();
+  {
+    const LogOddsGrid& m = shared->weigh_grid();
+    last_map_bytes = static_cast<std::size_t>(m.tiles_x()) * m.tiles_y() * kTileCells * sizeof(int16_t) +
+                     weigh_window.size() * sizeof(float);
+  }
   if (opt.shift_fraction > 0.0) ShiftProposal();
   std::vector<double> logw(n);
   ForParticles(n, [&](int i) {
@@ -1640,6 +1646,7 @@ void GridTrackerImpl::Update(const std::vector<ScanPoint>& points) {
   // Weigh each particle against its map before inserting the scan (Sec. V), Eq. (23), and
   // insert it right away (see WeighAndInsert: resampled children would insert the same hits).
   std::vector<double> logw(n);
+  last_map_bytes = DistinctTiles() * sizeof(GridTile) * 2;  // each particle map read and written
   WeighAndInsertAll(true, logw.data());
   const std::vector<double> w = NormalizeLogWeights(logw);
   last_ess = EffectiveSampleSize(w);
@@ -1971,6 +1978,7 @@ TrackEstimate GridTracker::Estimate() const { return impl_->Estimate(); }
 const GridTrackerOptions& GridTracker::options() const { return impl_->opt; }
 std::size_t GridTracker::MemoryBytes() const { return impl_->MemoryBytes(); }
 std::size_t GridTracker::DistinctTiles() const { return impl_->DistinctTiles(); }
+std::size_t GridTracker::MapBytesTouched() const { return impl_->last_map_bytes; }
 int GridTracker::ResampleCount() const { return impl_->resample_count; }
 
 }  // namespace shapetrack::tracker

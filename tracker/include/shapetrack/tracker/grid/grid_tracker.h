@@ -213,6 +213,11 @@ class GridTracker : public ObjectTracker {
   std::size_t DistinctTiles() const;
   /// Number of resampling steps so far.
   int ResampleCount() const;
+  /// Bytes of map state the last update had to read at least once (shared_map: the map's tile
+  /// table, 2 B per cell, and the dense weigh window built from it, 4 B per cell; per-particle
+  /// maps: every distinct tile the particles' maps reference, read and written). A lower bound
+  /// of the map traffic, for comparing the update with the machine's memory bandwidth.
+  std::size_t MapBytesTouched() const;
 
  private:
   std::unique_ptr<GridTrackerImpl> impl_;
