@@ -55,7 +55,7 @@ include(CTest)
 
 add_subdirectory(tracker)
 if(SHAPETRACK_BUILD_HARNESS)
-  foreach(dir io sim eval render tools)
+  foreach(dir io sim eval render tools python)  # python: the bindings (optional, docs/python.md)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
       add_subdirectory(${dir})
     endif()

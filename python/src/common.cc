@@ -1,0 +1,277 @@
+#include "common.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+
+#include "shapetrack/eval/folder_lock.h"
+#include "shapetrack/io/files.h"
+
+namespace shapetrack::python {
+
+Exceptions& Errors() {
+  static Exceptions e;
+  return e;
+}
+
+namespace {
+
+// A new exception class `shapetrack.NAME` with the given bases, added to the module.
+py::handle NewException(py::module_& m, const char* name, const char* doc, py::tuple bases) {
+  const std::string qualified = std::string("shapetrack.") + name;
+  PyObject* type = PyErr_NewExceptionWithDoc(qualified.c_str(), doc, bases.ptr(), nullptr);
+  if (!type) throw py::error_already_set();
+  m.add_object(name, py::handle(type));  // the module keeps the new reference
+  return py::handle(type);
+}
+
+py::dict DiagnosticDict(const sim::Diagnostic& d) {
+  py::dict out;
+  out["file"] = d.file;
+  out["line"] = d.line;
+  out["column"] = d.column;
+  out["key_path"] = d.key_path;
+  out["message"] = d.message;
+  out["text"] = sim::DiagnosticText(d);
+  return out;
+}
+
+// The text of a dict value for sim::SetTrackerOption, as it would be written after --set.
+bool ValueText(const py::handle& value, std::string* text) {
+  if (py::isinstance<py::bool_>(value)) {
+    *text = value.cast<bool>() ? "true" : "false";
+  } else if (py::isinstance<py::int_>(value)) {
+    *text = py::str(value).cast<std::string>();
+  } else if (py::isinstance<py::float_>(value)) {
+    const double v = value.cast<double>();
+    if (std::isinf(v)) {
+      *text = v > 0 ? "inf" : "-inf";
+    } else {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", v);
+      *text = buf;
+    }
+  } else if (py::isinstance<py::str>(value)) {
+    *text = value.cast<std::string>();
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Flattens {"grid": {"alpha": 0.05}} to ("grid.alpha", 0.05), keeping the dict's order.
+void Flatten(const py::handle& options, const std::string& prefix,
+             std::vector<std::pair<std::string, py::object>>* out, std::vector<sim::Diagnostic>* errors) {
+  for (const auto& item : py::reinterpret_borrow<py::dict>(options)) {
+    if (!py::isinstance<py::str>(item.first)) {
+      errors->push_back(sim::Diagnostic{"options", 0, 0, prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1),
+                                        "keys must be str (got " + py::repr(item.first).cast<std::string>() + ")"});
+      continue;
+    }
+    const std::string key = prefix + item.first.cast<std::string>();
+    if (py::isinstance<py::dict>(item.second))
+      Flatten(item.second, key + ".", out, errors);
+    else
+      out->emplace_back(key, py::reinterpret_borrow<py::object>(item.second));
+  }
+}
+
+}  // namespace
+
+void BindExceptions(py::module_& m) {
+  Exceptions& e = Errors();
+  e.error = NewException(m, "Error", "Base class of the errors shapetrack raises.",
+                         py::make_tuple(py::handle(PyExc_Exception)));
+  e.scenario_error = NewException(
+      m, "ScenarioError",
+      "An invalid scenario: str() lists every problem as FILE:LINE:COL: key.path: message (as "
+      "`shapetrack validate`); .diagnostics holds them as dicts.",
+      py::make_tuple(e.error, py::handle(PyExc_ValueError)));
+  e.options_error = NewException(
+      m, "OptionsError",
+      "Invalid tracker or run options: str() lists every problem with its key path; "
+      ".diagnostics holds them as dicts.",
+      py::make_tuple(e.error, py::handle(PyExc_ValueError)));
+  e.input_error = NewException(m, "InputError",
+                               "A malformed input file or an output folder holding something else "
+                               "(e.g. another Monte-Carlo batch).",
+                               py::make_tuple(e.error, py::handle(PyExc_ValueError)));
+  e.folder_in_use = NewException(m, "FolderInUse",
+                                 "Another process (or this one) is writing the output folder.",
+                                 py::make_tuple(e.error, py::handle(PyExc_RuntimeError)));
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const eval::FolderInUse& x) {
+      PyErr_SetString(Errors().folder_in_use.ptr(), x.what());
+    } catch (const io::InputError& x) {
+      PyErr_SetString(Errors().input_error.ptr(), x.what());
+    }
+  });
+}
+
+void RaiseDiagnostics(py::handle type, const std::vector<sim::Diagnostic>& diagnostics) {
+  std::string text;
+  py::list list;
+  for (const sim::Diagnostic& d : diagnostics) {
+    text += (text.empty() ? "" : "\n") + sim::DiagnosticText(d);
+    list.append(DiagnosticDict(d));
+  }
+  py::object error = type(text);
+  error.attr("diagnostics") = list;
+  PyErr_SetObject(type.ptr(), error.ptr());
+  throw py::error_already_set();
+}
+
+sim::ScenarioSpec LoadScenarioOrRaise(const std::string& path, std::vector<std::string>* warnings) {
+  sim::LoadResult loaded = sim::LoadScenarioFile(path);
+  if (!loaded.scenario) RaiseDiagnostics(Errors().scenario_error, loaded.errors);
+  if (warnings)
+    for (const sim::Diagnostic& w : loaded.warnings) warnings->push_back(w.ToString());
+  return std::move(*loaded.scenario);
+}
+
+sim::TrackerConfig ResolveOptions(const py::object& options, const std::string& tracker_config) {
+  std::vector<sim::Diagnostic> errors;
+  std::vector<std::pair<std::string, py::object>> flat;
+  if (!options.is_none()) {
+    if (!py::isinstance<py::dict>(options))
+      throw py::type_error("options: expected a dict such as {\"grid\": {\"alpha\": 0.05}} (got " +
+                           py::repr(options).cast<std::string>() + ")");
+    Flatten(options, "", &flat, &errors);
+  }
+  std::string preset;
+  for (auto it = flat.begin(); it != flat.end(); ++it)
+    if (it->first == "preset") {
+      if (!py::isinstance<py::str>(it->second))
+        errors.push_back(sim::Diagnostic{"options", 0, 0, "preset", "expected a preset name (str)"});
+      else
+        preset = it->second.cast<std::string>();
+      flat.erase(it);
+      break;
+    }
+  sim::TrackerConfigLoad load = tracker_config.empty()
+                                    ? sim::DefaultTrackerConfig(preset.empty() ? "default" : preset)
+                                    : sim::LoadTrackerConfigFile(tracker_config, preset);
+  for (sim::Diagnostic& d : load.errors) {
+    if (d.file == "--preset") d.file = "options";
+    errors.push_back(d);
+  }
+  sim::TrackerConfig& config = load.config;
+  for (const auto& [key, value] : flat) {
+    std::string text;
+    if (!ValueText(value, &text)) {
+      errors.push_back(sim::Diagnostic{"options", 0, 0, key,
+                                       "expected a number, bool or str (got " +
+                                           py::repr(value).cast<std::string>() + ")"});
+      continue;
+    }
+    if (auto e = sim::SetTrackerOption(config, key, text, "options")) errors.push_back(*e);
+  }
+  if (errors.empty()) {
+    const std::vector<sim::Diagnostic> invalid = sim::ValidateTrackerConfig(config);
+    errors.insert(errors.end(), invalid.begin(), invalid.end());
+  }
+  if (!errors.empty()) RaiseDiagnostics(Errors().options_error, errors);
+  return config;
+}
+
+std::string PathArg(const py::object& path) {
+  return py::module_::import("os").attr("fspath")(path).cast<std::string>();
+}
+
+py::array_t<double> Vec2Array(const tracker::Vec2& v) {
+  py::array_t<double> a(2);
+  a.mutable_at(0) = v.x();
+  a.mutable_at(1) = v.y();
+  return a;
+}
+
+py::array_t<double> PolygonArray(const tracker::Polygon& polygon) {
+  py::array_t<double> a({static_cast<py::ssize_t>(polygon.size()), static_cast<py::ssize_t>(2)});
+  auto w = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    w(i, 0) = polygon[i].x();
+    w(i, 1) = polygon[i].y();
+  }
+  return a;
+}
+
+py::dict PoseDict(const tracker::Pose2& pose) {
+  py::dict d;
+  d["x"] = pose.x;
+  d["y"] = pose.y;
+  d["yaw"] = pose.yaw;
+  return d;
+}
+
+tracker::Pose2 PoseFromDict(const py::handle& d, const std::string& what) {
+  if (!py::isinstance<py::dict>(d)) throw py::type_error(what + ": expected a dict with x, y, yaw");
+  const py::dict dict = py::reinterpret_borrow<py::dict>(d);
+  tracker::Pose2 pose;
+  for (const auto& item : dict) {
+    const std::string key = py::str(item.first).cast<std::string>();
+    double* field = key == "x" ? &pose.x : key == "y" ? &pose.y : key == "yaw" ? &pose.yaw : nullptr;
+    if (!field) throw py::value_error(what + "." + key + ": unknown key (known: x, y, yaw)");
+    *field = item.second.cast<double>();
+  }
+  return pose;
+}
+
+py::dict SensorDict(const tracker::SensorInfo& s) {
+  py::dict d;
+  d["id"] = s.id;
+  d["vehicle_T_sensor"] = PoseDict(s.vehicle_T_sensor);
+  d["min_azimuth"] = s.min_azimuth;
+  d["max_azimuth"] = s.max_azimuth;
+  d["max_range"] = s.max_range;
+  d["range_sigma"] = s.range_sigma;
+  d["azimuth_sigma"] = s.azimuth_sigma;
+  d["mount_height"] = s.mount_height;
+  d["pitch"] = s.pitch;
+  d["layer_elevation"] = s.layer_elevation;
+  return d;
+}
+
+tracker::SensorInfo SensorFromDict(const py::handle& d) {
+  if (!py::isinstance<py::dict>(d)) throw py::type_error("sensors: expected dicts as Simulation.sensors gives");
+  tracker::SensorInfo s;
+  for (const auto& item : py::reinterpret_borrow<py::dict>(d)) {
+    const std::string key = py::str(item.first).cast<std::string>();
+    const py::handle v = item.second;
+    if (key == "id") s.id = v.cast<int>();
+    else if (key == "vehicle_T_sensor") s.vehicle_T_sensor = PoseFromDict(v, "sensors.vehicle_T_sensor");
+    else if (key == "min_azimuth") s.min_azimuth = v.cast<double>();
+    else if (key == "max_azimuth") s.max_azimuth = v.cast<double>();
+    else if (key == "max_range") s.max_range = v.cast<double>();
+    else if (key == "range_sigma") s.range_sigma = v.cast<double>();
+    else if (key == "azimuth_sigma") s.azimuth_sigma = v.cast<double>();
+    else if (key == "mount_height") s.mount_height = v.cast<double>();
+    else if (key == "pitch") s.pitch = v.cast<double>();
+    else if (key == "layer_elevation") s.layer_elevation = v.cast<std::vector<double>>();
+    else
+      throw py::value_error("sensors." + key + ": unknown key (known: " +
+                            py::str(", ").attr("join")(SensorDict(tracker::SensorInfo{})).cast<std::string>() + ")");
+  }
+  return s;
+}
+
+py::array Records(std::size_t n, const std::vector<Column>& columns) {
+  py::list dtype;
+  for (const Column& c : columns) {
+    std::string type = c.type;
+    if (type == "U") {
+      py::ssize_t width = 1;
+      for (const auto& s : c.values) width = std::max(width, static_cast<py::ssize_t>(py::len(s)));
+      type += std::to_string(width);
+    }
+    dtype.append(py::make_tuple(c.name, type));
+  }
+  py::array out = py::module_::import("numpy").attr("zeros")(n, dtype);
+  for (const Column& c : columns)
+    if (n > 0) out[py::str(c.name)] = c.values;
+  return out;
+}
+
+}  // namespace shapetrack::python

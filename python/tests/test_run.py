@@ -1,0 +1,65 @@
+# run() and mc(): the folders of `shapetrack run` and `shapetrack mc`, byte for byte.
+import json
+
+import pytest
+
+import shapetrack
+
+
+def test_run_gives_the_cli_tracks_byte_for_byte(scenarios, tmp_path, cli):
+    scenario = scenarios / "paper-1.yaml"
+    cli("run", scenario, "--out", tmp_path / "cli", "--seed", 11, "--trackers", "grid,kf,box",
+        "--set", "grid.num_particles=60")
+    out = shapetrack.run(scenario, tmp_path / "py", seed=11, trackers=["grid", "kf", "box"],
+                         options={"grid": {"num_particles": 60}})
+    assert out == str(tmp_path / "py")
+    for name in ("tracks.csv", "shapes.csv", "scans.csv", "truth.csv", "warnings.csv", "grids.jsonl"):
+        mine = (tmp_path / "py" / name).read_bytes()
+        assert len(mine) > 0, name
+        assert mine == (tmp_path / "cli" / name).read_bytes(), name
+    assert (tmp_path / "py" / "report.html").stat().st_size > 0
+    run = json.loads((tmp_path / "py" / "run.json").read_text())
+    assert run["seed"] == 11
+    # A different seed is a different run (the comparison above can fail).
+    shapetrack.run(scenario, tmp_path / "other", seed=12, trackers="grid,kf,box",
+                   options={"grid.num_particles": 60}, report=False, write_grids=False)
+    assert (tmp_path / "other" / "tracks.csv").read_bytes() != (tmp_path / "cli" / "tracks.csv").read_bytes()
+    assert not (tmp_path / "other" / "report.html").exists()
+    assert not (tmp_path / "other" / "grids.jsonl").exists()
+
+
+def test_run_refuses_bad_input_before_writing(scenarios, tmp_path):
+    out = tmp_path / "never"
+    with pytest.raises(shapetrack.OptionsError, match="grid.alpha"):
+        shapetrack.run(scenarios / "paper-1.yaml", out, options={"grid": {"alpha": -1}})
+    with pytest.raises(shapetrack.OptionsError, match="trackers: unknown tracker 'gird'"):
+        shapetrack.run(scenarios / "paper-1.yaml", out, trackers=["gird"])
+    with pytest.raises(shapetrack.OptionsError, match="max_misses"):
+        shapetrack.run(scenarios / "paper-1.yaml", out, max_misses=0)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nduration: 0\n")
+    with pytest.raises(shapetrack.ScenarioError, match=r"bad\.yaml:2:11: duration: "):
+        shapetrack.run(bad, out)
+    assert not out.exists()
+
+
+def test_mc_gives_the_cli_batch_byte_for_byte(scenarios, tmp_path, cli):
+    scenario = scenarios / "crash.yaml"
+    args = ("--runs", 3, "--seed", 5, "--trackers", "kf,box", "--jobs", 2)
+    cli("mc", scenario, "--out", tmp_path / "cli", *args, "--quiet")
+    out = shapetrack.mc(scenario, tmp_path / "py", runs=3, seed=5, trackers=["kf", "box"], jobs=2)
+    assert out == str(tmp_path / "py")
+    for name in ("runs.csv", "summary.json", "mc.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert (tmp_path / "py" / "report.html").exists()
+    # Shards through Python merge like shards of the command line.
+    for i in range(2):
+        shapetrack.mc(scenario, tmp_path / f"shard{i}", runs=3, seed=5, trackers="kf,box", shard=(i, 2))
+        assert not (tmp_path / f"shard{i}" / "report.html").exists()
+    cli("mc-merge", tmp_path / "shard0", tmp_path / "shard1", "--out", tmp_path / "merged")
+    assert (tmp_path / "merged" / "runs.csv").read_bytes() == (tmp_path / "cli" / "runs.csv").read_bytes()
+    with pytest.raises(shapetrack.OptionsError, match="shard"):
+        shapetrack.mc(scenario, tmp_path / "x", runs=3, shard=(2, 2))
+    # Another batch in the same folder is refused, as by the command line.
+    with pytest.raises(shapetrack.InputError):
+        shapetrack.mc(scenario, tmp_path / "py", runs=3, seed=6, trackers=["kf", "box"])
