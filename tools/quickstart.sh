@@ -16,6 +16,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libstb-dev fonts-dejavu-core libboost-dev libcli11-dev nlohmann-json3-dev libssl-dev
   ffmpeg chromium clang libclang-rt-14-dev
+  pybind11-dev python3-dev python3-pytest python3-numpy python3-matplotlib
 )
 
 install_packages() {
