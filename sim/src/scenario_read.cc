@@ -616,7 +616,7 @@ bool ReadObject(Loader& L, const YAML::Node& n, const std::string& path, bool is
     m.Get("disappear");
   }
   if (is_static) {
-    MapReader p(L, m.Get("pose"), m.Sub("pose"), false);
+    MapReader p(L, m.Get("pose"), m.Sub("pose"), /*required_map=*/m.Has("pose"));  // absent: reported below
     if (!m.Has("pose")) {
       L.Error(n, path, "missing required key 'pose'");
       ok = false;
