@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # Pre-crash: an oncoming car turns left across the ego's path and they collide (left turn across
 # path). The car drives 8 m/s on the left lane, starts turning at t = 1 s with a constant
 # 15 deg/s; the ego keeps 11 m/s. The bodies are kinematic, so they pass through each other and

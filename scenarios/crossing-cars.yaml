@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # Two cars cross in front of the waiting ego in opposite directions; the nearer one hides the
 # farther one while they pass each other.
 name: crossing-cars

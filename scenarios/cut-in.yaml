@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # Pre-crash: a car overtakes the ego on the left lane at 27 m/s, cuts in 8 m in front of it
 # (a 2 s lane change at +-7.4 deg/s from t = 3 s) and brakes at 6 m/s^2 to 12 m/s; the ego
 # (22 m/s) brakes at 3 m/s^2 from t = 6 s to 10 m/s. Verified from the closed-form truth

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # The ego overtakes a cyclist riding near the right road edge; the cyclist slides along the
 # right-hand sensor's field of view and leaves it beside the ego.
 name: cyclist-overtaken

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # Pre-crash: an oncoming car at 14 m/s drives straight 0.3 m off the ego's left side (its
 # center 2.1 m left of the ego's lane center) while the ego keeps 12 m/s: it passes the ego's
 # front-left corner, then its left side, 0.3 m apart. Verified from the closed-form truth

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # Oncoming traffic with unusual outlines: a car towing a low trailer (the upper layers pass
 # over the trailer bed) followed by a rigid truck; the ego keeps its lane. Monte-Carlo
 # perturbations vary speeds and positions (`shapetrack simulate --perturb`, `shapetrack mc`).

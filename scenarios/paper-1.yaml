@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # Paper Fig. 6: an oncoming estate car (rounded front, like the C-Class Estate) turns to its
 # right inside the field of view of the standing ego. Its right side faces the sensors briefly
 # at the start; after the turn it drives away and shows its back.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # Paper Fig. 7-8: an oncoming car on the left lane at about 27 m/s over ground, passing a small
 # occluder between the lanes, leaving the field of view at about t = 16 s. The ego drives at
 # 10 m/s on the right lane; the car comes into the 300 m range at about t = 8 s.

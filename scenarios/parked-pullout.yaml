@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # A car pulls out of a row of parked cars into the ego's lane; it is hidden by the parked
 # cars until it turns out. The ego brakes behind it.
 name: parked-pullout

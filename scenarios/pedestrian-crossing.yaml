@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # A pedestrian steps out from behind a parked van and crosses in front of the braking ego.
 name: pedestrian-crossing
 description: Pedestrian crossing from behind a parked van while the ego brakes to a stop

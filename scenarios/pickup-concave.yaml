@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # A pickup with an open bed (U-shaped, concave from above) drives ahead on the left lane; the
 # ego looks into the bed from behind, then overtakes and sees its side.
 name: pickup-concave

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/schema/scenario.schema.json
 # An oncoming 12 m bus turns to its left across the front of the ego waiting at a junction:
 # the long side sweeps through the field of view, the outline changes from front to side to back.
 name: turning-bus

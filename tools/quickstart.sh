@@ -15,7 +15,7 @@ PACKAGES=(
   libbox2d-dev libeigen3-dev libyaml-cpp-dev libosmesa6-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libstb-dev fonts-dejavu-core libboost-dev libcli11-dev nlohmann-json3-dev libssl-dev
-  ffmpeg chromium clang libclang-rt-14-dev
+  ffmpeg chromium clang libclang-rt-14-dev python3-jsonschema python3-yaml
 )
 
 install_packages() {

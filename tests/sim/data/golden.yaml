@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../docs/schema/scenario.schema.json
 # The golden-hash scenario (tests/sim/CMakeLists.txt, sim_golden_scans_hash): a 2 s trimmed copy
 # of oncoming-trailer-truck, closer and with more clutter, so that one short run draws every
 # kind of random number of the simulation: azimuth jitter and range noise (Gaussian), dropouts
