@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -475,6 +477,11 @@ class GridTrackerImpl {
   };
   std::vector<WeighHot> weigh_hot;
   std::size_t weigh_memo_size = 0; ///< entries this update needs (0: no memo)
+  bool weigh_use_memo = false;     ///< the memo is used this update (MemoEnabled)
+  /// The memo is on unless the environment variable SHAPETRACK_WEIGH_MEMO is "0" (a
+  /// measurement switch: results are the same bits either way). Measured on the benchmark
+  /// grid, it was never slower (docs/performance.md).
+  static bool MemoEnabled();
   uint64_t weigh_stamp = 0;
   /// Systematic resampling of the particles (maps shared by copy-on-write) when ESS is low.
   void ResampleIfNeeded(const std::vector<double>& w);
@@ -1252,15 +1259,24 @@ void GridTrackerImpl::PrepareWeighWindow() {
     prepared[k].window_offset = weigh_offsets.data() + weigh_base[kernel_ids[k]];
   if (slots <= 32767) weigh_memo_size = static_cast<std::size_t>(slots) * weigh_w * weigh_h * kBins;
   if (weigh_memo_size > kMaxWeighMemo) weigh_memo_size = 0;
+  weigh_use_memo = weigh_memo_size > 0 && MemoEnabled();
   weigh_slot_base.resize(prepared.size());
   weigh_reach.resize(prepared.size());
   for (std::size_t k = 0; k < prepared.size(); ++k) {
-    weigh_slot_base[k] = static_cast<double>(weigh_hot[k].slot) * weigh_w * weigh_h * kBins;
+    weigh_slot_base[k] = weigh_use_memo ? static_cast<double>(weigh_hot[k].slot) * weigh_w * weigh_h * kBins : 0.0;
     weigh_reach[k] = weigh_hot[k].reach;
   }
   // Low 32 bits never 0: a fresh table entry (stamp 0) is never valid.
   do weigh_stamp = g_weigh_stamp.fetch_add(1, std::memory_order_relaxed) + 1;
   while (static_cast<uint32_t>(weigh_stamp) == 0);
+}
+
+bool GridTrackerImpl::MemoEnabled() {
+  static const bool on = [] {
+    const char* e = std::getenv("SHAPETRACK_WEIGH_MEMO");
+    return !(e && std::strcmp(e, "0") == 0);
+  }();
+  return on;
 }
 
 double GridTrackerImpl::MemoLogLikelihood(const Particle& q) const {
@@ -1280,6 +1296,28 @@ double GridTrackerImpl::MemoLogLikelihood(const Particle& q) const {
   lp.h = weigh_h;
   internal::LocateMemoIndices(weigh_px.data(), weigh_py.data(), weigh_slot_base.data(), weigh_reach.data(),
                               n, lp, codes.data());
+  const bool counts_weigh = !count_lut.empty();  // unknown cells weigh 0, not 0.5
+  const int32_t* const code = codes.data();
+  const WeighHot* const hots = weigh_hot.data();
+  double sum_o = 0.0;
+  if (!weigh_use_memo) {
+    // Codes are (cy * w + cx) * 16 + bin: every sum from the window (L1/L2-resident).
+    for (std::size_t i = 0; i < n; ++i) {
+      const int32_t k = code[i];
+      if (k >= 0) {
+        const PreparedPoint& pp = prepared[i];
+        const int bin = k & 15;
+        const float* c = weigh_window.data() + (k >> 4);
+        float o = 0.f;
+        for (int j = pp.start[bin], j1 = pp.start[bin + 1]; j < j1; ++j)
+          o += pp.entries[j].weight * c[pp.window_offset[j]];  // Eq. (21)
+        sum_o += hots[i].weight * (o - (counts_weigh ? 0.f : pp.prior[bin]));
+      } else if (k == internal::kOutsideWindow) {
+        sum_o += hots[i].weight * TileCoveredOccupancy(q, i, inv_cs);
+      }
+    }
+    return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
+  }
   thread_local WeighMemo t_memo;
   const uint32_t epoch = static_cast<uint32_t>(weigh_stamp >> 32);
   if (t_memo.epoch != epoch) {
@@ -1289,11 +1327,7 @@ double GridTrackerImpl::MemoLogLikelihood(const Particle& q) const {
   if (t_memo.cells.size() < weigh_memo_size) t_memo.cells.resize(weigh_memo_size, WeighMemoCell{0, 0.f});
   WeighMemoCell* const memo = t_memo.cells.data();
   const uint32_t stamp = static_cast<uint32_t>(weigh_stamp);
-  const bool counts_weigh = !count_lut.empty();  // unknown cells weigh 0, not 0.5
-  const int32_t* const code = codes.data();
-  const WeighHot* const hots = weigh_hot.data();
   const std::size_t slot_cells = static_cast<std::size_t>(weigh_w) * weigh_h * 16;
-  double sum_o = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const int32_t k = code[i];
     if (k >= 0) {
@@ -1334,7 +1368,7 @@ float GridTrackerImpl::TileCoveredOccupancy(const Particle& q, std::size_t i, do
 double GridTrackerImpl::SharedLogLikelihood(const Particle& q) const {
   const std::size_t n = prepared.size();
   if (n == 0) return 0.0;
-  if (weigh_memo_size > 0) return MemoLogLikelihood(q);
+  if (!weigh_window.empty()) return MemoLogLikelihood(q);
   // Cell and sub-cell bin of every hit in the map frame of q (what ComputeHits gives).
   thread_local std::vector<int32_t> cell_x, cell_y, cell_bin;
   if (cell_x.size() < n) cell_x.resize(n), cell_y.resize(n), cell_bin.resize(n);
