@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
@@ -56,6 +57,22 @@ std::string FormatFixed(double value, int decimals) {
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, std::string("cannot read file: ") + std::strerror(errno));
+  // A regular file is read in one piece into a string of its size (a run's scans.csv is tens of
+  // MB: growing a stringstream copied it several times); anything else (a pipe) as a stream.
+  std::error_code ec;
+  const auto size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec)
+                                                                 : static_cast<std::uintmax_t>(-1);
+  if (!ec && size != static_cast<std::uintmax_t>(-1)) {
+    std::string text(static_cast<std::size_t>(size), '\0');
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    if (in.bad()) throw InputError(path, 0, std::string("cannot read file: ") + std::strerror(errno));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    if (in.peek() == std::char_traits<char>::eof()) return text;
+    // The file grew while it was read: take the rest as a stream.
+    std::ostringstream rest;
+    rest << in.rdbuf();
+    return text + rest.str();
+  }
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw InputError(path, 0, std::string("cannot read file: ") + std::strerror(errno));

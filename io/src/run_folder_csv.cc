@@ -85,23 +85,39 @@ void AppendScanRow(std::string& out, const ScanRow& row) {
 }
 
 std::vector<ScanRow> ReadScansCsv(const std::string& path, bool with_truth) {
-  const CsvTable t = CsvTable::Read(path, with_truth ? Columns(kScansCsvHeader) : Columns(kScansCsvHeader, 7));
-  const bool has_label = t.HasColumn("label");
+  // Streamed: the file has a row per return (hundreds of thousands); the rows are converted as
+  // they are split, with the column indices looked up once.
   std::vector<ScanRow> rows;
-  rows.reserve(t.rows());
-  for (std::size_t r = 0; r < t.rows(); ++r) {
-    ScanRow s;
-    s.point.time = t.Number(r, "time");
-    s.point.sensor = Int(t, r, "sensor");
-    s.point.layer = Int(t, r, "layer");
-    s.point.azimuth = t.Number(r, "azimuth");
-    s.point.range = t.Number(r, "range");
-    s.point.p_vehicle = tracker::Vec2(t.Number(r, "x"), t.Number(r, "y"));
-    if (has_label) s.label = t.Field(r, "label");
-    if (with_truth) s.true_world = tracker::Vec2(t.Number(r, "true_x"), t.Number(r, "true_y"));
-    s.line = t.Line(r);
-    rows.push_back(std::move(s));
-  }
+  bool has_label = false;
+  std::size_t c_time = 0, c_sensor = 0, c_layer = 0, c_az = 0, c_range = 0, c_x = 0, c_y = 0, c_label = 0,
+              c_tx = 0, c_ty = 0;
+  CsvTable::Stream(
+      path, with_truth ? Columns(kScansCsvHeader) : Columns(kScansCsvHeader, 7),
+      [&](const CsvTable& t) {
+        has_label = t.HasColumn("label");
+        c_time = t.Column("time");
+        c_sensor = t.Column("sensor");
+        c_layer = t.Column("layer");
+        c_az = t.Column("azimuth");
+        c_range = t.Column("range");
+        c_x = t.Column("x");
+        c_y = t.Column("y");
+        if (has_label) c_label = t.Column("label");
+        if (with_truth) c_tx = t.Column("true_x"), c_ty = t.Column("true_y");
+      },
+      [&](const CsvRow& r) {
+        ScanRow s;
+        s.point.time = r.Number(c_time);
+        s.point.sensor = static_cast<int>(r.Integer(c_sensor));
+        s.point.layer = static_cast<int>(r.Integer(c_layer));
+        s.point.azimuth = r.Number(c_az);
+        s.point.range = r.Number(c_range);
+        s.point.p_vehicle = tracker::Vec2(r.Number(c_x), r.Number(c_y));
+        if (has_label) s.label = r.Field(c_label);
+        if (with_truth) s.true_world = tracker::Vec2(r.Number(c_tx), r.Number(c_ty));
+        s.line = r.line();
+        rows.push_back(std::move(s));
+      });
   return rows;
 }
 
