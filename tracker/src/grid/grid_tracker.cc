@@ -453,8 +453,8 @@ class GridTrackerImpl {
   /// (the SIMD switch), its sum from the memo or computed once into it.
   double MemoLogLikelihood(const Particle& q) const;
   /// O(z) - prior of prepared point i for particle q by tile reads (a hit whose kernel leaves
-  /// the window).
-  float TileCoveredOccupancy(const Particle& q, std::size_t i, double inv_cs) const;
+  /// the window); (c, s) = (cos yaw, sin yaw) / cell size of q.
+  float TileCoveredOccupancy(const Particle& q, std::size_t i, double c, double s) const;
   std::vector<float> weigh_window;
   int weigh_x0 = 0, weigh_y0 = 0, weigh_w = 0, weigh_h = 0;  ///< window origin (cells) and size
   std::vector<int32_t> weigh_offsets;  ///< every kernel set used this update, as window offsets
@@ -1313,7 +1313,7 @@ double GridTrackerImpl::MemoLogLikelihood(const Particle& q) const {
           o += pp.entries[j].weight * c[pp.window_offset[j]];  // Eq. (21)
         sum_o += hots[i].weight * (o - (counts_weigh ? 0.f : pp.prior[bin]));
       } else if (k == internal::kOutsideWindow) {
-        sum_o += hots[i].weight * TileCoveredOccupancy(q, i, inv_cs);
+        sum_o += hots[i].weight * TileCoveredOccupancy(q, i, lp.c, lp.s);
       }
     }
     return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
@@ -1345,15 +1345,14 @@ double GridTrackerImpl::MemoLogLikelihood(const Particle& q) const {
       }
       sum_o += hots[i].weight * mc.value;
     } else if (k == internal::kOutsideWindow) {
-      sum_o += hots[i].weight * TileCoveredOccupancy(q, i, inv_cs);
+      sum_o += hots[i].weight * TileCoveredOccupancy(q, i, lp.c, lp.s);
     }
   }
   return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
 }
 
-float GridTrackerImpl::TileCoveredOccupancy(const Particle& q, std::size_t i, double inv_cs) const {
+float GridTrackerImpl::TileCoveredOccupancy(const Particle& q, std::size_t i, double c, double s) const {
   const PreparedPoint& pp = prepared[i];
-  const double c = std::cos(q.s.yaw) * inv_cs, s = std::sin(q.s.yaw) * inv_cs;
   int32_t ix, iy, bin;
   LocateHits(&pp.x, &pp.y, 1, q.s.x, q.s.y, c, s, static_cast<double>(max_cells), &ix, &iy, &bin);
   const LogOddsGrid& m = shared->weigh_grid();
