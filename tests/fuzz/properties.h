@@ -174,4 +174,98 @@ inline std::string CheckRecordedLogBytes(const uint8_t* data, std::size_t size) 
 }
 
 }  // namespace shapetrack::fuzz
+
+// ---- run-folder readers (fuzz_run_folder) ----
+
+#include <sys/mman.h>
+
+#include <exception>
+
+#include "shapetrack/eval/montecarlo.h"
+#include "shapetrack/io/run_folder.h"
+
+namespace shapetrack::fuzz {
+
+/// The bytes as a file: /proc/self/fd/N of one memfd of the process, rewritten per call ("" if
+/// the memfd cannot be made).
+inline std::string AsMemFile(const uint8_t* data, std::size_t size) {
+  static const int fd = memfd_create("shapetrack_fuzz", 0);
+  if (fd < 0 || ftruncate(fd, 0) != 0 || lseek(fd, 0, SEEK_SET) != 0) return "";
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = write(fd, data + done, size - done);
+    if (n <= 0) return "";
+    done += static_cast<std::size_t>(n);
+  }
+  return "/proc/self/fd/" + std::to_string(fd);
+}
+
+/// Every reader of a run folder that report, video, mc-merge and the Python bindings use. The
+/// first byte picks one of 13 (tracks, shapes, warnings, visibility, truth, ego, grids.jsonl,
+/// ceiling.jsonl, objects.json, run.json, metrics.json, the sensors file, a Monte-Carlo run
+/// file); the rest is the file. It returns, or throws io::InputError whose message starts with
+/// the file's name; any other exception fails.
+inline std::string CheckRunFolderBytes(const uint8_t* data, std::size_t size) {
+  if (size == 0) return "";
+  const int kind = data[0] % 13;
+  const std::string path = AsMemFile(data + 1, size - 1);
+  if (path.empty()) return "cannot make a memfd";
+  const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
+  try {
+    switch (kind) {
+      case 0: io::ReadTracksCsv(path); break;
+      case 1: io::ReadShapesCsv(path); break;
+      case 2: io::ReadWarningsCsv(path); break;
+      case 3: io::ReadVisibilityCsv(path); break;
+      case 4: io::ReadTruthCsv(path); break;
+      case 5: io::ReadEgoCsv(path); break;
+      case 6: io::ReadGridsJsonl(path); break;
+      case 7: io::ReadCeilingJsonl(path); break;
+      case 8: io::ReadObjectsJson(path); break;
+      case 9: io::ReadRunJson(path); break;
+      case 10: io::ReadMetricsJson(path); break;
+      case 11: io::ReadSensorsFile(path); break;
+      default: eval::ParseMcRunFile(text, path); break;
+    }
+  } catch (const io::InputError& e) {
+    const std::string msg = e.what();
+    if (msg.rfind(path, 0) != 0) return "reader " + std::to_string(kind) + ": error without the file's name: " + msg;
+  } catch (const std::exception& e) {
+    return "reader " + std::to_string(kind) + " threw " + e.what() + ", not io::InputError";
+  }
+  return "";
+}
+
+}  // namespace shapetrack::fuzz
 #endif
+
+// ---- the tracker config file (fuzz_tracker_config) ----
+#include <exception>
+
+#include "shapetrack/sim/tracker_config.h"
+
+namespace shapetrack::fuzz {
+
+/// sim::LoadTrackerConfigString: never throws; every error names the file with a line and
+/// column >= 0 and a message; an accepted file's validation runs without throwing.
+inline std::string CheckTrackerConfigText(const std::string& yaml) {
+  const std::string name = "config.yaml";
+  sim::TrackerConfigLoad load;
+  try {
+    load = sim::LoadTrackerConfigString(yaml, name);
+  } catch (const std::exception& e) {
+    return std::string("loader threw: ") + e.what();
+  }
+  for (const auto& d : load.errors)
+    if (d.file != name || d.line < 0 || d.column < 0 || d.message.empty()) return "badly located error: " + d.ToString();
+  if (load.errors.empty()) {
+    try {
+      (void)sim::ValidateTrackerConfig(load.config);
+    } catch (const std::exception& e) {
+      return std::string("validation threw: ") + e.what();
+    }
+  }
+  return "";
+}
+
+}  // namespace shapetrack::fuzz

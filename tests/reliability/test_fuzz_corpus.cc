@@ -62,6 +62,41 @@ TEST(FuzzCorpus, RecordedLogInputs) {
 }
 #endif
 
+#ifdef SHAPETRACK_HAVE_EVAL
+TEST(FuzzCorpus, RunFolderInputs) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(Corpus("run_folder"))) {
+    if (!e.is_regular_file()) continue;
+    ++files;
+    const std::string bytes = Slurp(e.path());
+    const std::string problem = CheckRunFolderBytes(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+    EXPECT_EQ(problem, "") << e.path().filename();
+  }
+  EXPECT_GE(files, 13) << "one seed per reader";
+}
+#endif
+
+TEST(FuzzCorpus, TrackerConfigInputs) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(Corpus("tracker_config"))) {
+    if (!e.is_regular_file()) continue;
+    ++files;
+    EXPECT_EQ(CheckTrackerConfigText(Slurp(e.path())), "") << e.path().filename();
+  }
+  EXPECT_GE(files, 4);
+}
+
+#ifdef SHAPETRACK_HAVE_EVAL
+// Truncated files: a tracks.csv without rows and a cut metrics.json are refused with an
+// InputError that names the file, not with another exception.
+TEST(FuzzCorpus, RunFolderReadersRefuseTruncatedFilesByName) {
+  const std::string csv = std::string(1, '\0') + "time,tracker\n";
+  EXPECT_EQ(CheckRunFolderBytes(reinterpret_cast<const uint8_t*>(csv.data()), csv.size()), "");
+  const std::string json = std::string(1, '\x0a') + "{\"not\": metrics";
+  EXPECT_EQ(CheckRunFolderBytes(reinterpret_cast<const uint8_t*>(json.data()), json.size()), "");
+}
+#endif
+
 // Valid inputs pass the properties (they are not trivially failing).
 TEST(FuzzCorpus, PropertiesAcceptValidInputs) {
   const std::string ok = "duration: 1\n";

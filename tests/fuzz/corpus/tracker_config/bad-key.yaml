@@ -1,0 +1,2 @@
+grid:
+  alpah: 0.1

@@ -1,0 +1,4 @@
+preset: default
+grid:
+  num_particles: 200
+  alpha: 0.05

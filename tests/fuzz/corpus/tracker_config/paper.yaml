@@ -1,0 +1,2 @@
+preset: paper
+grid: {cell_size: 0.05, num_particles: 100}

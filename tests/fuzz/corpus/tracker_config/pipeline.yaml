@@ -1,0 +1,2 @@
+pipeline:
+  dbscan: {min_points: 3}
