@@ -20,6 +20,7 @@
 #include "shapetrack/eval/statistics.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/io/files.h"
+#include "shapetrack/io/progress.h"
 #include "shapetrack/tracker/common/random.h"
 #include "shapetrack/tracker/core/validation.h"
 
@@ -46,57 +47,27 @@ std::string MonteCarloOptions::Validate() const {
 
 namespace {
 
-std::string Clock(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
-  const long s = std::lround(seconds);
-  char buf[32];
-  if (s >= 3600)
-    std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-  else
-    std::snprintf(buf, sizeof(buf), "%02ld:%02ld", s / 60, s % 60);
-  return buf;
-}
-
-// Progress on stderr: a redrawn bar with ETA on a terminal, a line every ~5 % otherwise.
+// Progress on stderr (io/progress.h): a redrawn bar with ETA on a terminal, a line every ~5 %
+// otherwise.
 class Progress {
  public:
   Progress(bool enabled, int total, int already)
-      : enabled_(enabled && total > 0), tty_(::isatty(2) == 1), total_(total), already_(already),
-        start_(std::chrono::steady_clock::now()) {
-    if (enabled_ && already_ > 0)
-      std::fprintf(stderr, "mc: resuming, %d of %d runs of this shard already done\n", already_,
-                   total_ + already_);
+      : meter_(enabled ? io::ProgressMeter::Mode::kTerminalOrLines : io::ProgressMeter::Mode::kOff, "mc",
+               "runs", total) {
+    if (meter_.active() && already > 0)
+      std::fprintf(stderr, "mc: resuming, %d of %d runs of this shard already done\n", already, total + already);
   }
   void Done(bool failed) {
-    if (!enabled_) return;
+    if (!meter_.active()) return;
     std::lock_guard<std::mutex> lock(mu_);
     ++done_;
     failed_ += failed;
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const double eta = elapsed / done_ * (total_ - done_);
-    if (tty_) {
-      const int width = 30;
-      const int filled = done_ * width / total_;
-      std::string bar(filled, '#');
-      bar += std::string(width - filled, '.');
-      std::fprintf(stderr, "\r[%s] %d/%d runs, %d failed, %s elapsed, ETA %s ", bar.c_str(), done_,
-                   total_, failed_, Clock(elapsed).c_str(), Clock(eta).c_str());
-      if (done_ == total_) std::fprintf(stderr, "\n");
-    } else {
-      const int step = std::max(1, total_ / 20);
-      if (done_ % step == 0 || done_ == total_)
-        std::fprintf(stderr, "mc: %d/%d runs done, %d failed, elapsed %s, ETA %s\n", done_, total_,
-                     failed_, Clock(elapsed).c_str(), Clock(eta).c_str());
-    }
-    std::fflush(stderr);
+    meter_.Update(done_, ", " + std::to_string(failed_) + " failed");
   }
 
  private:
-  bool enabled_, tty_;
-  int total_, already_;
+  io::ProgressMeter meter_;
   int done_ = 0, failed_ = 0;
-  std::chrono::steady_clock::time_point start_;
   std::mutex mu_;
 };
 

@@ -167,6 +167,8 @@ class Runner {
   RunResult Run() {
     const auto t0 = Clock::now();
     int scans = 0;
+    // The simulator's frame count (sim/simulation.cc): scans of scan_period within duration.
+    const int total_scans = static_cast<int>(std::floor(sim_.Duration() / sim_.ScanPeriod() + 1e-9));
     while (!sim_.Done()) {
       const sim::SimFrame frame = sim_.Step();
       ++scans;
@@ -178,6 +180,7 @@ class Runner {
       else
         PipelineStep(frame);
       collision_->EndFrame(frame);  // pre-crash evaluation of this sweep's estimates
+      if (options_.on_scan) options_.on_scan(scans, std::max(total_scans, scans));
     }
     RunResult result;
     result.scenario = spec_.name;

@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "shapetrack/io/files.h"
+#include "shapetrack/io/progress.h"
 #include "shapetrack/tracker/core/validation.h"
 
 extern char** environ;
@@ -163,15 +164,6 @@ double CpuSeconds(int who) {
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-void Progress(int done, int total, double seconds) {
-  const int width = 40;
-  const int filled = total > 0 ? done * width / total : width;
-  std::string bar(static_cast<std::size_t>(filled), '#');
-  bar.resize(width, '.');
-  std::fprintf(stderr, "\r[%s] %3d%% %d/%d frames, %.1f fps", bar.c_str(), total > 0 ? done * 100 / total : 100,
-               done, total, seconds > 0 ? done / seconds : 0.0);
-  std::fflush(stderr);
-}
 }  // namespace
 
 VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_options, const VideoOptions& options,
@@ -187,7 +179,9 @@ VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_opt
   canvas_options.samples = options.samples;
   Canvas canvas(canvas_options);
   const std::vector<double> times = VideoFrameTimes(record, options.fps);
-  const bool bar = options.progress && ::isatty(STDERR_FILENO);
+  // On a terminal only: a bar with ETA, as `mc` draws it (io/progress.h).
+  io::ProgressMeter bar(options.progress ? io::ProgressMeter::Mode::kTerminal : io::ProgressMeter::Mode::kOff,
+                        "video", "frames", static_cast<int>(times.size()), 40);
   VideoEncoder encoder(path, options);
   VideoStats stats;
   double render_seconds = 0;
@@ -197,12 +191,14 @@ VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_opt
     renderer.RenderInto(canvas, times[k], frame);
     render_seconds += std::chrono::duration<double>(Clock::now() - r0).count();
     encoder.AddFrame(frame);
-    if (bar && (k % 5 == 0 || k + 1 == times.size()))
-      Progress(static_cast<int>(k + 1), static_cast<int>(times.size()),
-               std::chrono::duration<double>(Clock::now() - start).count());
+    if (bar.active() && (k % 5 == 0 || k + 1 == times.size())) {
+      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      char fps[48];
+      std::snprintf(fps, sizeof(fps), ", %.1f fps", seconds > 0 ? (k + 1) / seconds : 0.0);
+      bar.Update(static_cast<int>(k + 1), fps);
+    }
   }
   encoder.Finish();
-  if (bar) std::fprintf(stderr, "\n");
   stats.frames = encoder.frames();
   stats.video_seconds = stats.frames / options.fps;
   stats.render_seconds = render_seconds;

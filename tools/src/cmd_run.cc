@@ -11,6 +11,7 @@
 #include "command.h"
 #include "output_lock.h"
 #include "run_args.h"
+#include "scan_progress.h"
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/render/report.h"
 
@@ -43,6 +44,8 @@ void AddRun(CLI::App& app, int& exit_code) {
     ApplyTrackerArgs(args->trackers, options);
     RequireValid("run", options.Validate());
     const auto lock = LockOutputFolder(args->out, "run");
+    ScanProgress progress("run");  // a bar with ETA on a terminal, as mc draws it
+    progress.Attach(options);
     const eval::RunResult result = eval::RunScenario(options);
     render::WriteRunReport(args->out);
     std::fprintf(stderr, "run: %s seed %llu, %d scans in %.1f s -> %s\n", result.scenario.c_str(),

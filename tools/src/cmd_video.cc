@@ -1,7 +1,7 @@
 // `shapetrack video SCENARIO --out FILE.mp4 [--fps F] [--size WxH] [--follow ego|fixed|OBJECT]
 // [--seed N] [--trackers ...]` runs the scenario through the trackers (as `run` does) and renders
 // the run; `shapetrack video --run DIR --out FILE.mp4` re-renders a recorded run folder.
-// H.264 in yuv420p through the ffmpeg program; real-time speed by default; progress bar on a TTY.
+// H.264 in yuv420p through the ffmpeg program; real-time speed by default; progress bars with ETA on a TTY.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -9,6 +9,7 @@
 #include "command.h"
 #include "render_args.h"
 #include "run_args.h"
+#include "scan_progress.h"
 #include "scenario_args.h"
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/render/video.h"
@@ -76,6 +77,8 @@ void AddVideo(CLI::App& app, int& exit_code) {
       }
       options.out_dir = dir;
       RequireValid("video", options.Validate());
+      ScanProgress progress("video");  // the run's scans, then the frames: bars with ETA on a terminal
+      progress.Attach(options);
       const eval::RunResult result = eval::RunScenario(options);
       std::fprintf(stderr, "video: ran %s (seed %llu, %d scans) in %.1f s\n", result.scenario.c_str(),
                    static_cast<unsigned long long>(result.seed), result.scans, result.wall_seconds);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -48,6 +49,9 @@ struct RunOptions {
   double gospa_p = 2.0;
   /// Pre-crash evaluation: collision warnings, warnings.csv and the warn_* metrics.
   CollisionOptions collision;
+  /// Called after every simulated scan with the scans done and the run's total (progress of
+  /// `run` and `video`, io/progress.h); not part of the results. Empty: not called.
+  std::function<void(int scans_done, int scans_total)> on_scan;
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.

@@ -1,0 +1,16 @@
+# Progress on stderr of `run`, `video` and `mc` (io/progress.h): the bar with ETA on a terminal
+# (a pty from python3's pty module), none (run, video) or plain lines (mc) on a pipe.
+if(NOT TARGET shapetrack)
+  return()
+endif()
+find_program(SHAPETRACK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(SHAPETRACK_PYTHON3 python3)
+if(NOT SHAPETRACK_PYTHON3)
+  message(WARNING "python3 not found: the progress test is not registered")
+  return()
+endif()
+add_test(NAME progress_cli_tty
+  COMMAND ${SHAPETRACK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_progress_tty.py
+          --shapetrack $<TARGET_FILE:shapetrack> --source ${PROJECT_SOURCE_DIR}
+          --work ${PROJECT_BINARY_DIR}/test-artifacts/progress)
+set_tests_properties(progress_cli_tty PROPERTIES LABELS unit TIMEOUT 300)
