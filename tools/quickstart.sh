@@ -2,6 +2,7 @@
 # One-command set-up for a fresh Debian 12 machine (run as root):
 #   tools/quickstart.sh demo   installs missing packages, builds, runs paper-2 into runs/paper-2
 #   tools/quickstart.sh test   installs missing packages, builds, runs the whole test suite
+#                              but the Slurm test (ctest -L slurm, run apart by .ci/run)
 # Environment: BUILD_DIR (default build), JOBS (default: all cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,6 +34,18 @@ install_packages() {
   fi
 }
 
+# slurm-wlm: only for the Slurm test (ctest -L slurm, .ci/run's Slurm stage), so best effort: a
+# machine where it cannot be installed still builds and tests; that stage then says so.
+install_slurm() {
+  dpkg-query -W -f='${Status}' slurm-wlm 2>/dev/null | grep -q "install ok installed" && return 0
+  echo "quickstart: installing slurm-wlm (for ctest -L slurm)" >&2
+  local sudo=()
+  [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  { "${sudo[@]}" apt-get update -qq &&
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends slurm-wlm; } ||
+    echo "quickstart: slurm-wlm could not be installed; the Slurm test (ctest -L slurm) will be skipped" >&2
+}
+
 build() {
   cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build "$BUILD_DIR" -j "$JOBS"
@@ -47,8 +60,10 @@ case "${1:-}" in
     ;;
   test)
     install_packages
+    install_slurm
     build
-    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900
+    # The Slurm test starts daemons and runs alone: ctest -L slurm (.ci/run's own stage).
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE slurm
     ;;
   *)
     echo "usage: tools/quickstart.sh demo|test" >&2
