@@ -103,6 +103,8 @@ SlurmctldPort=$CTLD_PORT
 SlurmdPort=$SLURMD_PORT
 AuthType=auth/none
 CredType=cred/none
+# A requeued job waits cred_expire (default 120 s) before it starts again.
+AuthInfo=cred_expire=5
 SlurmUser=$(id -un)
 SlurmdUser=root
 SlurmctldPidFile=$SCRATCH/slurmctld.pid
