@@ -142,7 +142,7 @@ struct SceneAccum {
 class Runner {
  public:
   Runner(const sim::ScenarioSpec& spec, const RunOptions& options)
-      : spec_(spec), options_(options), sim_(spec, tracker::DeriveSeed(options.seed, "sim")) {
+      : spec_(spec), options_(options), sim_(spec, tracker::DeriveSeed(options.seed, "sim"), options.truth_rate) {
     for (const sim::ObjectInfo& o : sim_.Objects())
       if (!o.is_static) targets_.push_back(o.id);
     for (std::size_t i = 0; i < sim_.Objects().size(); ++i) object_index_[sim_.Objects()[i].id] = i;

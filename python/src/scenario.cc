@@ -1,5 +1,6 @@
 // Scenarios and the simulator: shapetrack.load_scenario / validate / Scenario / Simulation.
 #include <memory>
+#include <optional>
 #include <type_traits>
 #include <string>
 #include <vector>
@@ -137,10 +138,10 @@ py::dict FrameDict(const sim::SimFrame& f) {
 // The simulator with the spec it was made from (sim::Simulation does not own it).
 class PySimulation {
  public:
-  PySimulation(const Scenario& scenario, uint64_t seed, bool perturb)
+  PySimulation(const Scenario& scenario, uint64_t seed, bool perturb, sim::TruthRate truth_rate)
       : spec_(perturb ? std::make_shared<const sim::ScenarioSpec>(sim::ApplyPerturbations(*scenario.spec, seed))
                       : scenario.spec),
-        sim_(std::make_unique<sim::Simulation>(*spec_, seed)) {}
+        sim_(std::make_unique<sim::Simulation>(*spec_, seed, truth_rate)) {}
 
   const sim::Simulation& sim() const { return *sim_; }
   // The GIL stays held in Step() and in the trackers' calls: two Python threads sharing one
@@ -201,11 +202,14 @@ void BindScenario(py::module_& m) {
   py::class_<PySimulation>(m, "Simulation",
                            "The simulator, scan by scan. `seed` is used as `shapetrack simulate --seed` "
                            "uses it (`run --seed S` simulates with derive_seed(S, 'sim')).")
-      .def(py::init([](const py::object& scenario, uint64_t seed, bool perturb) {
-             return std::make_unique<PySimulation>(ScenarioArg(scenario), seed, perturb);
+      .def(py::init([](const py::object& scenario, uint64_t seed, bool perturb, const std::string& truth_rate) {
+             const std::optional<sim::TruthRate> rate = sim::ParseTruthRate(truth_rate);
+             if (!rate) throw py::value_error("truth_rate: '" + truth_rate + "': expected 'scan' or 'physics'");
+             return std::make_unique<PySimulation>(ScenarioArg(scenario), seed, perturb, *rate);
            }),
-           py::arg("scenario"), py::arg("seed") = 1, py::arg("perturb") = false,
-           "scenario: a Scenario or a path; perturb: draw the scenario's perturbations from `seed`")
+           py::arg("scenario"), py::arg("seed") = 1, py::arg("perturb") = false, py::arg("truth_rate") = "scan",
+           "scenario: a Scenario or a path; perturb: draw the scenario's perturbations from `seed`; "
+           "truth_rate: the frames' truth at the scan times ('scan') or every physics step ('physics')")
       .def_property_readonly("objects",
                              [](const PySimulation& s) {
                                py::list l;

@@ -42,11 +42,21 @@ def test_frame_arrays_have_the_documented_fields(crash):
     ids = {o["id"] for o in sim.objects}
     assert set(np.unique(truth["object"])) == ids | {"ego"}
     assert truth["time"][0] == 0.0  # the first frame also holds the start
-    # Then one row per physics step in (start, end] and body.
+    assert len(truth) == 2 * (len(ids) + 1)  # t = 0 and the end of the first scan
+    # Then one row per body at the end of each scan (truth_rate="scan", the default).
     second = sim.step()["truth"]
+    assert len(second) == len(ids) + 1
+    assert np.all(second["time"] == pytest.approx(2 * sim.scan_period))
+
+    # truth_rate="physics": one row per physics step in (start, end] and body.
+    fine = shapetrack.Simulation(crash, seed=4, truth_rate="physics")
+    fine.step()
+    second = fine.step()["truth"]
     steps = round(sim.scan_period / sim.physics_dt)
     assert len(second) == steps * (len(ids) + 1)
     assert np.all((second["time"] > frame["end_time"] - 1e-9) & (second["time"] <= frame["end_time"] + sim.scan_period + 1e-9))
+    with pytest.raises(ValueError, match="truth_rate"):
+        shapetrack.Simulation(crash, truth_rate="every")
 
     stats = frame["stats"]
     assert stats.dtype.names == ("object", "sensor", "points", "in_fov", "visible_fraction")

@@ -78,8 +78,8 @@ void SimulationRecorder::Write(const std::string& dir) const {
   io::WriteFileAtomic(dir + "/scenario.yaml", scenario_yaml_);
 }
 
-void SimulateToFolder(const ScenarioSpec& spec, uint64_t seed, const std::string& dir) {
-  Simulation sim(spec, seed);
+void SimulateToFolder(const ScenarioSpec& spec, uint64_t seed, const std::string& dir, TruthRate truth_rate) {
+  Simulation sim(spec, seed, truth_rate);
   SimulationRecorder rec(sim, spec);
   SimFrame frame;
   while (!sim.Done()) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "shapetrack/sim/polygon.h"
 #include "shapetrack/sim/sensor_model.h"
@@ -51,6 +52,7 @@ class CollectHits : public b2RayCastCallback {
 struct Simulation::Impl {
   ScenarioSpec spec;
   uint64_t seed = 0;
+  TruthRate truth_rate = TruthRate::kScan;
   double scan_period = 0.04;
   int num_frames = 0;
   int frame = 0;
@@ -332,8 +334,18 @@ struct Simulation::Impl {
   }
 };
 
-Simulation::Simulation(const ScenarioSpec& spec, uint64_t seed) : impl_(std::make_unique<Impl>(spec, seed)) {
+const char* TruthRateName(TruthRate rate) { return rate == TruthRate::kPhysics ? "physics" : "scan"; }
+
+std::optional<TruthRate> ParseTruthRate(const std::string& name) {
+  if (name == "scan") return TruthRate::kScan;
+  if (name == "physics") return TruthRate::kPhysics;
+  return std::nullopt;
+}
+
+Simulation::Simulation(const ScenarioSpec& spec, uint64_t seed, TruthRate truth_rate)
+    : impl_(std::make_unique<Impl>(spec, seed)) {
   Impl& m = *impl_;
+  m.truth_rate = truth_rate;
   if (spec.sensors.empty()) throw std::invalid_argument("a simulation needs at least one sensor");
   if (!(spec.physics_dt > 0.0) || !(spec.duration > 0.0)) throw std::invalid_argument("duration and physics_dt must be > 0");
   for (std::size_t i = 0; i < spec.sensors.size(); ++i) {
@@ -379,6 +391,15 @@ long Simulation::BeamsPerScan() const {
 }
 
 bool Simulation::Done() const { return impl_->frame >= impl_->num_frames; }
+int Simulation::NumFrames() const { return impl_->num_frames; }
+TruthRate Simulation::GetTruthRate() const { return impl_->truth_rate; }
+
+void Simulation::SkipTo(int frame) {
+  if (frame < 0 || frame > impl_->num_frames)
+    throw std::invalid_argument("Simulation::SkipTo: frame " + std::to_string(frame) + " outside [0, " +
+                                std::to_string(impl_->num_frames) + "]");
+  impl_->frame = frame;
+}
 
 std::vector<tracker::SensorInfo> Simulation::Sensors() const { return impl_->sensor_info; }
 
@@ -409,7 +430,9 @@ void Simulation::StepInto(SimFrame* frame) {
   f.end_time = (m.frame + 1) * m.scan_period;
   const std::size_t ns = m.spec.sensors.size();
   f.scans.resize(ns);
-  f.truth.reserve(static_cast<std::size_t>(m.scan_period / m.spec.physics_dt + 2) * (m.infos.size() + 1));
+  const std::size_t truth_times =
+      m.truth_rate == TruthRate::kPhysics ? static_cast<std::size_t>(m.scan_period / m.spec.physics_dt + 2) : 2;
+  f.truth.reserve(truth_times * (m.infos.size() + 1));
   f.point_truth.resize(ns);
   for (std::size_t si = 0; si < ns; ++si) {
     f.scans[si].sensor = static_cast<int>(si);
@@ -426,15 +449,20 @@ void Simulation::StepInto(SimFrame* frame) {
       f.stats.push_back(st);
     }
   }
-  // Truth at every physics step in (start, end] (the first frame also holds t = 0).
-  const long long j0 = m.frame == 0 ? 0 : static_cast<long long>(std::floor(f.start_time / m.spec.physics_dt + 1e-9)) + 1;
-  const long long j1 = static_cast<long long>(std::floor(f.end_time / m.spec.physics_dt + 1e-9));
-  double speed_sum = 0.0;
-  for (long long j = j0; j <= j1; ++j) {
-    const double t = static_cast<double>(j) * m.spec.physics_dt;
+  // Truth at the truth times in (start, end] (the first frame also holds t = 0).
+  const auto truth_at = [&](double t) {
     f.truth.push_back(m.Truth(-1, t));
     for (std::size_t oi = 0; oi < m.infos.size(); ++oi) f.truth.push_back(m.Truth(static_cast<int>(oi), t));
+  };
+  if (m.truth_rate == TruthRate::kPhysics) {
+    const long long j0 = m.frame == 0 ? 0 : static_cast<long long>(std::floor(f.start_time / m.spec.physics_dt + 1e-9)) + 1;
+    const long long j1 = static_cast<long long>(std::floor(f.end_time / m.spec.physics_dt + 1e-9));
+    for (long long j = j0; j <= j1; ++j) truth_at(static_cast<double>(j) * m.spec.physics_dt);
+  } else {
+    if (m.frame == 0) truth_at(0.0);
+    truth_at(f.end_time);
   }
+  double speed_sum = 0.0;
   // Ego motion over the scan as a localization module reports it: the mean speed (trapezoid
   // rule over the physics steps) and the mean yaw rate, plus noise and bias.
   const long long k0 = m.StepIndex(f.start_time), k1 = m.StepIndex(f.end_time);

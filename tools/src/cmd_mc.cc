@@ -8,6 +8,7 @@
 #include <string>
 
 #include "command.h"
+#include "output_estimate.h"
 #include "output_lock.h"
 #include "run_args.h"
 #include "shapetrack/eval/montecarlo.h"
@@ -24,6 +25,7 @@ struct McArgs {
   int jobs = 0;
   std::string shard = "0/1";
   bool quiet = false;
+  double max_output_gb = kDefaultMaxOutputGb;
   TrackerArgs trackers;
 };
 
@@ -54,6 +56,7 @@ void AddMc(CLI::App& app, int& exit_code) {
   cmd->add_option("--shard", args->shard, "run only the indices i with i % N == I (format I/N)")
       ->capture_default_str();
   cmd->add_flag("--quiet", args->quiet, "no progress output");
+  AddMaxOutputArg(*cmd, args->max_output_gb);
   AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/false);
   cmd->callback([args, &exit_code]() {
     eval::MonteCarloOptions o;
@@ -66,6 +69,7 @@ void AddMc(CLI::App& app, int& exit_code) {
     o.progress = !args->quiet;
     ParseShard(args->shard, o.shard_index, o.shard_count);
     RequireValid("mc", o.Validate());
+    CheckMcOutput(o, args->max_output_gb);
     const auto lock = LockOutputFolder(args->out, "mc");
     const eval::MonteCarloSummary s = eval::RunMonteCarlo(o);
     if (o.shard_count == 1) render::WriteMonteCarloReport(args->out);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "command.h"
+#include "output_estimate.h"
 #include "output_lock.h"
 #include "run_args.h"
 #include "shapetrack/eval/runner.h"
@@ -22,6 +23,8 @@ struct RunArgs {
   std::string out;
   uint64_t seed = 1;
   bool no_grids = false;
+  std::string truth_rate = "scan";
+  double max_output_gb = kDefaultMaxOutputGb;
   TrackerArgs trackers;
 };
 
@@ -33,6 +36,8 @@ void AddRun(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "output folder")->required();
   cmd->add_option("--seed", args->seed, "run seed (simulator, trackers, perturbations)");
   cmd->add_flag("--no-grids", args->no_grids, "do not write grids.jsonl");
+  AddTruthRateArg(*cmd, args->truth_rate);
+  AddMaxOutputArg(*cmd, args->max_output_gb);
   AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/true);
   cmd->callback([args, &exit_code]() {
     eval::RunOptions options;
@@ -41,7 +46,9 @@ void AddRun(CLI::App& app, int& exit_code) {
     options.out_dir = args->out;
     options.write_grids = !args->no_grids;
     ApplyTrackerArgs(args->trackers, options);
+    options.truth_rate = TruthRateArg(args->truth_rate);
     RequireValid("run", options.Validate());
+    CheckRunOutput(options, args->max_output_gb);
     const auto lock = LockOutputFolder(args->out, "run");
     const eval::RunResult result = eval::RunScenario(options);
     render::WriteRunReport(args->out);

@@ -1,10 +1,11 @@
-// `shapetrack simulate SCENARIO --out DIR [--seed N]`: runs the simulator alone and writes
+// `shapetrack simulate SCENARIO --out DIR [--seed N] [--truth-rate scan|physics] [--max-output-gb G]`: runs the simulator alone and writes
 // scans.csv, truth.csv, objects.json, ego.csv and scenario.yaml (docs/outputs.md).
 #include <cstdint>
 #include <cstdio>
 #include <string>
 
 #include "command.h"
+#include "output_estimate.h"
 #include "output_lock.h"
 #include "scenario_args.h"
 #include "shapetrack/sim/recorder.h"
@@ -18,6 +19,8 @@ struct SimulateArgs {
   std::string out;
   uint64_t seed = 1;
   bool perturb = false;
+  std::string truth_rate = "scan";
+  double max_output_gb = kDefaultMaxOutputGb;
 };
 
 void AddSimulate(CLI::App& app, int& exit_code) {
@@ -27,11 +30,15 @@ void AddSimulate(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "output folder")->required();
   cmd->add_option("--seed", args->seed, "run seed (sensor noise, dropouts, clutter, ego noise)");
   cmd->add_flag("--perturb", args->perturb, "draw the scenario's Monte-Carlo perturbations from the seed");
+  AddTruthRateArg(*cmd, args->truth_rate);
+  AddMaxOutputArg(*cmd, args->max_output_gb);
   cmd->callback([args, &exit_code]() {
     sim::ScenarioSpec spec = LoadScenarioArg(args->scenario);
     if (args->perturb) spec = sim::ApplyPerturbations(spec, args->seed);
+    const sim::TruthRate rate = TruthRateArg(args->truth_rate);
+    CheckSimulateOutput(spec, args->seed, rate, args->max_output_gb);
     const auto lock = LockOutputFolder(args->out, "simulate");
-    sim::SimulateToFolder(spec, args->seed, args->out);
+    sim::SimulateToFolder(spec, args->seed, args->out, rate);
     std::fprintf(stderr, "simulate: %s -> %s (seed %llu)\n", args->scenario.c_str(), args->out.c_str(),
                  static_cast<unsigned long long>(args->seed));
     exit_code = 0;

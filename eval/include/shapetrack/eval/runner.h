@@ -17,6 +17,7 @@
 #include "shapetrack/eval/collision.h"
 #include "shapetrack/eval/metrics.h"
 #include "shapetrack/sim/scenario.h"
+#include "shapetrack/sim/simulation.h"
 #include "shapetrack/tracker/core/estimate.h"
 #include "shapetrack/tracker/pipeline/pipeline.h"
 #include "shapetrack/tracker/core/tracker_options.h"
@@ -42,6 +43,9 @@ struct RunOptions {
   /// Record update_ms_mean / update_ms_p99 (wall clock: the only non-reproducible metrics).
   bool timing = true;
   bool write_grids = true;             ///< grids.jsonl (can be large at 0.05 m cells)
+  /// Times of truth.csv's rows (docs/outputs.md). Scoring always uses the exact truth at each
+  /// estimate's time, whatever this is.
+  sim::TruthRate truth_rate = sim::TruthRate::kScan;
   bool keep_samples = true;            ///< keep per-scan samples in RunResult::objects
   /// GOSPA (pipeline association): cut-off distance c (m) and order p.
   double gospa_c = 3.0;

@@ -34,7 +34,9 @@ class SimulationRecorder {
   std::string scans_, truth_, ego_rows_, visibility_;
 };
 
-/// Runs a whole scenario and records it (what `shapetrack simulate` does).
-void SimulateToFolder(const ScenarioSpec& spec, uint64_t seed, const std::string& dir);
+/// Runs a whole scenario and records it (what `shapetrack simulate` does); truth.csv at
+/// `truth_rate`.
+void SimulateToFolder(const ScenarioSpec& spec, uint64_t seed, const std::string& dir,
+                      TruthRate truth_rate = TruthRate::kScan);
 
 }  // namespace shapetrack::sim

@@ -6,10 +6,15 @@
 // mirror turns at 2*pi*frequency rad/s from each sensor's largest azimuth to its smallest, so
 // every point has its own timestamp; the bodies are posed at the physics step nearest to a
 // beam's time (physics_dt), the ego/sensor pose is exact at the beam's time.
+//
+// The frames' truth (SimFrame::truth, and so truth.csv) is sampled at the scan times by default
+// (TruthRate::kScan); TruthRate::kPhysics samples every physics step. Scoring does not use it: it
+// asks TruthAt() for the exact state at each estimate's time.
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +23,16 @@
 #include "shapetrack/tracker/core/scan.h"
 
 namespace shapetrack::sim {
+
+/// How often SimFrame::truth samples the bodies (docs/outputs.md, truth.csv).
+enum class TruthRate {
+  kScan,     ///< at the scan times k * scan_period (t = 0 and each frame's end_time)
+  kPhysics,  ///< at every physics step j * physics_dt
+};
+/// "scan" / "physics".
+const char* TruthRateName(TruthRate rate);
+/// The rate of a name TruthRateName gives; nullopt for anything else.
+std::optional<TruthRate> ParseTruthRate(const std::string& name);
 
 struct ObjectInfo {
   std::string id;
@@ -60,7 +75,10 @@ struct SimFrame {
   std::vector<tracker::Scan> scans;                  ///< one per sensor
   std::vector<std::vector<PointTruth>> point_truth;  ///< parallel to scans[i].points
   tracker::EgoMotion ego;                            ///< with its noise
-  std::vector<TruthState> truth;   ///< every physics step in (start, end], every object + ego
+  /// Every body (ego first, then the objects in scenario order) at each truth time in
+  /// (start, end] (the first frame also at t = 0): end_time for TruthRate::kScan, every physics
+  /// step for kPhysics. Absent objects have present = false.
+  std::vector<TruthState> truth;
   std::vector<ObjectScanStats> stats;                ///< per present object and sensor
 };
 
@@ -84,7 +102,8 @@ class Trajectory {
 class Simulation {
  public:
   /// `seed` derives independent streams per sensor and for the ego motion (DeriveSeed).
-  Simulation(const ScenarioSpec& spec, uint64_t seed);
+  /// `truth_rate` only decides which times SimFrame::truth holds (the scans do not depend on it).
+  Simulation(const ScenarioSpec& spec, uint64_t seed, TruthRate truth_rate = TruthRate::kScan);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
@@ -98,6 +117,13 @@ class Simulation {
   /// Beams (azimuth x layer) all sensors cast per scan.
   long BeamsPerScan() const;
   bool Done() const;
+  /// Scan periods the whole scenario has (Step() calls until Done()).
+  int NumFrames() const;
+  TruthRate GetTruthRate() const;
+  /// The next Step() simulates scan `frame` (0 <= frame <= NumFrames()). The noise streams go on
+  /// where they are, so the scans are not those of a run from the start: for sampling a scenario
+  /// (the output-size estimate, output_estimate.h), not for results.
+  void SkipTo(int frame);
   /// Advances one scan period. Throws std::logic_error when Done().
   SimFrame Step();
   /// Same as Step() into `frame`, reusing its buffers' capacity (no allocation per scan once
