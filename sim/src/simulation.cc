@@ -47,6 +47,31 @@ class CollectHits : public b2RayCastCallback {
   std::vector<Hit>* hits_;
 };
 
+// Only the closest fixture a ray crosses (ties: the lower fixture index, as Cast's sort orders
+// them), skipping the ego. Returning the fraction clips the ray, so Box2D's tree skips what lies
+// behind the closest hit: what the visibility statistics need, at a fraction of the cost of
+// collecting every crossing through a crowded scene (docs/performance.md, Simulator).
+class ClosestHit : public b2RayCastCallback {
+ public:
+  explicit ClosestHit(const std::vector<FixtureInfo>& fixtures) : fixtures_(fixtures) {}
+  float ReportFixture(b2Fixture* fixture, const b2Vec2& /*point*/, const b2Vec2& /*normal*/, float fraction) override {
+    const auto idx = static_cast<int>(fixture->GetUserData().pointer) - 1;
+    if (idx < 0 || fixtures_[static_cast<std::size_t>(idx)].body < 0) return -1.0f;  // ego: ignore
+    if (fixture_ < 0 || fraction < fraction_ || (fraction == fraction_ && idx < fixture_)) {
+      fraction_ = fraction;
+      fixture_ = idx;
+    }
+    return fraction_;
+  }
+  int fixture() const { return fixture_; }  ///< -1: nothing hit
+  float fraction() const { return fraction_; }
+
+ private:
+  const std::vector<FixtureInfo>& fixtures_;
+  int fixture_ = -1;
+  float fraction_ = 1.0f;
+};
+
 }  // namespace
 
 struct Simulation::Impl {
@@ -185,6 +210,18 @@ struct Simulation::Impl {
     });
   }
 
+  // The closest hit only of the ray Cast() would cast (the same fixture and fraction as the
+  // front of its sorted hits).
+  ClosestHit CastClosest(const Vec2& origin, double angle, double length) {
+    ClosestHit cb(fixtures);
+    const Vec2 end = origin + length * Vec2(std::cos(angle), std::sin(angle));
+    const b2Vec2 p1(static_cast<float>(origin.x()), static_cast<float>(origin.y()));
+    const b2Vec2 p2(static_cast<float>(end.x()), static_cast<float>(end.y()));
+    if (b2DistanceSquared(p1, p2) <= 0.0f) return cb;  // Box2D asserts on zero-length rays
+    world.RayCast(&cb, p1, p2);
+    return cb;
+  }
+
   void SweepSensor(std::size_t si, double start, SimFrame* out, std::vector<int>* counts) {
     SensorModel& model = *sensors[si];
     const tracker::SensorInfo& s = sensor_info[si];
@@ -319,11 +356,10 @@ struct Simulation::Impl {
         if (!model.InFov(std::atan2(q_s.y(), q_s.x()), range)) continue;
         st.in_fov = true;
         const double angle = std::atan2(q.y() - w_T_s.y, q.x() - w_T_s.x);
-        Cast(w_T_s.Translation(), angle, range + 0.05);
-        if (!hits.empty()) {
-          const Hit& h = hits.front();
-          const double d = static_cast<double>(h.fraction) * (range + 0.05);
-          if (fixtures[static_cast<std::size_t>(h.fixture)].body == static_cast<int>(oi) && std::abs(d - range) < 0.03) {
+        const ClosestHit h = CastClosest(w_T_s.Translation(), angle, range + 0.05);
+        if (h.fixture() >= 0) {
+          const double d = static_cast<double>(h.fraction()) * (range + 0.05);
+          if (fixtures[static_cast<std::size_t>(h.fixture())].body == static_cast<int>(oi) && std::abs(d - range) < 0.03) {
             visible += len / n;
           }
         }

@@ -3,7 +3,10 @@
 // both sensors; the scenario restarts when it ends (construction excluded from the timing).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -75,6 +78,59 @@ void BM_SimulatePaper2Recorded(benchmark::State& state) {
       benchmark::Counter(spec.duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimulatePaper2Recorded)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// N cars on a grid of lanes around the ego (both directions, 3.5 m lanes, 12 m apart within a
+// lane, 8-14 m/s), the default two LD-MRS: what `simulate` costs with many objects.
+std::string ManyCarsYaml(int n, double duration) {
+  const int lanes = std::max(2, static_cast<int>(std::lround(std::sqrt(n / 4.0))));
+  const int per_lane = (n + lanes - 1) / lanes;
+  std::ostringstream y;
+  y << "name: cars-" << n << "\nduration: " << duration
+    << "\nego:\n  motion:\n    start: {x: 0, y: 0, yaw_deg: 0, speed: 10}\nobjects:\n";
+  for (int i = 0; i < n; ++i) {
+    const int lane = i % lanes, k = i / lanes;
+    const double ly = 3.5 * (lane - lanes / 2 + (lane >= lanes / 2 ? 1 : 0));  // no car in the ego's lane
+    const bool forward = lane % 2 == 0;
+    const double x = -6.0 * per_lane + 12.0 * k + 3.0 * (lane % 4);
+    y << "  - {id: c" << i << ", shape: car, motion: {start: {x: " << x << ", y: " << ly
+      << ", yaw_deg: " << (forward ? 0 : 180) << ", speed: " << 8 + (i % 7) << "}}}\n";
+  }
+  return y.str();
+}
+
+// range(0) = N cars, range(1) = truth rate (0 scan, 1 physics). One iteration = a whole 2 s
+// scenario simulated and recorded into its CSV/JSON text (what `simulate` does but the write).
+// Counter ms_per_sim_s: CPU ms per simulated second (real time needs < 1000).
+void BM_SimulateObjects(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const TruthRate rate = state.range(1) == 0 ? TruthRate::kScan : TruthRate::kPhysics;
+  constexpr double kDuration = 2.0;
+  const LoadResult r = LoadScenarioString(ManyCarsYaml(n, kDuration), "cars.yaml");
+  if (!r.scenario) throw std::runtime_error("generated scenario does not load");
+  const ScenarioSpec& spec = *r.scenario;
+  long points = 0;
+  for (auto _ : state) {
+    Simulation sim(spec, 1, rate);
+    SimulationRecorder rec(sim, spec);
+    SimFrame frame;
+    while (!sim.Done()) {
+      sim.StepInto(&frame);
+      for (const auto& s : frame.scans) points += static_cast<long>(s.points.size());
+      rec.Add(frame);
+    }
+    benchmark::DoNotOptimize(rec.TruthCsv().size());
+  }
+  const double simulated = kDuration * static_cast<double>(state.iterations());
+  state.counters["sim_s_per_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  state.counters["ms_per_sim_s"] = benchmark::Counter(simulated / 1e3, benchmark::Counter::kIsRate |
+                                                                        benchmark::Counter::kInvert);
+  state.counters["points_per_scan"] =
+      benchmark::Counter(static_cast<double>(points) / (simulated / 0.04));
+}
+BENCHMARK(BM_SimulateObjects)
+    ->ArgsProduct({{10, 100, 300, 1000}, {0}})
+    ->Args({300, 1})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace shapetrack::sim
