@@ -1,6 +1,7 @@
 // Simulator speed on paper-2 (two LD-MRS at 25 Hz, 4 layers, 0.25 deg): beams cast per second
 // and simulated seconds per wall second (target >= 100). One iteration = one scan period of
 // both sensors; the scenario restarts when it ends (construction excluded from the timing).
+// BM_SimulateObjects/N: the cost of a whole recorded simulation with N cars (issue 15).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -81,6 +82,7 @@ BENCHMARK(BM_SimulatePaper2Recorded)->Unit(benchmark::kMillisecond)->UseRealTime
 
 // N cars on a grid of lanes around the ego (both directions, 3.5 m lanes, 12 m apart within a
 // lane, 8-14 m/s), the default two LD-MRS: what `simulate` costs with many objects.
+// tests/bench/many_cars.py writes the same scenario for timing the command line.
 std::string ManyCarsYaml(int n, double duration) {
   const int lanes = std::max(2, static_cast<int>(std::lround(std::sqrt(n / 4.0))));
   const int per_lane = (n + lanes - 1) / lanes;
