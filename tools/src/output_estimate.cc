@@ -147,9 +147,10 @@ OutputEstimate EstimateMc(const sim::ScenarioSpec& spec, const eval::MonteCarloO
   for (const sim::ObjectSpec& obj : spec.objects)
     if (!obj.is_static) ++targets;
   const double entries = static_cast<double>(o.run.trackers.size()) * (targets + 1);
-  double runs = 0;  // of this shard
-  for (int i = 0; i < o.runs; ++i)
-    if (i % o.shard_count == o.shard_index) ++runs;
+  // Runs of this shard: the i in [0, runs) with i % shard_count == shard_index.
+  const double runs = o.runs > o.shard_index
+                          ? static_cast<double>((o.runs - o.shard_index + o.shard_count - 1) / o.shard_count)
+                          : 0.0;
   OutputEstimate e;
   e.files.push_back({"runs/", runs * (200 + entries * kMcRunEntry)});
   e.files.push_back({"runs.csv", runs * entries * kMcCsvRow});
