@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "shapetrack/sim/polygon.h"
 #include "shapetrack/sim/sensor_model.h"
@@ -46,11 +47,37 @@ class CollectHits : public b2RayCastCallback {
   std::vector<Hit>* hits_;
 };
 
+// Only the closest fixture a ray crosses (ties: the lower fixture index, as Cast's sort orders
+// them), skipping the ego. Returning the fraction clips the ray, so Box2D's tree skips what lies
+// behind the closest hit: what the visibility statistics need, at a fraction of the cost of
+// collecting every crossing through a crowded scene (docs/performance.md, Simulator).
+class ClosestHit : public b2RayCastCallback {
+ public:
+  explicit ClosestHit(const std::vector<FixtureInfo>& fixtures) : fixtures_(fixtures) {}
+  float ReportFixture(b2Fixture* fixture, const b2Vec2& /*point*/, const b2Vec2& /*normal*/, float fraction) override {
+    const auto idx = static_cast<int>(fixture->GetUserData().pointer) - 1;
+    if (idx < 0 || fixtures_[static_cast<std::size_t>(idx)].body < 0) return -1.0f;  // ego: ignore
+    if (fixture_ < 0 || fraction < fraction_ || (fraction == fraction_ && idx < fixture_)) {
+      fraction_ = fraction;
+      fixture_ = idx;
+    }
+    return fraction_;
+  }
+  int fixture() const { return fixture_; }  ///< -1: nothing hit
+  float fraction() const { return fraction_; }
+
+ private:
+  const std::vector<FixtureInfo>& fixtures_;
+  int fixture_ = -1;
+  float fraction_ = 1.0f;
+};
+
 }  // namespace
 
 struct Simulation::Impl {
   ScenarioSpec spec;
   uint64_t seed = 0;
+  TruthRate truth_rate = TruthRate::kScan;
   double scan_period = 0.04;
   int num_frames = 0;
   int frame = 0;
@@ -181,6 +208,18 @@ struct Simulation::Impl {
     std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
       return a.fraction != b.fraction ? a.fraction < b.fraction : a.fixture < b.fixture;
     });
+  }
+
+  // The closest hit only of the ray Cast() would cast (the same fixture and fraction as the
+  // front of its sorted hits).
+  ClosestHit CastClosest(const Vec2& origin, double angle, double length) {
+    ClosestHit cb(fixtures);
+    const Vec2 end = origin + length * Vec2(std::cos(angle), std::sin(angle));
+    const b2Vec2 p1(static_cast<float>(origin.x()), static_cast<float>(origin.y()));
+    const b2Vec2 p2(static_cast<float>(end.x()), static_cast<float>(end.y()));
+    if (b2DistanceSquared(p1, p2) <= 0.0f) return cb;  // Box2D asserts on zero-length rays
+    world.RayCast(&cb, p1, p2);
+    return cb;
   }
 
   void SweepSensor(std::size_t si, double start, SimFrame* out, std::vector<int>* counts) {
@@ -317,11 +356,10 @@ struct Simulation::Impl {
         if (!model.InFov(std::atan2(q_s.y(), q_s.x()), range)) continue;
         st.in_fov = true;
         const double angle = std::atan2(q.y() - w_T_s.y, q.x() - w_T_s.x);
-        Cast(w_T_s.Translation(), angle, range + 0.05);
-        if (!hits.empty()) {
-          const Hit& h = hits.front();
-          const double d = static_cast<double>(h.fraction) * (range + 0.05);
-          if (fixtures[static_cast<std::size_t>(h.fixture)].body == static_cast<int>(oi) && std::abs(d - range) < 0.03) {
+        const ClosestHit h = CastClosest(w_T_s.Translation(), angle, range + 0.05);
+        if (h.fixture() >= 0) {
+          const double d = static_cast<double>(h.fraction()) * (range + 0.05);
+          if (fixtures[static_cast<std::size_t>(h.fixture())].body == static_cast<int>(oi) && std::abs(d - range) < 0.03) {
             visible += len / n;
           }
         }
@@ -332,8 +370,18 @@ struct Simulation::Impl {
   }
 };
 
-Simulation::Simulation(const ScenarioSpec& spec, uint64_t seed) : impl_(std::make_unique<Impl>(spec, seed)) {
+const char* TruthRateName(TruthRate rate) { return rate == TruthRate::kPhysics ? "physics" : "scan"; }
+
+std::optional<TruthRate> ParseTruthRate(const std::string& name) {
+  if (name == "scan") return TruthRate::kScan;
+  if (name == "physics") return TruthRate::kPhysics;
+  return std::nullopt;
+}
+
+Simulation::Simulation(const ScenarioSpec& spec, uint64_t seed, TruthRate truth_rate)
+    : impl_(std::make_unique<Impl>(spec, seed)) {
   Impl& m = *impl_;
+  m.truth_rate = truth_rate;
   if (spec.sensors.empty()) throw std::invalid_argument("a simulation needs at least one sensor");
   if (!(spec.physics_dt > 0.0) || !(spec.duration > 0.0)) throw std::invalid_argument("duration and physics_dt must be > 0");
   for (std::size_t i = 0; i < spec.sensors.size(); ++i) {
@@ -379,6 +427,15 @@ long Simulation::BeamsPerScan() const {
 }
 
 bool Simulation::Done() const { return impl_->frame >= impl_->num_frames; }
+int Simulation::NumFrames() const { return impl_->num_frames; }
+TruthRate Simulation::GetTruthRate() const { return impl_->truth_rate; }
+
+void Simulation::SkipTo(int frame) {
+  if (frame < 0 || frame > impl_->num_frames)
+    throw std::invalid_argument("Simulation::SkipTo: frame " + std::to_string(frame) + " outside [0, " +
+                                std::to_string(impl_->num_frames) + "]");
+  impl_->frame = frame;
+}
 
 std::vector<tracker::SensorInfo> Simulation::Sensors() const { return impl_->sensor_info; }
 
@@ -409,7 +466,9 @@ void Simulation::StepInto(SimFrame* frame) {
   f.end_time = (m.frame + 1) * m.scan_period;
   const std::size_t ns = m.spec.sensors.size();
   f.scans.resize(ns);
-  f.truth.reserve(static_cast<std::size_t>(m.scan_period / m.spec.physics_dt + 2) * (m.infos.size() + 1));
+  const std::size_t truth_times =
+      m.truth_rate == TruthRate::kPhysics ? static_cast<std::size_t>(m.scan_period / m.spec.physics_dt + 2) : 2;
+  f.truth.reserve(truth_times * (m.infos.size() + 1));
   f.point_truth.resize(ns);
   for (std::size_t si = 0; si < ns; ++si) {
     f.scans[si].sensor = static_cast<int>(si);
@@ -426,15 +485,20 @@ void Simulation::StepInto(SimFrame* frame) {
       f.stats.push_back(st);
     }
   }
-  // Truth at every physics step in (start, end] (the first frame also holds t = 0).
-  const long long j0 = m.frame == 0 ? 0 : static_cast<long long>(std::floor(f.start_time / m.spec.physics_dt + 1e-9)) + 1;
-  const long long j1 = static_cast<long long>(std::floor(f.end_time / m.spec.physics_dt + 1e-9));
-  double speed_sum = 0.0;
-  for (long long j = j0; j <= j1; ++j) {
-    const double t = static_cast<double>(j) * m.spec.physics_dt;
+  // Truth at the truth times in (start, end] (the first frame also holds t = 0).
+  const auto truth_at = [&](double t) {
     f.truth.push_back(m.Truth(-1, t));
     for (std::size_t oi = 0; oi < m.infos.size(); ++oi) f.truth.push_back(m.Truth(static_cast<int>(oi), t));
+  };
+  if (m.truth_rate == TruthRate::kPhysics) {
+    const long long j0 = m.frame == 0 ? 0 : static_cast<long long>(std::floor(f.start_time / m.spec.physics_dt + 1e-9)) + 1;
+    const long long j1 = static_cast<long long>(std::floor(f.end_time / m.spec.physics_dt + 1e-9));
+    for (long long j = j0; j <= j1; ++j) truth_at(static_cast<double>(j) * m.spec.physics_dt);
+  } else {
+    if (m.frame == 0) truth_at(0.0);
+    truth_at(f.end_time);
   }
+  double speed_sum = 0.0;
   // Ego motion over the scan as a localization module reports it: the mean speed (trapezoid
   // rule over the physics steps) and the mean yaw rate, plus noise and bias.
   const long long k0 = m.StepIndex(f.start_time), k1 = m.StepIndex(f.end_time);
