@@ -50,7 +50,7 @@ bool IsTimingMetric(const std::string& name) { return name.rfind("update_ms", 0)
 json ParseJson(const std::string& text, const std::string& path) {
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers beyond double
     throw io::InputError(path, 0, std::string("invalid JSON: ") + e.what());
   }
 }

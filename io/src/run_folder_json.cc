@@ -17,6 +17,9 @@ json ParseJson(const std::string& text, const std::string& name, std::size_t lin
   } catch (const json::parse_error& e) {
     // e.what() carries "at line L, column C".
     throw InputError(name, line, std::string("invalid JSON: ") + e.what());
+  } catch (const json::exception& e) {
+    // Also out_of_range: a number beyond double ("1e22228080", found by fuzz_run_folder).
+    throw InputError(name, line, std::string("invalid JSON: ") + e.what());
   }
 }
 
@@ -26,6 +29,8 @@ ordered_json ParseOrderedJson(const std::string& text, const std::string& name) 
   try {
     return ordered_json::parse(text);
   } catch (const ordered_json::parse_error& e) {
+    throw InputError(name, 0, std::string("invalid JSON: ") + e.what());
+  } catch (const ordered_json::exception& e) {
     throw InputError(name, 0, std::string("invalid JSON: ") + e.what());
   }
 }
