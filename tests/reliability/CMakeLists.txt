@@ -28,3 +28,10 @@ if(TARGET shapetrack AND TARGET shapetrack_sim)
   target_compile_definitions(reliability_cli_tests PRIVATE SHAPETRACK_BIN="$<TARGET_FILE:shapetrack>")
   add_dependencies(reliability_cli_tests shapetrack)
 endif()
+
+# A full disk: exit 1, the file named, nothing partial left (skipped without root/mount).
+if(TARGET shapetrack)
+  add_test(NAME reliability_cli_full_disk
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/full_disk_test.sh $<TARGET_FILE:shapetrack> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(reliability_cli_full_disk PROPERTIES LABELS reliability SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
