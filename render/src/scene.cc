@@ -104,13 +104,18 @@ struct LegendEntry {
   std::string label;
 };
 
-void DrawLegend(Canvas& canvas, const std::vector<LegendEntry>& entries, double right, double top, double size) {
-  if (entries.empty()) return;
+// The legend's outer size (w, h) in px.
+Vec2 LegendSize(Canvas& canvas, const std::vector<LegendEntry>& entries, double size) {
   double w = 0;
   for (const auto& e : entries) w = std::max(w, canvas.TextWidth(e.label, size));
   const double row = size * 1.5, sym = size * 1.6;
-  const double box_w = w + sym + 22, box_h = row * entries.size() + 12;
-  const double x0 = right - box_w, y0 = top;
+  return Vec2(w + sym + 22, row * entries.size() + 12);
+}
+
+void DrawLegend(Canvas& canvas, const std::vector<LegendEntry>& entries, const PixelBox& box, double size) {
+  if (entries.empty()) return;
+  const double row = size * 1.5, sym = size * 1.6;
+  const double x0 = box.x0, y0 = box.y0, right = box.x1, box_h = box.y1 - box.y0;
   canvas.FillRect(x0, y0, right, y0 + box_h, Color::Rgb(255, 255, 255, 0.88f));
   canvas.StrokePolyline({{x0, y0}, {right, y0}, {right, y0 + box_h}, {x0, y0 + box_h}}, 1.0,
                         Color::Rgb(160, 160, 160), true);
@@ -146,7 +151,59 @@ void DrawLegend(Canvas& canvas, const std::vector<LegendEntry>& entries, double 
   }
 }
 
+// Pixel bounding box of `pts` (empty input: an empty box).
+PixelBox BoundsOf(const std::vector<Vec2>& pts) {
+  PixelBox b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+             -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const Vec2& p : pts) {
+    b.x0 = std::min(b.x0, p.x()); b.y0 = std::min(b.y0, p.y());
+    b.x1 = std::max(b.x1, p.x()); b.y1 = std::max(b.y1, p.y());
+  }
+  return b;
+}
+
+PixelBox Grown(PixelBox b, double by) { return {b.x0 - by, b.y0 - by, b.x1 + by, b.y1 + by}; }
+
 }  // namespace
+
+double PixelBox::Overlap(const PixelBox& o) const {
+  const double w = std::min(x1, o.x1) - std::max(x0, o.x0), h = std::min(y1, o.y1) - std::max(y0, o.y0);
+  return w > 0 && h > 0 ? w * h : 0.0;
+}
+
+PixelBox LegendBox(LegendCorner corner, double w, double h, int width, int height, double margin,
+                   const PixelBox& hud, const PixelBox& scale_bar) {
+  const bool has_hud = hud.x1 > hud.x0, has_bar = scale_bar.x1 > scale_bar.x0;
+  switch (corner) {
+    case LegendCorner::kTopRight: return {width - margin - w, margin, width - margin, margin + h};
+    case LegendCorner::kBottomRight: return {width - margin - w, height - margin - h, width - margin, height - margin};
+    case LegendCorner::kTopLeft: {
+      const double top = has_hud ? hud.y1 + margin : margin;
+      return {margin, top, margin + w, top + h};
+    }
+    case LegendCorner::kBottomLeft: {
+      const double bottom = has_bar ? scale_bar.y0 - margin : height - margin;
+      return {margin, bottom - h, margin + w, bottom};
+    }
+  }
+  return {};
+}
+
+LegendCorner ChooseLegendCorner(double w, double h, int width, int height, double margin, const PixelBox& hud,
+                                const PixelBox& scale_bar, const std::vector<PixelBox>& drawn) {
+  LegendCorner best = LegendCorner::kTopRight;
+  double best_overlap = std::numeric_limits<double>::infinity();
+  for (LegendCorner c : {LegendCorner::kTopRight, LegendCorner::kBottomRight, LegendCorner::kTopLeft,
+                         LegendCorner::kBottomLeft}) {
+    const PixelBox b = LegendBox(c, w, h, width, height, margin, hud, scale_bar);
+    const bool fits = b.x0 >= 0 && b.y0 >= 0 && b.x1 <= width && b.y1 <= height;
+    if (!fits && c != LegendCorner::kTopRight) continue;
+    double overlap = 0;
+    for (const PixelBox& d : drawn) overlap += b.Overlap(d);
+    if (overlap < best_overlap) best = c, best_overlap = overlap;  // strict: earlier corners win ties
+  }
+  return best;
+}
 
 std::string CameraOptions::Validate() const {
   tracker::OptionErrors e;
@@ -323,9 +380,20 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
 
   const auto tracks = record_.TracksAt(t, max_age);
 
+  // Screen boxes of what the legend should not cover (legend_auto_place).
+  std::vector<PixelBox> drawn;
+  const bool place = options_.draw_legend && options_.legend_auto_place;
+
   // Grid maps under everything that moves.
   if (options_.draw_grids)
-    for (const GridRecord* g : record_.GridsAt(t, max_age)) DrawGrid(canvas, view, *g, 0.85f);
+    for (const GridRecord* g : record_.GridsAt(t, max_age)) {
+      DrawGrid(canvas, view, *g, 0.85f);
+      if (place) {
+        const double gw = g->width * g->cell_size, gh = g->height * g->cell_size;
+        drawn.push_back(BoundsOf(ToPixels(view, {g->world_T_grid * Vec2(0, 0), g->world_T_grid * Vec2(gw, 0),
+                                                 g->world_T_grid * Vec2(gw, gh), g->world_T_grid * Vec2(0, gh)})));
+      }
+    }
 
   // Truth outlines.
   std::vector<std::pair<std::string, Vec2>> labels;
@@ -341,6 +409,11 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
       canvas.FillPolygon(px, kTruthFill);
       canvas.StrokePolyline(px, 1.6 * ui, kTruthEdge, true);
     }
+    // Statics (walls, parked cars) are part of the scene too; the label above each object counts.
+    if (place) {
+      drawn.push_back(Grown(BoundsOf(px), 2 * ui));
+      drawn.back().y0 -= 18 * ui;
+    }
     double top = std::numeric_limits<double>::infinity(), cx = 0;
     for (const Vec2& p : px) {
       top = std::min(top, p.y());
@@ -355,6 +428,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
     if (!truth) continue;
     const Vec2 p = view.ToPixel(truth->world_T_object.Translation());
     canvas.StrokeCircle(p, 5 * ui, 1.5 * ui, kTruthEdge);
+    if (place) drawn.push_back(PixelBox{p.x() - 6 * ui, p.y() - 26 * ui, p.x() + 6 * ui, p.y() + 6 * ui});
     labels.push_back({id, p - Vec2(0, 8 * ui)});
   }
 
@@ -405,6 +479,13 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
       canvas.FillCircle(ref, 3.0 * ui, color);
     }
     drawn_kinds.insert(tr->tracker);
+    if (place) {
+      std::vector<Vec2> px = tr->hull.empty() ? std::vector<Vec2>{} : ToPixels(view, tr->hull);
+      px.push_back(ref);
+      px.push_back(tip);
+      px.push_back(view.ToPixel(tr->anchor));
+      drawn.push_back(Grown(BoundsOf(px), 9 * ui));
+    }
   }
 
   // Collision warnings (warnings.csv): a warning track's outline in thick red, and a banner with
@@ -445,6 +526,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
     for (const auto& [id, p] : labels) canvas.Text(p.x(), p.y(), id, label_style);
 
   // HUD: title, time, true and estimated speeds per object.
+  PixelBox hud, scale_bar;  // empty unless drawn
   if (options_.draw_hud) {
     const double size = 15 * ui;
     std::vector<std::pair<std::string, Color>> lines;
@@ -466,6 +548,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
     for (const auto& l : lines) w = std::max(w, canvas.TextWidth(l.first, size));
     const double row = size * 1.45;
     canvas.FillRect(8, 8, 8 + w + 20, 8 + row * lines.size() + 10, Color::Rgb(255, 255, 255, 0.85f));
+    hud = PixelBox{8, 8, 8 + w + 20, 8 + row * lines.size() + 10};
     TextStyle ts;
     ts.size = size;
     ts.valign = VAlign::kMiddle;
@@ -475,6 +558,8 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
       canvas.Text(18, 13 + row * (i + 0.5), lines[i].first, ts);
     }
     DrawScaleBar(canvas, view, 16, H - 14 * ui);
+    scale_bar = PixelBox{8, H - 14 * ui - 30, 16 + NiceLength(120.0 / view.pixels_per_meter) * view.pixels_per_meter + 30,
+                         static_cast<double>(H)};
   }
 
   if (!alerts.empty()) {  // a banner, and a red frame while a tracker warns
@@ -484,6 +569,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
     // Bottom center: the HUD and the legend hold the top corners.
     const double x0 = (W - w) / 2 - 10, y1 = H - 12 * ui, y0 = y1 - row * alerts.size() - 10;
     canvas.FillRect(x0, y0, x0 + w + 20, y1, Color::Rgb(255, 255, 255, 0.9f));
+    drawn.push_back(PixelBox{x0, y0, x0 + w + 20, y1});
     canvas.StrokePolyline({{x0, y0}, {x0 + w + 20, y0}, {x0 + w + 20, y1}, {x0, y1}}, 2.0 * ui,
                           any_warning ? kWarning : kText, true);
     TextStyle ts;
@@ -524,7 +610,13 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
       entries.push_back({LegendEntry::kArrow, c, name + " velocity (1 s)"});
     }
     if (!record_.warnings.empty()) entries.push_back({LegendEntry::kLine, kWarning, "collision warning"});
-    DrawLegend(canvas, entries, W - 8, 8, 13 * ui);
+    const double size = 13 * ui, margin = 8;
+    const Vec2 wh = LegendSize(canvas, entries, size);
+    drawn.push_back(hud);
+    drawn.push_back(scale_bar);
+    const LegendCorner corner = place ? ChooseLegendCorner(wh.x(), wh.y(), W, H, margin, hud, scale_bar, drawn)
+                                      : LegendCorner::kTopRight;
+    DrawLegend(canvas, entries, LegendBox(corner, wh.x(), wh.y(), W, H, margin, hud, scale_bar), size);
   }
 }
 

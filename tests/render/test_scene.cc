@@ -245,5 +245,52 @@ TEST(SceneWarnings, AWarningMarksTheFrameAndTheTrack) {
   FrameRenderer rp(plain, o);
   EXPECT_FALSE(red(At(rp.Render(canvas, 1.2), {2, 200})));
 }
+TEST(LegendPlacement, AvoidsTheDrawnObjectWhenACornerIsFree) {
+  const int W = 960, H = 540;
+  const double w = 220, h = 180, margin = 8;
+  const PixelBox hud{8, 8, 300, 80}, bar{8, 490, 160, 540};
+  // Nothing drawn: today's top-right corner.
+  EXPECT_EQ(ChooseLegendCorner(w, h, W, H, margin, hud, bar, {hud, bar}), LegendCorner::kTopRight);
+  // A car under the top-right corner: the legend moves to a corner that does not touch it.
+  const PixelBox car{800, 40, 900, 90};
+  const LegendCorner c = ChooseLegendCorner(w, h, W, H, margin, hud, bar, {hud, bar, car});
+  EXPECT_NE(c, LegendCorner::kTopRight);
+  EXPECT_EQ(LegendBox(c, w, h, W, H, margin, hud, bar).Overlap(car), 0.0);
+  EXPECT_EQ(LegendBox(c, w, h, W, H, margin, hud, bar).Overlap(hud), 0.0);
+  // Objects in both right corners: the left side, below the HUD / above the scale bar.
+  const PixelBox low{800, 400, 900, 500};
+  const LegendCorner l = ChooseLegendCorner(w, h, W, H, margin, hud, bar, {hud, bar, car, low});
+  EXPECT_TRUE(l == LegendCorner::kTopLeft || l == LegendCorner::kBottomLeft);
+  const PixelBox lb = LegendBox(l, w, h, W, H, margin, hud, bar);
+  for (const PixelBox& b : {hud, bar, car, low}) EXPECT_EQ(lb.Overlap(b), 0.0);
+  // Everything covered equally: the tie keeps top-right.
+  const PixelBox all{0, 0, double(W), double(H)};
+  EXPECT_EQ(ChooseLegendCorner(w, h, W, H, margin, hud, bar, {all}), LegendCorner::kTopRight);
+}
+
+// In a frame: car1 sits under the top-right legend at t = 0 in the follow-ego view (70 m wide,
+// looking 14 m ahead); with automatic placement the legend leaves it.
+TEST_F(SceneTest, AutoPlacedLegendLeavesTheCarVisible) {
+  Canvas canvas({640, 360});
+  FrameOptions o;
+  o.draw_grids = false;
+  o.camera.look_ahead = 0.2;  // the view's center 14 m ahead of the ego: car1 at x = 40 is far right
+  FrameRenderer fixed_place(rec, o);
+  o.legend_auto_place = true;
+  FrameRenderer auto_place(rec, o);
+  const View view = auto_place.ViewAt(0.0, 640, 360);
+  const Vec2 car = view.ToPixel(Vec2(testing::Car1X(0.0), testing::kCar1Y));
+  ASSERT_GT(car.x(), 320);  // right half: under the default legend's corner if it is high enough
+  const Image a = auto_place.Render(canvas, 0.0);
+  const Image f = fixed_place.Render(canvas, 0.0);
+  EXPECT_NE(a.rgb, f.rgb);  // the legend moved
+  // Without a legend at the car: the pixel at the car's center is the same with and without one.
+  o.draw_legend = false;
+  FrameRenderer none(rec, o);
+  const Image n = none.Render(canvas, 0.0);
+  EXPECT_NE(At(f, car), At(n, car));  // the top-right legend hides the car's center
+  EXPECT_EQ(At(a, car), At(n, car));  // the placed one does not
+}
+
 }  // namespace
 }  // namespace shapetrack::render

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "shapetrack/render/canvas.h"
 #include "shapetrack/render/run_record.h"
@@ -38,6 +39,10 @@ struct FrameOptions {
   bool draw_fov = true;
   bool draw_grids = true;
   bool draw_legend = true;
+  /// false (video, preview): the legend stays in the top-right corner in every frame, so a video's
+  /// legend never jumps. true (report snapshots): the legend goes to the corner where it covers
+  /// the least of the drawn truth objects, tracks, ego, HUD and scale bar (ChooseLegendCorner).
+  bool legend_auto_place = false;
   bool draw_hud = true;
   bool label_objects = true;   ///< each truth object's id next to it
   /// A track is drawn while its latest record is younger than this (s); <= 0: 1.5 scan periods.
@@ -59,6 +64,25 @@ struct View {
                 height / 2.0 - (world.y() - center.y()) * pixels_per_meter);
   }
 };
+
+/// An axis-aligned rectangle in pixels (x right, y down).
+struct PixelBox {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  double Overlap(const PixelBox& o) const;  ///< area of the intersection, 0 if disjoint
+};
+
+enum class LegendCorner { kTopRight, kBottomRight, kTopLeft, kBottomLeft };
+
+/// The legend's rectangle of size w x h in `corner` of a width x height frame, `margin` px from
+/// the edges; the top-left corner sits below `hud` and the bottom-left one above `scale_bar`
+/// (either may be empty: x1 <= x0).
+PixelBox LegendBox(LegendCorner corner, double w, double h, int width, int height, double margin,
+                   const PixelBox& hud, const PixelBox& scale_bar);
+/// The corner whose legend rectangle overlaps `drawn` (summed intersection areas) least, in the
+/// order top-right (today's place, so it wins ties), bottom-right, top-left, bottom-left;
+/// candidates that do not fit inside the frame are skipped.
+LegendCorner ChooseLegendCorner(double w, double h, int width, int height, double margin, const PixelBox& hud,
+                                const PixelBox& scale_bar, const std::vector<PixelBox>& drawn);
 
 class FrameRenderer {
  public:
