@@ -454,7 +454,74 @@ std::string McWarningSection(Canvas& canvas, const MetricValues& values, const s
   return html + "</div>\n" + table + "</table>\n";
 }
 
+// True if `p` (world) is inside some sensor's field of view with the ego at `ego`.
+bool InSomeFov(const LoadedRun& rec, const Pose2& world_T_ego, const Vec2& p) {
+  for (const tracker::SensorInfo& s : rec.sensors) {
+    const Vec2 q = (world_T_ego * s.vehicle_T_sensor).Inverse() * p;
+    const double a = std::atan2(q.y(), q.x());
+    if (q.norm() <= s.max_range && a >= s.min_azimuth && a <= s.max_azimuth) return true;
+  }
+  return false;
+}
+
 }  // namespace
+
+std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& rec, int max_per_object) {
+  std::vector<SnapshotMoment> out;
+  const double min_gap = std::max(0.5, 2 * rec.scan_period);
+  for (const auto& entry : rec.objects) {
+    const std::string& id = entry.first;
+    if (id == "ego") continue;
+    std::vector<double> times;  // this object's track record times, sorted (tracks are)
+    for (const TrackRecord& tr : rec.tracks)
+      if (tr.object == id) times.push_back(tr.time);
+    const auto truth = rec.truth.find(id);
+    if (times.empty() || truth == rec.truth.end() || truth->second.empty()) continue;
+    const double first = times.front(), mid_target = (times.front() + times.back()) / 2;
+    const double middle = *std::min_element(times.begin(), times.end(), [&](double a, double b) {
+      return std::abs(a - mid_target) < std::abs(b - mid_target);
+    });
+    const double last = truth->second.back().time;
+    // Leaving the FOV or occluded: the first scan (truth row) after the first track at which the
+    // object had points in the previous sweep and has none in this one.
+    std::optional<std::pair<double, std::string>> leave;
+    bool was_visible = false;
+    for (const TruthRecord& row : truth->second) {
+      if (row.time < first - 1e-9) continue;
+      bool visible = false;
+      for (const PointRecord* p : rec.PointsIn(row.time - rec.scan_period, row.time))
+        if (p->label == id) {
+          visible = true;
+          break;
+        }
+      if (was_visible && !visible && row.time > first + 1e-9) {
+        const auto ego = rec.TruthAt("ego", row.time);
+        const bool in_fov = ego && InSomeFov(rec, ego->world_T_object, row.world_T_object.Translation());
+        leave = std::make_pair(row.time, std::string(in_fov ? "occluded" : "leaves the FOV"));
+        break;
+      }
+      was_visible = visible;
+    }
+    // Priority order (first, last, leave, middle), cut to max_per_object; a moment closer than
+    // min_gap to one already kept adds its reason to that one instead; then time order.
+    std::vector<SnapshotMoment> mine = {{first, id, {"first track"}}, {last, id, {"last scan"}}};
+    if (leave) mine.push_back({leave->first, id, {leave->second}});
+    mine.push_back({middle, id, {"middle of the track"}});
+    if (static_cast<int>(mine.size()) > max_per_object) mine.resize(static_cast<std::size_t>(std::max(max_per_object, 0)));
+    std::vector<SnapshotMoment> merged;
+    for (SnapshotMoment& m : mine) {
+      SnapshotMoment* near = nullptr;
+      for (SnapshotMoment& k : merged)
+        if (std::abs(k.time - m.time) < min_gap && (!near || std::abs(k.time - m.time) < std::abs(near->time - m.time)))
+          near = &k;
+      if (near) near->reasons.push_back(m.reasons.front());
+      else merged.push_back(std::move(m));
+    }
+    std::stable_sort(merged.begin(), merged.end(), [](const SnapshotMoment& a, const SnapshotMoment& b) { return a.time < b.time; });
+    out.insert(out.end(), merged.begin(), merged.end());
+  }
+  return out;
+}
 
 std::string ReportOptions::Validate() const {
   tracker::OptionErrors e;
@@ -535,21 +602,59 @@ std::string RunReportHtml(const LoadedRun& rec, const ReportOptions& o) {
   }
   body += "</table>\n";
 
-  // Snapshots.
+  // Snapshots: per tracked object its moments (SnapshotMoments), each in a view that follows the
+  // ego and in one that follows and zooms on the object; then the whole scene at the end.
   if (o.snapshots > 0) {
-    body += "<h2>Snapshots</h2>\n<div class=\"grid\">\n";
+    body += "<h2>Snapshots</h2>\n";
     FrameOptions fo;
+    fo.legend_auto_place = true;
     const FrameRenderer follow(rec, fo);
+    const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, o.snapshots);
+    std::string current;
+    for (const SnapshotMoment& m : moments) {
+      if (m.object != current) {
+        body += std::string(current.empty() ? "" : "</div>\n") + "<h3>" + HtmlEscape(m.object) + "</h3>\n<div class=\"grid\">\n";
+        current = m.object;
+      }
+      std::string why;
+      for (const std::string& r : m.reasons) why += (why.empty() ? "" : ", ") + r;
+      canvas.Resize(o.snapshot_width, o.snapshot_height);
+      body += Figure(follow.Render(canvas, m.time),
+                     "Following the ego at t = " + Num(m.time, 2) + " s: " + m.object + ", " + why);
+      FrameOptions zo;
+      zo.camera.mode = CameraMode::kFollowObject;
+      zo.camera.object = m.object;
+      double diag = 5.0;  // m; a box of the object's outline, a few metres around it
+      const auto obj = rec.objects.find(m.object);
+      if (obj != rec.objects.end() && !obj->second.polygon.empty()) {
+        double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+        for (const Vec2& p : obj->second.polygon) {
+          x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
+          y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
+        }
+        diag = std::hypot(x1 - x0, y1 - y0);
+      }
+      zo.camera.view_width = 2.0 * diag + 6.0;
+      zo.draw_legend = false;  // the ego view beside it has the legend
+      const FrameRenderer zoom(rec, zo);
+      canvas.Resize(o.snapshot_height, o.snapshot_height);
+      body += Figure(zoom.Render(canvas, m.time),
+                     "Zoom on " + m.object + " at t = " + Num(m.time, 2) + " s (" + why + ")");
+    }
+    if (!current.empty()) body += "</div>\n";
+    body += "<div class=\"grid\">\n";
+    if (moments.empty()) {  // nothing tracked: frames spread over the run, following the ego
+      for (int k = 0; k + 1 < o.snapshots; ++k) {
+        const double t = t0 + (t1 - t0) * (k + 1) / o.snapshots;
+        canvas.Resize(o.snapshot_width, o.snapshot_height);
+        body += Figure(follow.Render(canvas, t), "Following the ego at t = " + Num(t, 2) + " s");
+      }
+    }
     fo.camera.mode = CameraMode::kFixed;
     fo.draw_fov = false;
     const FrameRenderer overview(rec, fo);
-    for (int k = 0; k < o.snapshots; ++k) {
-      const double t = t0 + (t1 - t0) * (k + 1) / o.snapshots;
-      canvas.Resize(o.snapshot_width, o.snapshot_height);
-      const bool whole = k == o.snapshots - 1 && o.snapshots > 1;
-      const Image img = whole ? overview.Render(canvas, t) : follow.Render(canvas, t);
-      body += Figure(img, (whole ? "Whole scene at t = " : "Following the ego at t = ") + Num(t, 2) + " s");
-    }
+    canvas.Resize(o.snapshot_width, o.snapshot_height);
+    body += Figure(overview.Render(canvas, t1), "Whole scene at t = " + Num(t1, 2) + " s");
     body += "</div>\n";
   }
 

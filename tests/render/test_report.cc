@@ -2,6 +2,7 @@
 // console or resource error; a screenshot is kept under build/test-artifacts/render/.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -87,9 +88,10 @@ TEST(Report, RunReportIsSelfContainedAndHasEverySection) {
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   for (const char* section : {"Scenario", "Snapshots", "Final grid maps", "Estimates over time", "Metrics"})
     EXPECT_NE(html.find(std::string(">") + section + "</h2>"), std::string::npos) << section;
-  // 4 snapshots + 1 grid map + 3 plots for car1.
-  EXPECT_EQ(CountOf(html, "<img "), 8);
-  EXPECT_EQ(CountOf(html, "src=\"data:image/png;base64,"), 8);
+  // Snapshots: car1's 3 moments (first track, middle, last scan) x (ego view + zoom) + the
+  // whole scene; + 1 grid map + 3 plots for car1.
+  EXPECT_EQ(CountOf(html, "<img "), 11);
+  EXPECT_EQ(CountOf(html, "src=\"data:image/png;base64,"), 11);
   EXPECT_EQ(html.find("http://"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
   EXPECT_NE(html.find("position_rmse"), std::string::npos);
@@ -120,8 +122,8 @@ TEST(Report, RunReportShowsCollisionWarningTimelines) {
   WriteRunReport(dir);
   const std::string html = Slurp(dir + "/report.html");
   EXPECT_NE(html.find(">Collision warnings</h2>"), std::string::npos);
-  // The plain report's 8 images + one timeline per tracker of the flagged object (grid, kf).
-  EXPECT_EQ(CountOf(html, "<img "), 10);
+  // The plain report's 11 images + one timeline per tracker of the flagged object (grid, kf).
+  EXPECT_EQ(CountOf(html, "<img "), 13);
   EXPECT_NE(html.find("grid warning for car1 (dots)"), std::string::npos);
   // The episode table: grid warns once from t = 1.04 (the first sweep at or after 1.0), the reference from 0.80, collision at 2.40.
   EXPECT_NE(html.find("<td class=\"l\">grid</td><td class=\"l\">car1</td><td>1</td><td>1.04</td><td>0.80</td><td>2.40</td>"),
@@ -155,6 +157,53 @@ TEST(Report, BadFoldersAreInputErrors) {
   EXPECT_THROW(WriteMonteCarloReport(dir), io::InputError);
   EXPECT_FALSE(fs::exists(dir + "/report.html"));
   EXPECT_EQ(HtmlEscape("<a href=\"x\">&'"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;");
+}
+
+// Paper-2-like: the target is tracked from the third scan, loses its scan points for two sweeps
+// in the middle (t in (1.2, 1.4]) and lives to the end of the run.
+TEST(Report, SnapshotMomentsFollowTheTrackedObject) {
+  const std::string dir = testing::TestDir("SnapshotMoments");
+  testing::WriteSyntheticRun(dir);
+  LoadedRun rec = LoadRun(dir);
+  rec.points.erase(std::remove_if(rec.points.begin(), rec.points.end(),
+                                  [](const PointRecord& p) { return p.time > 1.2 && p.time <= 1.4; }),
+                   rec.points.end());
+  double first_track = 1e300;
+  for (const TrackRecord& tr : rec.tracks)
+    if (tr.object == "car1") first_track = std::min(first_track, tr.time);
+  const double last_scan = rec.truth.at("car1").back().time;
+  ASSERT_NEAR(first_track, 0.16, 1e-9);
+  ASSERT_NEAR(last_scan, 2.0, 1e-9);
+
+  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, 4);
+  ASSERT_EQ(moments.size(), 3u);  // the middle (1.04) is merged into the occlusion (1.28)
+  for (const SnapshotMoment& m : moments) EXPECT_EQ(m.object, "car1");
+  EXPECT_DOUBLE_EQ(moments[0].time, first_track);
+  EXPECT_EQ(moments[0].reasons, std::vector<std::string>{"first track"});
+  EXPECT_NEAR(moments[1].time, 1.28, 1e-9);  // the first scan without points of car1
+  ASSERT_EQ(moments[1].reasons.size(), 2u);
+  EXPECT_TRUE(moments[1].reasons[0] == "occluded" || moments[1].reasons[0] == "leaves the FOV") << moments[1].reasons[0];
+  EXPECT_EQ(moments[1].reasons[1], "middle of the track");
+  EXPECT_DOUBLE_EQ(moments[2].time, last_scan);
+  EXPECT_EQ(moments[2].reasons, std::vector<std::string>{"last scan"});
+  // Fewer allowed: the first track and the last scan come first.
+  const auto two = SnapshotMoments(rec, 2);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_DOUBLE_EQ(two[0].time, first_track);
+  EXPECT_DOUBLE_EQ(two[1].time, last_scan);
+
+  // Every moment has its ego view and its zoom on the object in the report.
+  const std::string html = RunReportHtml(rec);
+  for (const SnapshotMoment& m : moments) {
+    const std::string t = io::FormatFixed(m.time, 2);
+    EXPECT_NE(html.find("<figcaption>Following the ego at t = " + t + " s: car1, "), std::string::npos) << t;
+    EXPECT_NE(html.find("<figcaption>Zoom on car1 at t = " + t + " s ("), std::string::npos) << t;
+  }
+  EXPECT_EQ(CountOf(html, "<figcaption>Zoom on car1 at t = "), 3);
+  EXPECT_EQ(CountOf(html, "<figcaption>Whole scene at t = "), 1);
+  // The zoom is a square image of snapshot_height (540) px.
+  EXPECT_NE(html.find("alt=\"Zoom on car1 at t = 0.16 s (first track)\" width=\"540\" height=\"540\""),
+            std::string::npos);
 }
 
 }  // namespace

@@ -9,13 +9,17 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "shapetrack/render/run_record.h"
 
 namespace shapetrack::render {
 
 struct ReportOptions {
-  int snapshots = 4;           ///< snapshot frames spread over the run
+  /// Snapshot moments per tracked object (first track, middle, leaving the FOV or occluded, last
+  /// scan, in that priority: first, last, leave, middle), each as an ego view and a zoom on the
+  /// object; plus one whole-scene frame. Without tracked objects: frames spread over the run.
+  int snapshots = 4;
   int snapshot_width = 960;
   int snapshot_height = 540;
   int plot_width = 920;
@@ -27,6 +31,22 @@ struct ReportOptions {
   /// (tracker/core/validation.h), like every options struct.
   [[nodiscard]] std::string Validate() const;
 };
+
+/// A moment of the run worth a snapshot for one tracked object.
+struct SnapshotMoment {
+  double time = 0.0;
+  std::string object;
+  std::vector<std::string> reasons;  ///< "first track", "middle of the track", "leaves the FOV", ...
+};
+
+/// The snapshot moments of every tracked object (objects.json order, then time): the first
+/// track estimate matched to it, the track record nearest the middle of its tracked interval,
+/// the first scan after that where it had scan points in the previous sweep but none in this one
+/// ("leaves the FOV" if its center is outside every sensor's field of view, else "occluded"),
+/// and its last scan (last truth row). At most `max_per_object`, in the priority first, last,
+/// leave, middle; a moment closer than max(0.5 s, 2 scan periods) to a higher-priority one is
+/// merged into it (its reason added), so the first-track and last-scan times always stay.
+std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& record, int max_per_object);
 
 /// The run report's HTML.
 std::string RunReportHtml(const LoadedRun& record, const ReportOptions& options = {});
