@@ -21,7 +21,7 @@ void AddReport(CLI::App& app, int& exit_code) {
   cmd->add_option("dir", args->dir, "run folder (shapetrack run) or Monte-Carlo folder (shapetrack mc)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--snapshots", args->snapshots, "snapshot frames in a run report")
+  cmd->add_option("--snapshots", args->snapshots, "snapshot moments per tracked object in a run report (first track, last scan, leaving the FOV or occluded, middle; each with a zoom on the object)")
       ->capture_default_str()
       ->check(CLI::Range(0, 32));
   cmd->callback([args, &exit_code]() {
