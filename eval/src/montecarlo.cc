@@ -1,9 +1,11 @@
 #include "shapetrack/eval/montecarlo.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +14,7 @@
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -71,6 +74,24 @@ class Progress {
   std::mutex mu_;
 };
 
+// Removes the temporaries (io::WriteFileAtomic's NAME.tmp.PID) that a killed writer of this
+// batch folder left in `dir`: only those whose pid is no longer running (the CLI holds the
+// folder's lock anyway, so no live writer can own one). Found by the soak test (tests/soak/):
+// a SIGKILL during a write left runs/run-NNNNNN.json.tmp.PID behind for good, as resume only
+// ignored it.
+void RemoveStaleTemporaries(const fs::path& dir) {
+  static const std::regex kTemporary(R"(.+\.tmp\.([0-9]{1,9}))");
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    std::smatch m;
+    if (!e.is_regular_file(ec) || !std::regex_match(name, m, kTemporary)) continue;
+    const long pid = std::stol(m[1].str());
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+      fs::remove(e.path(), ec);
+  }
+}
+
 }  // namespace
 
 MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction run_fn) {
@@ -100,6 +121,8 @@ MonteCarloSummary RunMonteCarlo(const MonteCarloOptions& options, RunFunction ru
                                     DescribeDifferences(diffs, "the folder", "this command") +
                                     "; use a new --out folder, or the folder's own settings to resume it");
   }
+  RemoveStaleTemporaries(dir);
+  RemoveStaleTemporaries(fs::path(dir) / "runs");
   io::WriteFileAtomic(info_path, BatchInfoJson(info));
 
   std::set<int> done;
