@@ -63,7 +63,7 @@ case "${1:-}" in
     install_slurm
     build
     # The Slurm test starts daemons and runs alone: ctest -L slurm (.ci/run's own stage).
-    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE slurm
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE 'slurm|soak'
     ;;
   *)
     echo "usage: tools/quickstart.sh demo|test" >&2
