@@ -62,7 +62,8 @@ case "${1:-}" in
     install_packages
     install_slurm
     build
-    # The Slurm test starts daemons and runs alone: ctest -L slurm (.ci/run's own stage).
+    # The Slurm test starts daemons and runs alone: ctest -L slurm (.ci/run's own stage); the
+    # soak test (ctest -L soak, minutes of kills and resumes) is run by hand (docs/reliability.md).
     ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 900 -LE 'slurm|soak'
     ;;
   *)
