@@ -1368,68 +1368,16 @@ double GridTrackerImpl::SharedLogLikelihood(const Particle& q) const {
   const std::size_t n = prepared.size();
   if (n == 0) return 0.0;
   if (!weigh_window.empty()) return MemoLogLikelihood(q);
-  // Cell and sub-cell bin of every hit in the map frame of q (what ComputeHits gives).
-  thread_local std::vector<int32_t> cell_x, cell_y, cell_bin;
-  if (cell_x.size() < n) cell_x.resize(n), cell_y.resize(n), cell_bin.resize(n);
+  // No window (the map's table is too large for one): every sum by tile reads.
   const double inv_cs = 1.0 / opt.cell_size;
-  LocateHits(weigh_px.data(), weigh_py.data(), n, q.s.x, q.s.y, std::cos(q.s.yaw) * inv_cs,
-             std::sin(q.s.yaw) * inv_cs, static_cast<double>(max_cells), cell_x.data(), cell_y.data(),
-             cell_bin.data());
-  const LogOddsGrid& m = shared->weigh_grid();
-  const float* lut = weigh_lut_base;  // occupancy of the weighed map by raw cell value
-  const bool counts_weigh = !count_lut.empty();  // unknown cells weigh 0, not 0.5
-  const float* window = weigh_window.data();
-  const bool has_window = !weigh_window.empty();
-  WeighMemoCell* memo = nullptr;
-  const uint32_t stamp = static_cast<uint32_t>(weigh_stamp);
-  if (has_window && weigh_memo_size > 0) {
-    thread_local WeighMemo t_memo;
-    const uint32_t epoch = static_cast<uint32_t>(weigh_stamp >> 32);
-    if (t_memo.epoch != epoch) {
-      t_memo.cells.assign(t_memo.cells.size(), WeighMemoCell{0, 0.f});
-      t_memo.epoch = epoch;
-    }
-    if (t_memo.cells.size() < weigh_memo_size) t_memo.cells.resize(weigh_memo_size, WeighMemoCell{0, 0.f});
-    memo = t_memo.cells.data();
-  }
-  constexpr int kBins = HitKernelBank::kSubcellBins * HitKernelBank::kSubcellBins;
-  // Locals, not members: the memo stores could alias them and force reloads in the loop.
-  const int ww = weigh_w, wh = weigh_h, x0 = weigh_x0, y0 = weigh_y0;
-  const int32_t* const bins = cell_bin.data();
-  const int32_t* const xs = cell_x.data();
-  const int32_t* const ys = cell_y.data();
-  const WeighHot* const hots = weigh_hot.data();
+  const double c = std::cos(q.s.yaw) * inv_cs, s = std::sin(q.s.yaw) * inv_cs;
+  const double lim = static_cast<double>(max_cells);
   double sum_o = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const int bin = bins[i];
-    if (bin < 0) continue;
-    const WeighHot hot = hots[i];
-    const int cx = xs[i] - x0, cy = ys[i] - y0, r = hot.reach;
-    const bool in_window = has_window && cx >= r && cy >= r && cx < ww - r && cy < wh - r;
-    WeighMemoCell* mc = nullptr;
-    if (in_window && memo) {
-      mc = memo + ((static_cast<std::size_t>(hot.slot) * wh + cy) * ww + cx) * kBins + bin;
-      if (mc->stamp == stamp) {
-        sum_o += hot.weight * mc->value;
-        continue;
-      }
-    }
-    const PreparedPoint& pp = prepared[i];
-    const int j0 = pp.start[bin], j1 = pp.start[bin + 1];
-    float o = 0.f;
-    if (in_window) {
-      // The same products summed in the same order as the tile reads below: equal bits.
-      const float* c = window + static_cast<std::ptrdiff_t>(cy) * ww + cx;
-      for (int j = j0; j < j1; ++j) o += pp.entries[j].weight * c[pp.window_offset[j]];  // Eq. (21)
-    } else {
-      for (int j = j0; j < j1; ++j) {
-        const KernelEntry& k = pp.entries[j];
-        o += k.weight * lut[m.Get(xs[i] + k.dx, ys[i] + k.dy)];  // Eq. (21)
-      }
-    }
-    const float d = o - (counts_weigh ? 0.f : pp.prior[bin]);
-    if (mc) *mc = WeighMemoCell{stamp, d};
-    sum_o += hot.weight * d;
+    const double dx = weigh_px[i] - q.s.x, dy = weigh_py[i] - q.s.y;
+    const double u = c * dx + s * dy, v = -s * dx + c * dy;
+    if (!(std::abs(u) < lim && std::abs(v) < lim)) continue;  // outside the map (LocateHits' bin -1)
+    sum_o += weigh_hot[i].weight * TileCoveredOccupancy(q, i, c, s);
   }
   return opt.alpha * sum_o;  // Eq. (18, 19), up to the particle-independent prior
 }
