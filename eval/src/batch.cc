@@ -1,6 +1,8 @@
 // Batch bookkeeping without the simulator: run records, runs.csv, summary.json, merge.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <type_traits>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -58,6 +60,18 @@ json ParseJson(const std::string& text, const std::string& path) {
 template <typename T>
 T Get(const json& j, const char* key, const std::string& path) {
   if (!j.contains(key)) throw io::InputError(path, 0, std::string("missing key '") + key + "'");
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // nlohmann converts a float to an integer with a cast: undefined for 9.1e100 (found by
+    // fuzz_run_folder). Integers only, and within T.
+    const json& v = j.at(key);
+    bool fits = v.is_number_integer();
+    if (fits && v.is_number_unsigned())
+      fits = v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    else if (fits)
+      fits = v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+             (std::is_unsigned_v<T> || v.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<T>::max()));
+    if (!fits) throw io::InputError(path, 0, std::string("key '") + key + "': expected an integer in range");
+  }
   try {
     return j.at(key).get<T>();
   } catch (const json::exception& e) {

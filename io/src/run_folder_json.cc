@@ -2,6 +2,8 @@
 // run.json (with its sensors) and metrics.json. Their keys are spelled here only.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include "shapetrack/io/run_folder.h"
@@ -33,6 +35,19 @@ ordered_json ParseOrderedJson(const std::string& text, const std::string& name) 
   } catch (const ordered_json::exception& e) {
     throw InputError(name, 0, std::string("invalid JSON: ") + e.what());
   }
+}
+
+/// An integer field: refuses a non-integer (a float such as 1e100 would be undefined behaviour
+/// in the conversion; found by fuzz_run_folder) and a value outside int.
+template <typename J>
+int IntOf(const J& v, const std::string& path, std::size_t line, const std::string& key_path) {
+  if (!v.is_number_integer()) throw InputError(path, line, key_path + ": expected an integer");
+  const bool fits = v.is_number_unsigned()
+                        ? v.template get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+                        : v.template get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                              v.template get<std::int64_t>() <= std::numeric_limits<int>::max();
+  if (!fits) throw InputError(path, line, key_path + ": out of range");
+  return static_cast<int>(v.template get<std::int64_t>());
 }
 
 template <typename J>
@@ -136,11 +151,11 @@ std::vector<GridRecord> ReadGridLines(const std::string& path, bool ceiling) {
         g.object = need("object").get<std::string>();
       } else {
         g.tracker = need("tracker").get<std::string>();
-        g.track = need("track").get<int>();
+        g.track = IntOf(need("track"), path, n, "track");
       }
       g.cell_size = need("cell_size").get<double>();
-      g.width = need("width").get<int>();
-      g.height = need("height").get<int>();
+      g.width = IntOf(need("width"), path, n, "width");
+      g.height = IntOf(need("height"), path, n, "height");
       const json& pose = need("world_T_grid");
       if (!pose.is_array() || pose.size() != 3) throw InputError(path, n, "world_T_grid: expected [x, y, yaw]");
       g.world_T_grid = tracker::Pose2{pose[0].get<double>(), pose[1].get<double>(), pose[2].get<double>()};
@@ -294,9 +309,8 @@ std::vector<tracker::SensorInfo> SensorsFromJson(const json& sensors, const std:
       v = j.at(key).get<double>();
       if (!std::isfinite(v)) throw InputError(file, 0, where + "." + key + ": not finite");
     };
-    if (!j.contains("id") || !j.at("id").is_number_integer())
-      throw InputError(file, 0, where + ".id: expected an integer");
-    s.id = j.at("id").get<int>();
+    if (!j.contains("id")) throw InputError(file, 0, where + ".id: expected an integer");
+    s.id = IntOf(j.at("id"), file, 0, where + ".id");
     num("x", s.vehicle_T_sensor.x);
     num("y", s.vehicle_T_sensor.y);
     num("yaw", s.vehicle_T_sensor.yaw);
@@ -396,8 +410,7 @@ RunInfo ReadRunJson(const std::string& path) {
   if (has("duration")) r.duration = Num(j["duration"], path, "duration");
   if (has("scan_period")) r.scan_period = Num(j["scan_period"], path, "scan_period");
   if (has("scans")) {
-    if (!j["scans"].is_number_integer()) throw InputError(path, 0, "scans: expected an integer");
-    r.scans = j["scans"].template get<int>();
+    r.scans = IntOf(j["scans"], path, 0, "scans");
   }
   if (has("sensors")) r.sensors = SensorsFromJson(json::parse(j["sensors"].dump()), path);
   if (has("lanes")) {
