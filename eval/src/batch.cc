@@ -17,6 +17,7 @@
 #include "shapetrack/eval/montecarlo.h"
 #include "shapetrack/eval/options_json.h"
 #include "shapetrack/eval/statistics.h"
+#include "shapetrack/io/json_number.h"
 #include "shapetrack/io/run_folder.h"
 #include "shapetrack/io/csv.h"
 #include "shapetrack/tracker/common/random.h"
@@ -61,16 +62,8 @@ template <typename T>
 T Get(const json& j, const char* key, const std::string& path) {
   if (!j.contains(key)) throw io::InputError(path, 0, std::string("missing key '") + key + "'");
   if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
-    // nlohmann converts a float to an integer with a cast: undefined for 9.1e100 (found by
-    // fuzz_run_folder). Integers only, and within T.
-    const json& v = j.at(key);
-    bool fits = v.is_number_integer();
-    if (fits && v.is_number_unsigned())
-      fits = v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
-    else if (fits)
-      fits = v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
-             (std::is_unsigned_v<T> || v.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<T>::max()));
-    if (!fits) throw io::InputError(path, 0, std::string("key '") + key + "': expected an integer in range");
+    if (!io::JsonIntegerFits<T>(j.at(key)))  // integers only, and within T (io/json_number.h)
+      throw io::InputError(path, 0, std::string("key '") + key + "': expected an integer in range");
   }
   try {
     return j.at(key).get<T>();

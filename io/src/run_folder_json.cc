@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "shapetrack/io/json_number.h"
 #include "shapetrack/io/run_folder.h"
 
 namespace shapetrack::io {
@@ -37,17 +38,12 @@ ordered_json ParseOrderedJson(const std::string& text, const std::string& name) 
   }
 }
 
-/// An integer field: refuses a non-integer (a float such as 1e100 would be undefined behaviour
-/// in the conversion; found by fuzz_run_folder) and a value outside int.
+/// An integer field: refuses a non-integer and a value outside int (io/json_number.h).
 template <typename J>
 int IntOf(const J& v, const std::string& path, std::size_t line, const std::string& key_path) {
   if (!v.is_number_integer()) throw InputError(path, line, key_path + ": expected an integer");
-  const bool fits = v.is_number_unsigned()
-                        ? v.template get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
-                        : v.template get<std::int64_t>() >= std::numeric_limits<int>::min() &&
-                              v.template get<std::int64_t>() <= std::numeric_limits<int>::max();
-  if (!fits) throw InputError(path, line, key_path + ": out of range");
-  return static_cast<int>(v.template get<std::int64_t>());
+  if (!JsonIntegerFits<int>(v)) throw InputError(path, line, key_path + ": out of range");
+  return v.template get<int>();
 }
 
 template <typename J>
