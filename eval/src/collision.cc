@@ -126,13 +126,6 @@ std::pair<double, double> Refine(const OutlinesAt& at, double margin, double lo,
   return {lo, hi};
 }
 
-Polygon Transformed(const Pose2& a_T_b, const Polygon& polygon_b) {
-  Polygon out;
-  out.reserve(polygon_b.size());
-  for (const Vec2& p : polygon_b) out.push_back(a_T_b * p);
-  return out;
-}
-
 double RadiusAboutOrigin(const Polygon& p) {
   double r = 0.0;
   for (const Vec2& v : p) r = std::max(r, v.norm());
@@ -207,8 +200,8 @@ Contact PredictContact(const CtrvBody& ego, const CtrvBody& object, double margi
                        options.horizon * (std::abs(ego.speed) + std::abs(object.speed));
   if ((ego.frame_T_body.Translation() - object.frame_T_body.Translation()).norm() > reach) return {};
   const OutlinesAt at = [&](double tau, Polygon* a, Polygon* b) {
-    *a = Transformed(ego.PoseAt(tau), ego.outline);
-    *b = Transformed(object.PoseAt(tau), object.outline);
+    *a = tracker::TransformPolygon(ego.PoseAt(tau), ego.outline);
+    *b = tracker::TransformPolygon(object.PoseAt(tau), object.outline);
     return true;
   };
   return FirstContact(at, margin, options.horizon, options.step, options.refine_iterations);
@@ -284,7 +277,7 @@ CtrvBody BodyFromEstimate(const tracker::TrackEstimate& estimate, const Polygon&
   body.frame_T_body = Pose2{estimate.reference.x(), estimate.reference.y(), estimate.yaw};
   body.speed = estimate.speed;
   body.yaw_rate = estimate.yaw_rate;
-  body.outline = Transformed(body.frame_T_body.Inverse(), outline_vehicle);
+  body.outline = tracker::TransformPolygon(body.frame_T_body.Inverse(), outline_vehicle);
   return body;
 }
 

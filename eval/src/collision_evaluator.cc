@@ -19,13 +19,6 @@ double SpeedAlongHeading(const sim::TruthState& t) {
   return t.velocity.dot(Vec2(std::cos(t.world_T_object.yaw), std::sin(t.world_T_object.yaw)));
 }
 
-Polygon Transformed(const Pose2& a_T_b, const Polygon& polygon_b) {
-  Polygon out;
-  out.reserve(polygon_b.size());
-  for (const Vec2& p : polygon_b) out.push_back(a_T_b * p);
-  return out;
-}
-
 bool HullSweep(const std::string& name) { return tracker::ShapeModelOf(name) == tracker::ShapeModel::kFreeForm; }
 bool BoxSweep(const std::string& name) { return tracker::ShapeModelOf(name) == tracker::ShapeModel::kBox; }
 
@@ -51,8 +44,8 @@ CollisionEvaluator::CollisionEvaluator(const sim::Simulation& sim, std::vector<s
     const OutlinesAt at = [&](double t, Polygon* a, Polygon* b) {
       const sim::TruthState obj = sim_.TruthAt(id, t);
       if (!obj.present) return false;
-      *a = Transformed(sim_.TruthAt("ego", t).world_T_object, ego_outline_);
-      *b = Transformed(obj.world_T_object, info->polygon);
+      *a = tracker::TransformPolygon(sim_.TruthAt("ego", t).world_T_object, ego_outline_);
+      *b = tracker::TransformPolygon(obj.world_T_object, info->polygon);
       return true;
     };
     actual_.push_back(ContactIntervals(at, 0.0, 0.0, sim_.Duration() + options_.horizon,
@@ -180,8 +173,8 @@ TrueGap TrueMinimumGap(const sim::Simulation& sim, const std::string& object, do
     const double t = t0 + static_cast<double>(i) * dt;
     const sim::TruthState obj = sim.TruthAt(object, t);
     if (!obj.present) continue;
-    const double d = OutlineDistance(Transformed(sim.TruthAt("ego", t).world_T_object, sim.Ego().polygon),
-                                     Transformed(obj.world_T_object, info->polygon));
+    const double d = OutlineDistance(tracker::TransformPolygon(sim.TruthAt("ego", t).world_T_object, sim.Ego().polygon),
+                                     tracker::TransformPolygon(obj.world_T_object, info->polygon));
     if (d < g.min_gap) g.min_gap = d, g.time = t;
     if (d <= 0.0 && std::isnan(g.first_overlap)) g.first_overlap = t;
   }

@@ -85,19 +85,6 @@ Vec2 CogVelocity(const sim::TruthState& t) {
   return t.velocity + t.yaw_rate * Vec2(-r.y(), r.x());
 }
 
-tracker::OrientedBox WorldBox(const Pose2& world_T_frame, tracker::OrientedBox box) {
-  box.center = world_T_frame * box.center;
-  box.yaw = tracker::WrapAngle(world_T_frame.yaw + box.yaw);
-  return box;
-}
-
-tracker::Polygon Transform(const Pose2& a_T_b, const tracker::Polygon& polygon_b) {
-  tracker::Polygon out;
-  out.reserve(polygon_b.size());
-  for (const Vec2& p : polygon_b) out.push_back(a_T_b * p);
-  return out;
-}
-
 // Everything of one (tracker kind, object) pair over the run.
 struct PairState {
   std::unique_ptr<tracker::ObjectTracker> tracker;  // oracle only
@@ -427,13 +414,13 @@ class Runner {
     const sim::ObjectInfo& info = sim_.Objects()[object_index_.at(id)];
     if (est.hull.size() >= 3) {
       s.has_hull = true;
-      s.hull_iou = ScoreHull(Transform(truth.world_T_object, info.polygon),
-                             Transform(world_T_vehicle, est.hull)).iou;
+      s.hull_iou = ScoreHull(tracker::TransformPolygon(truth.world_T_object, info.polygon),
+                             tracker::TransformPolygon(world_T_vehicle, est.hull)).iou;
       st.hull_iou_all.push_back(s.hull_iou);
     }
     if (est.box.length > 0.0 && est.box.width > 0.0)
-      st.box_iou_all.push_back(BoxIou(WorldBox(truth.world_T_object, AxisBox(info.polygon)),
-                                      WorldBox(world_T_vehicle, est.box)));
+      st.box_iou_all.push_back(BoxIou(TransformBox(truth.world_T_object, AxisBox(info.polygon)),
+                                      TransformBox(world_T_vehicle, est.box)));
     if (num_points > 0) {
       st.has_final = true;
       st.final_estimate = est;

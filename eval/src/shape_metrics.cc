@@ -201,13 +201,6 @@ CellScore ScoreGridCells(const tracker::GridShape& grid, const tracker::Pose2& f
   return s;
 }
 
-tracker::Polygon TransformPolygon(const tracker::Pose2& a_T_b, const tracker::Polygon& polygon_b) {
-  tracker::Polygon out;
-  out.reserve(polygon_b.size());
-  for (const Vec2& p : polygon_b) out.push_back(a_T_b * p);
-  return out;
-}
-
 tracker::OrientedBox TransformBox(const tracker::Pose2& a_T_b, tracker::OrientedBox box_b) {
   box_b.center = a_T_b * box_b.center;
   box_b.yaw = tracker::WrapAngle(a_T_b.yaw + box_b.yaw);
@@ -230,9 +223,9 @@ MetricMap FinalShapeMetrics(const FinalShape& final_shape, const tracker::Polygo
   m["cell_precision"] = m["cell_recall"] = m["cell_recall_seen"] = nan;
   if (!final_shape.estimate) return m;
   const tracker::TrackEstimate& est = *final_shape.estimate;
-  const tracker::Polygon truth_world = TransformPolygon(final_shape.world_T_object, object_polygon);
+  const tracker::Polygon truth_world = tracker::TransformPolygon(final_shape.world_T_object, object_polygon);
   if (est.hull.size() >= 3) {
-    const HullScore h = ScoreHull(truth_world, TransformPolygon(final_shape.world_T_vehicle, est.hull));
+    const HullScore h = ScoreHull(truth_world, tracker::TransformPolygon(final_shape.world_T_vehicle, est.hull));
     m["hull_iou"] = h.iou;
     m["hull_coverage"] = h.coverage;
     m["hull_excess_area"] = h.excess_area;
@@ -243,7 +236,7 @@ MetricMap FinalShapeMetrics(const FinalShape& final_shape, const tracker::Polygo
   if (est.has_grid && est.grid.cell_size > 0.0) {
     const CellScore c = ScoreGridCells(est.grid, final_shape.world_T_vehicle * est.grid.vehicle_T_grid,
                                        truth_world, cell_options,
-                                       TransformPolygon(final_shape.world_T_object, seen_object));
+                                       tracker::TransformPolygon(final_shape.world_T_object, seen_object));
     m["cell_precision"] = c.precision;
     m["cell_recall"] = c.recall;
     m["cell_recall_seen"] = c.recall_seen;

@@ -18,7 +18,7 @@ namespace {
 using tracker::kPi;
 
 const Color kBackground = Color::Rgb(250, 250, 247);
-const Color kGridLine = Color::Rgb(228, 228, 222);
+const Color kSceneGridLine = Color::Rgb(228, 228, 222);
 const Color kLane = Color::Rgb(214, 214, 210);
 const Color kLaneMark = Color::Rgb(255, 255, 255);
 const Color kStatic = Color::Rgb(120, 110, 100);
@@ -35,13 +35,6 @@ const Color kWarning = Color::Rgb(220, 0, 30);
 
 bool IsGrid(const std::string& name) { return tracker::ShapeModelOf(name) == tracker::ShapeModel::kFreeForm; }
 bool IsMeanPoint(const std::string& name) { return tracker::ShapeModelOf(name) == tracker::ShapeModel::kPoint; }
-
-std::vector<Vec2> Transform(const Pose2& a_T_b, const tracker::Polygon& poly) {
-  std::vector<Vec2> out;
-  out.reserve(poly.size());
-  for (const Vec2& p : poly) out.push_back(a_T_b * p);
-  return out;
-}
 
 std::vector<Vec2> ToPixels(const View& view, const std::vector<Vec2>& world) {
   std::vector<Vec2> out;
@@ -272,7 +265,7 @@ FrameRenderer::FrameRenderer(const LoadedRun& record, const FrameOptions& option
     const auto obj = record_.objects.find(id);
     for (std::size_t i = 0; i < rows.size(); i += std::max<std::size_t>(1, rows.size() / 200)) {
       std::vector<Vec2> pts = {rows[i].world_T_object.Translation()};
-      if (obj != record_.objects.end()) pts = Transform(rows[i].world_T_object, obj->second.polygon);
+      if (obj != record_.objects.end()) pts = tracker::TransformPolygon(rows[i].world_T_object, obj->second.polygon);
       for (const Vec2& p : pts) {
         x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
         y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
@@ -336,9 +329,9 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
     const double wx0 = view.center.x() - W / 2.0 / view.pixels_per_meter, wx1 = view.center.x() + W / 2.0 / view.pixels_per_meter;
     const double wy0 = view.center.y() - H / 2.0 / view.pixels_per_meter, wy1 = view.center.y() + H / 2.0 / view.pixels_per_meter;
     for (double x = std::floor(wx0 / step) * step; x <= wx1; x += step)
-      canvas.StrokeLine(view.ToPixel({x, wy0}), view.ToPixel({x, wy1}), 1.0, kGridLine);
+      canvas.StrokeLine(view.ToPixel({x, wy0}), view.ToPixel({x, wy1}), 1.0, kSceneGridLine);
     for (double y = std::floor(wy0 / step) * step; y <= wy1; y += step)
-      canvas.StrokeLine(view.ToPixel({wx0, y}), view.ToPixel({wx1, y}), 1.0, kGridLine);
+      canvas.StrokeLine(view.ToPixel({wx0, y}), view.ToPixel({wx1, y}), 1.0, kSceneGridLine);
   }
 
   // Lanes: a road band with dashed edge marks.
@@ -400,7 +393,7 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
   for (const auto& [id, obj] : record_.objects) {
     const auto truth = record_.TruthAt(id, t);
     if (!truth) continue;
-    const auto px = ToPixels(view, Transform(truth->world_T_object, obj.polygon));
+    const auto px = ToPixels(view, tracker::TransformPolygon(truth->world_T_object, obj.polygon));
     if (id == "ego") {
       canvas.FillPolygon(px, kEgoFill);
     } else if (obj.kind == "static") {
@@ -639,7 +632,7 @@ Image RenderGridSnapshot(Canvas& canvas, const LoadedRun& record, const GridReco
     const auto truth = record.TruthAt(match->object, grid.time);
     const auto obj = record.objects.find(match->object);
     if (truth && obj != record.objects.end())
-      canvas.StrokePolyline(ToPixels(view, Transform(truth->world_T_object, obj->second.polygon)), 1.5, kTruthEdge,
+      canvas.StrokePolyline(ToPixels(view, tracker::TransformPolygon(truth->world_T_object, obj->second.polygon)), 1.5, kTruthEdge,
                             true, 5);
   }
   if (match) {

@@ -23,6 +23,13 @@ Vec2 Rotate(const Vec2& v, double yaw) {
   return Vec2(c * v.x() - s * v.y(), s * v.x() + c * v.y());
 }
 
+Polygon TransformPolygon(const Pose2& a_T_b, const Polygon& polygon_b) {
+  Polygon out;
+  out.reserve(polygon_b.size());
+  for (const Vec2& p : polygon_b) out.push_back(a_T_b * p);
+  return out;
+}
+
 Vec2 Pose2::operator*(const Vec2& p_b) const { return Translation() + Rotate(p_b, yaw); }
 
 Pose2 Pose2::operator*(const Pose2& b_T_c) const {

@@ -68,9 +68,6 @@ tracker::OrientedBox AxisBox(const tracker::Polygon& polygon);
 /// IoU of `box` with `truth_box` (both in one frame); 0 if either has no area.
 double BoxIou(const tracker::OrientedBox& truth_box, const tracker::OrientedBox& box);
 
-/// `polygon_b` (frame b) in frame a.
-tracker::Polygon TransformPolygon(const tracker::Pose2& a_T_b, const tracker::Polygon& polygon_b);
-
 /// `box_b` (frame b) in frame a.
 tracker::OrientedBox TransformBox(const tracker::Pose2& a_T_b, tracker::OrientedBox box_b);
 

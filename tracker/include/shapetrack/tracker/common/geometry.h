@@ -38,6 +38,9 @@ struct Pose2 {
 /// Rotates a vector (no translation) by `yaw`.
 Vec2 Rotate(const Vec2& v, double yaw);
 
+/// `polygon_b` (vertices in frame b) in frame a: every vertex mapped by `a_T_b`.
+Polygon TransformPolygon(const Pose2& a_T_b, const Polygon& polygon_b);
+
 /// Motion of a body that moves with constant speed `speed` along its heading and constant
 /// yaw rate `yaw_rate` for `dt` seconds, as the pose of its new frame in its old frame
 /// (closed-form CTRV, continuous as yaw_rate -> 0). Used for ego-motion compensation.
