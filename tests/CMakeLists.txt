@@ -7,6 +7,7 @@ function(shapetrack_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/*.h
   target_compile_definitions(${name} PRIVATE
     SHAPETRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SHAPETRACK_BINARY_DIR="${PROJECT_BINARY_DIR}")

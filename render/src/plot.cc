@@ -11,7 +11,7 @@ namespace shapetrack::render {
 namespace {
 const Color kInk = Color::Rgb(30, 30, 30);
 const Color kAxis = Color::Rgb(90, 90, 90);
-const Color kGridLine = Color::Rgb(225, 225, 225);
+const Color kPlotGridLine = Color::Rgb(225, 225, 225);
 const Color kWhite = Color::Rgb(255, 255, 255);
 using tracker::kPi;
 
@@ -46,7 +46,7 @@ void DrawAxes(Canvas& canvas, const Frame& f, const std::vector<double>& xt, con
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   for (double y : yt) {
     const Vec2 p = f.Map(f.x0, y);
-    canvas.StrokeLine({f.left, p.y()}, {f.right, p.y()}, 1.0, kGridLine);
+    canvas.StrokeLine({f.left, p.y()}, {f.right, p.y()}, 1.0, kPlotGridLine);
     canvas.StrokeLine({f.left - 5, p.y()}, {f.left, p.y()}, 1.2, kAxis);
     ts.halign = HAlign::kRight;
     ts.valign = VAlign::kMiddle;
@@ -56,7 +56,7 @@ void DrawAxes(Canvas& canvas, const Frame& f, const std::vector<double>& xt, con
     const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
     for (double x : xt) {
       const Vec2 p = f.Map(x, f.y0);
-      canvas.StrokeLine({p.x(), f.top}, {p.x(), f.bottom}, 1.0, kGridLine);
+      canvas.StrokeLine({p.x(), f.top}, {p.x(), f.bottom}, 1.0, kPlotGridLine);
       canvas.StrokeLine({p.x(), f.bottom}, {p.x(), f.bottom + 5}, 1.2, kAxis);
       ts.halign = HAlign::kCenter;
       ts.valign = VAlign::kTop;

@@ -17,12 +17,16 @@
 #include "shapetrack/eval/warnings.h"
 #include "shapetrack/sim/scenario.h"
 #include "shapetrack/tracker/common/random.h"
+#include "support/test_files.h"
 
 namespace ev = shapetrack::eval;
 namespace sim = shapetrack::sim;
 namespace fs = std::filesystem;
 
 namespace {
+
+using shapetrack::test::Slurp;
+using shapetrack::test::TempDir;
 
 // The ego drives straight at 15 m/s; the car turns left at a constant 15 deg/s and 7 m/s (a
 // 26.7 m circle about (13.3, -14)) across the ego's path; they overlap for t in [2.06, 2.4] s.
@@ -64,20 +68,6 @@ std::vector<ev::WarningSample> TruthTimeline(const sim::ScenarioSpec& spec, cons
     e.EndFrame(f);
   }
   return e.Samples(0, 0);
-}
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path TempDir(const std::string& name) {
-  const fs::path p = fs::path(SHAPETRACK_BINARY_DIR) / "test-tmp" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
 }
 
 }  // namespace

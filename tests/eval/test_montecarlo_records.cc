@@ -11,11 +11,15 @@
 
 #include "shapetrack/eval/montecarlo.h"
 #include "shapetrack/io/files.h"
+#include "support/test_files.h"
 
 namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
 
 namespace {
+
+using shapetrack::test::Slurp;
+using shapetrack::test::TempDir;
 ev::McRunFile Record(int run, double grid_speed, double kf_speed) {
   ev::McRunFile r;
   r.run = run;
@@ -34,18 +38,6 @@ ev::BatchInfo Info(int runs) {
   b.trackers = {"grid", "kf"};
   b.association = "oracle";
   return b;
-}
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-fs::path TempDir(const std::string& name) {
-  const fs::path p = fs::path(SHAPETRACK_BINARY_DIR) / "test-tmp" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
 }
 void Persist(const fs::path& dir, const ev::BatchInfo& info, const std::vector<ev::McRunFile>& rs) {
   fs::create_directories(dir / "runs");

@@ -11,17 +11,14 @@
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/eval/writers.h"
 #include "shapetrack/io/csv.h"
+#include "support/test_files.h"
 
 namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path TempDir(const std::string& name) {
-  const fs::path p = fs::path(SHAPETRACK_BINARY_DIR) / "test-tmp" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+
+using shapetrack::test::TempDir;
 void Write(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
 }  // namespace
 

@@ -14,11 +14,15 @@
 #include "shapetrack/eval/montecarlo.h"
 #include "shapetrack/eval/runner.h"
 #include "shapetrack/io/csv.h"
+#include "support/test_files.h"
 
 namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
 
 namespace {
+
+using shapetrack::test::Slurp;
+using shapetrack::test::TempDir;
 
 // A car crossing 15 m in front of a standing ego, a static post, 2.4 s.
 const char* kYaml = R"(name: unit-crossing
@@ -42,13 +46,6 @@ perturbations:
   lateral_offset: [-0.5, 0.5]
 )";
 
-fs::path TempDir(const std::string& name) {
-  const fs::path p = fs::path(SHAPETRACK_BINARY_DIR) / "test-tmp" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
 std::string ScenarioFile() {
   // Shared by tests that ctest runs in parallel processes: never removed, replaced atomically.
   static const std::string path = [] {
@@ -59,13 +56,6 @@ std::string ScenarioFile() {
     return p;
   }();
   return path;
-}
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 ev::RunOptions Options() {

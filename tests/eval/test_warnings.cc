@@ -7,18 +7,14 @@
 
 #include "shapetrack/eval/warnings.h"
 #include "shapetrack/io/files.h"
+#include "support/test_files.h"
 
 namespace ev = shapetrack::eval;
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path TempDir(const std::string& name) {
-  const fs::path p = fs::path(SHAPETRACK_BINARY_DIR) / "test-tmp" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+using shapetrack::test::TempDir;
 
 // 20 sweeps of 0.1 s (t = 0.0 .. 1.9) of object "car":
 //   reference warns on t = 0.8 .. 1.7 (ttc 1.5 - t, clamped at 0);

@@ -31,7 +31,7 @@ double EstimatedBytes(const std::string& err) {
   return std::stod(m[1]);
 }
 
-long Lines(const std::string& path) {
+long LineCount(const std::string& path) {
   const std::string text = ReadFile(path);
   long n = 0;
   for (char c : text) n += c == '\n';
@@ -120,8 +120,8 @@ TEST(OutputVolumeCli, TruthRateScanByDefaultPhysicsOnRequest) {
     args.insert(args.end(), {"--truth-rate", "physics"});
     const ProcessResult b = RunShapetrack(args);
     ASSERT_EQ(b.exit_code, 0) << b.Describe();
-    EXPECT_EQ(Lines(coarse + "/truth.csv"), 1 + 26 * 3);
-    EXPECT_EQ(Lines(fine + "/truth.csv"), 1 + 1001 * 3);
+    EXPECT_EQ(LineCount(coarse + "/truth.csv"), 1 + 26 * 3);
+    EXPECT_EQ(LineCount(fine + "/truth.csv"), 1 + 1001 * 3);
     // Everything else is the same: the rate only thins what truth.csv holds.
     for (const std::string f : {"scans.csv", "ego.csv", "objects.json", "visibility.csv"})
       EXPECT_EQ(ReadFile(coarse + "/" + f), ReadFile(fine + "/" + f)) << command << " " << f;

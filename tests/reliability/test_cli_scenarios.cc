@@ -31,7 +31,7 @@ std::string Seg(const std::string& segments) {
          "      segments:\n" + segments;
 }
 
-std::vector<BadScenario> Cases() {
+std::vector<BadScenario> ScenarioCases() {
   std::vector<BadScenario> c;
   c.push_back({"empty_file", "", "", "empty"});
   c.push_back({"only_comments", "# nothing here\n\n# at all\n", "", "empty"});
@@ -120,7 +120,7 @@ TEST_P(BadScenarioTest, SimulateRefusesBeforeWritingAnything) {
   EXPECT_FALSE(fs::exists(out + "/scans.csv")) << "an invalid scenario produced output";
 }
 
-INSTANTIATE_TEST_SUITE_P(Classes, BadScenarioTest, ::testing::ValuesIn(Cases()),
+INSTANTIATE_TEST_SUITE_P(Classes, BadScenarioTest, ::testing::ValuesIn(ScenarioCases()),
                          [](const ::testing::TestParamInfo<BadScenario>& i) { return i.param.name; });
 
 TEST(BadScenarioFiles, MissingFileIsBadInput) {

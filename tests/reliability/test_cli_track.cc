@@ -56,7 +56,7 @@ struct BadRecording {
   std::string expected;  ///< regex the stderr must match; FILE is replaced by the file path
 };
 
-std::vector<BadRecording> Cases() {
+std::vector<BadRecording> RecordingCases() {
   return {
       {"missing_column", "scans.csv",
        [](std::vector<std::string>& l) { l[0] = std::regex_replace(l[0], std::regex(",range,"), ",rng,"); },
@@ -117,7 +117,7 @@ TEST_P(BadRecordingTest, TrackGivesFileLineMessageAndExit2) {
   EXPECT_FALSE(fs::exists(dir + "/out/tracks.csv")) << "bad input produced output";
 }
 
-INSTANTIATE_TEST_SUITE_P(Classes, BadRecordingTest, ::testing::ValuesIn(Cases()),
+INSTANTIATE_TEST_SUITE_P(Classes, BadRecordingTest, ::testing::ValuesIn(RecordingCases()),
                          [](const ::testing::TestParamInfo<BadRecording>& i) { return i.param.name; });
 
 TEST(TrackRecording, ValidRecordingTracksAndIsDeterministic) {

@@ -14,9 +14,12 @@
 #include <vector>
 
 #include "shapetrack/eval/folder_lock.h"
+#include "support/test_files.h"
 
 namespace shapetrack::eval {
 namespace {
+
+using shapetrack::test::Slurp;
 namespace fs = std::filesystem;
 
 fs::path Fresh(const std::string& name) {
@@ -24,13 +27,6 @@ fs::path Fresh(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d.parent_path());
   return d;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // A child process that takes the lock of `dir`, reports on a pipe ('L' locked, 'E' error) and

@@ -9,17 +9,13 @@
 #include <string>
 
 #include "properties.h"
+#include "support/test_files.h"
 
 namespace shapetrack::fuzz {
 namespace {
-namespace fs = std::filesystem;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using shapetrack::test::Slurp;
+namespace fs = std::filesystem;
 
 fs::path Corpus(const std::string& target) {
   return fs::path(SHAPETRACK_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / target;

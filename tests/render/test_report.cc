@@ -14,18 +14,14 @@
 #include "shapetrack/render/report.h"
 #include "shapetrack/io/files.h"
 #include "synthetic_run.h"
+#include "support/test_files.h"
 
 namespace shapetrack::render {
 namespace {
 
-namespace fs = std::filesystem;
+using shapetrack::test::Slurp;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+namespace fs = std::filesystem;
 
 int CountOf(const std::string& s, const std::string& what) {
   int n = 0;
