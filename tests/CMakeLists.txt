@@ -20,6 +20,11 @@ function(shapetrack_test name)
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 endfunction()
 
+# The tests written in Python (tests/progress, tests/schema) run Debian's interpreter first: the
+# one with the python3-* packages (a pyenv or venv python3 on PATH usually lacks them).
+find_program(SHAPETRACK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(SHAPETRACK_PYTHON3 python3)
+
 # Without the harness only the tracker's own tests are built: they need the tracker,
 # GoogleTest and nothing else (no io, sim or test data written by the harness).
 if(SHAPETRACK_BUILD_HARNESS)

@@ -3,9 +3,7 @@
 if(NOT TARGET shapetrack)
   return()
 endif()
-find_program(SHAPETRACK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-find_program(SHAPETRACK_PYTHON3 python3)
-if(NOT SHAPETRACK_PYTHON3)
+if(NOT SHAPETRACK_PYTHON3)  # found in tests/CMakeLists.txt
   message(WARNING "python3 not found: the progress test is not registered")
   return()
 endif()

@@ -10,10 +10,7 @@ add_executable(schema_probe schema_probe.cc)
 target_link_libraries(schema_probe PRIVATE shapetrack::sim nlohmann_json::nlohmann_json)
 shapetrack_warnings(schema_probe)
 
-# Debian's interpreter first: the one with the python3-* packages (a pyenv or venv python3 on
-# PATH usually lacks them).
-find_program(SHAPETRACK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-find_program(SHAPETRACK_PYTHON3 python3)
+# SHAPETRACK_PYTHON3: tests/CMakeLists.txt.
 if(NOT SHAPETRACK_PYTHON3)
   message(WARNING "python3 not found: the schema tests are not registered")
   return()
