@@ -9,6 +9,10 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(shapetrack_eval
   PUBLIC shapetrack::tracker shapetrack::io nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE Boost::headers OpenSSL::Crypto)
+# Sweep files (scenario_sweep.cc) are YAML, read with config's located front end.
+if(TARGET shapetrack_config)
+  target_link_libraries(shapetrack_eval PRIVATE shapetrack::config yaml-cpp)
+endif()
 if(TARGET shapetrack_sim)
   target_link_libraries(shapetrack_eval PUBLIC shapetrack::sim)
 endif()

@@ -9,6 +9,14 @@ namespace shapetrack::eval {
 
 namespace fs = std::filesystem;
 
+namespace {
+std::string KindName(const std::string& kind) {
+  if (kind == "mc") return "Monte-Carlo (mc)";
+  if (kind == "sweep") return "sweep (mc --sweep)";
+  return kind;
+}
+}  // namespace
+
 std::string FolderKindOf(const std::string& dir) {
   const fs::path d(dir);
   std::error_code ec;
@@ -16,10 +24,11 @@ std::string FolderKindOf(const std::string& dir) {
     const std::string path = (d / kFolderKindFile).string();
     std::string kind = io::ReadFile(path, 4096);
     while (!kind.empty() && (kind.back() == '\n' || kind.back() == '\r' || kind.back() == ' ')) kind.pop_back();
-    if (kind != "run" && kind != "track" && kind != "simulate" && kind != "mc")
-      throw io::InputError(path, 1, "'" + kind + "' is not a folder kind (run, track, simulate or mc)");
+    if (kind != "run" && kind != "track" && kind != "simulate" && kind != "mc" && kind != "sweep")
+      throw io::InputError(path, 1, "'" + kind + "' is not a folder kind (run, track, simulate, mc or sweep)");
     return kind;
   }
+  if (fs::exists(d / "sweep.json", ec)) return "sweep";
   if (fs::exists(d / "mc.json", ec)) return "mc";
   if (fs::exists(d / "run.json", ec)) return io::ReadRunJson((d / "run.json").string()).recorded ? "track" : "run";
   if (fs::exists(d / "truth.csv", ec) || fs::exists(d / "scans.csv", ec)) return "simulate";
@@ -30,8 +39,7 @@ void TakeFolderKind(const std::string& dir, const std::string& kind, const std::
   const std::string found = FolderKindOf(dir);
   if (!found.empty() && found != kind)
     throw io::InputError(dir, 0,
-                         "is a " + std::string(found == "mc" ? "Monte-Carlo (mc)" : found) +
-                             " folder, and " + command + " writes " + (kind == "mc" ? "a Monte-Carlo" : "a " + kind) +
+                         "is a " + KindName(found) + " folder, and " + command + " writes a " + KindName(kind) +
                              " folder: give a new or empty folder (nothing was changed)");
   const fs::path record = fs::path(dir) / kFolderKindFile;
   std::error_code ec;

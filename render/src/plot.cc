@@ -147,6 +147,9 @@ Image RenderLinePlot(Canvas& canvas, const LinePlot& plot, int width, int height
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       x0 = std::min(x0, s.x[i]); x1 = std::max(x1, s.x[i]);
       y0 = std::min(y0, s.y[i]); y1 = std::max(y1, s.y[i]);
+      if (i < s.band_low.size() && i < s.band_high.size() && std::isfinite(s.band_low[i]) &&
+          std::isfinite(s.band_high[i]))
+        y0 = std::min(y0, s.band_low[i]), y1 = std::max(y1, s.band_high[i]);
     }
   Expand(x0, x1);
   Expand(y0, y1);
@@ -163,6 +166,20 @@ Image RenderLinePlot(Canvas& canvas, const LinePlot& plot, int width, int height
   for (double y : yt) label_w = std::max(label_w, canvas.TextWidth(TickLabel(y, yt.size() > 1 ? yt[1] - yt[0] : 1), 13));
   Frame f{34 + label_w, plot.title.empty() ? 14.0 : 34.0, width - 16.0, height - 46.0, x0, x1, y0, y1};
   DrawAxes(canvas, f, xt, yt, plot.title, plot.x_label, plot.y_label, true);
+  // Bands first, under every line: one translucent quad per segment with both ends finite,
+  // clamped to the y range.
+  for (const Series& s : plot.series) {
+    const std::size_t n = std::min({s.x.size(), s.band_low.size(), s.band_high.size()});
+    auto ok = [&](std::size_t i) {
+      return std::isfinite(s.x[i]) && std::isfinite(s.band_low[i]) && std::isfinite(s.band_high[i]);
+    };
+    auto at = [&](std::size_t i, double y) { return f.Map(s.x[i], std::clamp(y, y0, y1)); };
+    for (std::size_t i = 0; i + 1 < n; ++i)
+      if (ok(i) && ok(i + 1))
+        canvas.FillPolygon({at(i, s.band_low[i]), at(i + 1, s.band_low[i + 1]), at(i + 1, s.band_high[i + 1]),
+                            at(i, s.band_high[i])},
+                           s.color.WithAlpha(0.18f));
+  }
   // Series, clipped to the plot area by dropping points outside the y range.
   for (const Series& s : plot.series) {
     std::vector<Vec2> run;

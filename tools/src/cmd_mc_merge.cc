@@ -8,6 +8,7 @@
 #include "command.h"
 #include "output_lock.h"
 #include "shapetrack/eval/montecarlo.h"
+#include "shapetrack/eval/scenario_sweep.h"
 #include "shapetrack/render/report.h"
 
 namespace shapetrack::tools {
@@ -30,6 +31,15 @@ void AddMcMerge(CLI::App& app, int& exit_code) {
     // A shard folder that an mc still writes is refused, not merged half-done. The shards are
     // checked before the output is locked, so merging into one of them stays possible.
     for (const std::string& d : args->dirs) eval::RequireFolderNotLocked(d);
+    if (eval::IsSweepFolder(args->dirs.front())) {  // shards of a sweep: point by point
+      const auto lock = LockOutputFolder(args->out, "mc-merge", "sweep");
+      eval::MergeSweep(args->dirs, args->out, args->partial);
+      for (const std::string& p : eval::SweepPointFolders(args->out)) render::WriteMonteCarloReport(args->out + "/" + p);
+      render::WriteSweepReport(args->out);
+      std::fprintf(stderr, "mc-merge: %zu sweep folders -> %s\n", args->dirs.size(), args->out.c_str());
+      exit_code = 0;
+      return;
+    }
     const auto lock = LockOutputFolder(args->out, "mc-merge", "mc");
     eval::MergeMonteCarlo(args->dirs, args->out, args->partial);
     render::WriteMonteCarloReport(args->out);

@@ -18,6 +18,9 @@ struct Series {
   double width = 2.0;
   bool dashed = false;
   bool markers = false;  ///< a dot at every sample
+  /// Optional band around the line (e.g. a 95 % CI), the same length as x: drawn translucent in
+  /// the series' colour between band_low and band_high wherever both are finite.
+  std::vector<double> band_low, band_high;
 };
 
 struct LinePlot {

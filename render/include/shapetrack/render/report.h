@@ -59,6 +59,11 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
 /// Writes mc_dir/report.html atomically.
 void WriteMonteCarloReport(const std::string& mc_dir, const ReportOptions& options = {});
 
+/// The sweep report's HTML (`mc --sweep`) from sweep_dir/sweep.json and sweep_dir/sweep.csv: per
+/// key metric and object, the mean and its 95 % CI against the swept parameter, per tracker.
+std::string SweepReportHtml(const std::string& sweep_dir, const ReportOptions& options = {});
+/// Writes sweep_dir/report.html atomically.
+void WriteSweepReport(const std::string& sweep_dir, const ReportOptions& options = {});
 /// True if `dir` looks like a Monte-Carlo folder (has runs.csv or summary.json).
 bool IsMonteCarloDir(const std::string& dir);
 

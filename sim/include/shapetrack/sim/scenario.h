@@ -246,6 +246,26 @@ LoadResult LoadScenarioFile(const std::string& path);
 /// Same from text; `name` is used as FILE in diagnostics.
 LoadResult LoadScenarioString(const std::string& yaml, const std::string& name);
 
+/// One KEY=VALUE of a scenario variant (`mc --sweep`, docs/montecarlo.md "Sweeps"). KEY is a key
+/// path as the loader's diagnostics print it (`objects[0].motion.start.speed`); an item of a list
+/// may be named by its id (`objects[oncoming]`) and every item by `[*]` (`sensors[*].z`). VALUE
+/// is YAML text: a number, a word, a flow list (`[0.3, 1.5]`).
+struct ScenarioOverride {
+  std::string key_path;
+  std::string value;
+};
+
+struct OverrideResult {
+  std::string yaml;   ///< the scenario text with the overrides applied (empty on error)
+  std::string error;  ///< "KEY: what is wrong" (empty on success)
+};
+
+/// Applies `overrides` in order to the scenario text `yaml` (the file as written, not resolved,
+/// so that keys derived from others, such as the angular step from frequency_hz, follow the new
+/// value). Maps missing on the path are created (the loader then judges the key, as in a file);
+/// list items must exist. Comments are not kept. The result is meant for LoadScenarioString.
+OverrideResult OverrideScenarioText(const std::string& yaml, const std::vector<ScenarioOverride>& overrides);
+
 /// The resolved scenario as YAML, every default filled in; loads back to the same spec.
 std::string ResolvedYaml(const ScenarioSpec& spec);
 
