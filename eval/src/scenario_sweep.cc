@@ -17,23 +17,40 @@ namespace shapetrack::eval {
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
+std::vector<std::vector<std::size_t>> SweepSpec::Groups() const {
+  std::vector<std::vector<std::size_t>> groups;
+  std::map<int, std::size_t> of_group;  // group id -> index in groups
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const int g = zip ? 0 : axes[i].group;
+    if (g < 0) {
+      groups.push_back({i});
+      continue;
+    }
+    const auto [it, fresh] = of_group.emplace(g, groups.size());
+    if (fresh) groups.emplace_back();
+    groups[it->second].push_back(i);
+  }
+  return groups;
+}
+
 std::string SweepSpec::Validate() const {
   tracker::OptionErrors e;
   e.Check(!axes.empty(), "sweep", "no parameter to sweep (give --sweep KEY=v1,v2,...)");
   std::set<std::string> keys;
-  std::size_t points = axes.empty() ? 0 : 1;
   for (const SweepAxis& a : axes) {
     e.Check(!a.key.empty(), "sweep", "an empty key");
     e.Check(!a.values.empty(), a.key, "no values");
     e.Check(keys.insert(a.key).second, a.key, "swept twice");
-    if (zip) {
-      e.Check(a.values.size() == axes.front().values.size(), a.key,
-              "zipped parameters need the same number of values (" + std::to_string(a.values.size()) + " here, " +
-                  std::to_string(axes.front().values.size()) + " for " + axes.front().key + ")");
-      points = axes.front().values.size();
-    } else {
-      points = std::min<std::size_t>(points * a.values.size(), kMaxSweepPoints + 1);
-    }
+  }
+  std::size_t points = axes.empty() ? 0 : 1;
+  for (const std::vector<std::size_t>& g : Groups()) {
+    const SweepAxis& head = axes[g.front()];
+    for (std::size_t i : g)
+      e.Check(axes[i].values.size() == head.values.size(), axes[i].key,
+              "keys swept together (zipped) need the same number of values (" +
+                  std::to_string(axes[i].values.size()) + " here, " + std::to_string(head.values.size()) + " for " +
+                  head.key + ")");
+    points = std::min<std::size_t>(points * std::max<std::size_t>(head.values.size(), 1), kMaxSweepPoints + 1);
   }
   e.Check(points <= static_cast<std::size_t>(kMaxSweepPoints), "sweep",
           "more than " + std::to_string(kMaxSweepPoints) + " points");
@@ -54,25 +71,24 @@ std::string SweepPoint::Label() const {
 
 std::vector<SweepPoint> SweepPoints(const SweepSpec& spec) {
   std::vector<SweepPoint> out;
-  if (spec.axes.empty()) return out;
-  if (spec.zip) {
-    for (std::size_t i = 0; i < spec.axes.front().values.size(); ++i) {
-      SweepPoint p;
-      p.index = static_cast<int>(i);
-      for (const SweepAxis& a : spec.axes) p.values.push_back({a.key, i < a.values.size() ? a.values[i] : ""});
-      out.push_back(p);
-    }
-    return out;
-  }
-  std::vector<std::size_t> at(spec.axes.size(), 0);  // an odometer, the last axis fastest
+  const std::vector<std::vector<std::size_t>> groups = spec.Groups();
+  if (groups.empty()) return out;
+  std::vector<std::size_t> at(groups.size(), 0);  // an odometer over the groups, the last fastest
+  auto steps = [&](std::size_t g) { return spec.axes[groups[g].front()].values.size(); };
+  for (std::size_t g = 0; g < groups.size(); ++g)
+    if (steps(g) == 0) return out;
   for (;;) {
     SweepPoint p;
     p.index = static_cast<int>(out.size());
-    for (std::size_t k = 0; k < spec.axes.size(); ++k) p.values.push_back({spec.axes[k].key, spec.axes[k].values[at[k]]});
+    std::vector<sim::ScenarioOverride> values(spec.axes.size());
+    for (std::size_t g = 0; g < groups.size(); ++g)
+      for (std::size_t i : groups[g])
+        values[i] = {spec.axes[i].key, at[g] < spec.axes[i].values.size() ? spec.axes[i].values[at[g]] : ""};
+    p.values = values;  // in axis order, whatever the grouping
     out.push_back(p);
-    std::size_t k = spec.axes.size();
-    while (k > 0 && ++at[k - 1] == spec.axes[k - 1].values.size()) at[--k] = 0;
-    if (k == 0) return out;
+    std::size_t g = groups.size();
+    while (g > 0 && ++at[g - 1] == steps(g - 1)) at[--g] = 0;
+    if (g == 0) return out;
   }
 }
 
@@ -160,6 +176,14 @@ SweepFile LoadSweepFile(const std::string& path) {
     } else if (e.key == "preset") {
       if (!v.IsScalar()) { err(v, "preset", "expected a preset name"); continue; }
       f.preset = v.Scalar();
+    } else if (e.key == "set") {
+      if (!v.IsSequence()) { err(v, "set", "expected a list of tracker options key.path=value"); continue; }
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        if (!v[i].IsScalar() || v[i].Scalar().find('=') == std::string::npos)
+          err(v[i], "set[" + std::to_string(i) + "]", "expected key.path=value (as --set takes it)");
+        else
+          f.sets.push_back(v[i].Scalar());
+      }
     } else if (e.key == "trackers") {
       if (!v.IsSequence() || v.size() == 0) { err(v, "trackers", "expected a list of tracker names"); continue; }
       for (std::size_t i = 0; i < v.size(); ++i) {
@@ -172,27 +196,62 @@ SweepFile LoadSweepFile(const std::string& path) {
       for (std::size_t i = 0; i < v.size(); ++i) {
         const std::string at = "parameters[" + std::to_string(i) + "]";
         if (!v[i].IsMap()) { err(v[i], at, "expected {key: KEY, values: [v1, v2, ...]}"); continue; }
-        SweepAxis axis;
-        bool has_key = false, has_values = false;
+        // {key: K, values: [v1, ...]}, or {keys: [K1, K2], values: [[v1, w1], ...]}: keys that move together.
+        std::vector<std::string> keys;
+        YAML::Node values_node;
+        bool has_key = false, has_values = false, grouped = false;
         for (const config::YamlEntry& pe : config::UniqueEntries(v[i], at, path, &errors)) {
-          if (pe.key == "key") {
-            if (!pe.value.IsScalar() || pe.value.Scalar().empty()) err(pe.value, at + ".key", "expected a key path");
-            else axis.key = pe.value.Scalar(), has_key = true;
+          if (pe.key == "key" || pe.key == "keys") {
+            if (has_key) { err(pe.key_node, at + "." + pe.key, "give key or keys, not both"); continue; }
+            grouped = pe.key == "keys";
+            if (!grouped) {
+              if (!pe.value.IsScalar() || pe.value.Scalar().empty()) { err(pe.value, at + ".key", "expected a key path"); continue; }
+              keys.push_back(pe.value.Scalar());
+            } else {
+              if (!pe.value.IsSequence() || pe.value.size() < 2) { err(pe.value, at + ".keys", "expected a list of at least two key paths"); continue; }
+              for (std::size_t k = 0; k < pe.value.size(); ++k) {
+                if (!pe.value[k].IsScalar() || pe.value[k].Scalar().empty()) err(pe.value[k], at + ".keys[" + std::to_string(k) + "]", "expected a key path");
+                else keys.push_back(pe.value[k].Scalar());
+              }
+              if (keys.size() != pe.value.size()) continue;
+            }
+            has_key = true;
           } else if (pe.key == "values") {
             if (!pe.value.IsSequence() || pe.value.size() == 0) { err(pe.value, at + ".values", "expected a non-empty list"); continue; }
-            for (std::size_t k = 0; k < pe.value.size(); ++k) axis.values.push_back(YamlValueText(pe.value[k]));
+            values_node = pe.value;
             has_values = true;
           } else {
-            err(pe.key_node, at + "." + pe.key, "unknown key (expected key, values)");
+            err(pe.key_node, at + "." + pe.key, "unknown key (expected key or keys, and values)");
           }
         }
         if (!has_key) err(v[i], at + ".key", "missing");
         if (!has_values) err(v[i], at + ".values", "missing");
-        if (has_key && has_values) f.spec.axes.push_back(axis);
+        if (!has_key || !has_values) continue;
+        std::vector<SweepAxis> axes(keys.size());
+        bool ok = true;
+        for (std::size_t k = 0; k < keys.size(); ++k) {
+          axes[k].key = keys[k];
+          axes[k].group = grouped ? static_cast<int>(i) : -1;
+        }
+        for (std::size_t n = 0; n < values_node.size(); ++n) {
+          const YAML::Node item = values_node[n];
+          if (!grouped) {
+            axes[0].values.push_back(YamlValueText(item));
+            continue;
+          }
+          if (!item.IsSequence() || item.size() != keys.size()) {
+            err(item, at + ".values[" + std::to_string(n) + "]",
+                "expected a list of " + std::to_string(keys.size()) + " values, one per key");
+            ok = false;
+            continue;
+          }
+          for (std::size_t k = 0; k < keys.size(); ++k) axes[k].values.push_back(YamlValueText(item[k]));
+        }
+        if (ok) f.spec.axes.insert(f.spec.axes.end(), axes.begin(), axes.end());
       }
     } else {
       errors.push_back(config::At(path, e.key_node.Mark(), e.key,
-                                  "unknown key (expected scenario, mode, parameters, runs, seed, trackers, preset)"));
+                                  "unknown key (expected scenario, mode, parameters, runs, seed, trackers, preset, set)"));
     }
   }
   if (!have_scenario) errors.push_back(config::At(path, parsed.root.Mark(), "scenario", "missing"));
@@ -214,7 +273,13 @@ ordered_json SweepIdentity(const std::string& scenario_sha, const SweepSpec& spe
   j["scenario_sha256"] = scenario_sha;
   j["mode"] = spec.zip ? "zip" : "grid";
   ordered_json params = ordered_json::array();
-  for (const SweepAxis& a : spec.axes) params.push_back({{"key", a.key}, {"values", a.values}});
+  // The group of each key: the index of its group in SweepSpec::Groups() (keys of one group move together).
+  const std::vector<std::vector<std::size_t>> groups = spec.Groups();
+  std::vector<int> group_of(spec.axes.size(), 0);
+  for (std::size_t g = 0; g < groups.size(); ++g)
+    for (std::size_t i : groups[g]) group_of[i] = static_cast<int>(g);
+  for (std::size_t i = 0; i < spec.axes.size(); ++i)
+    params.push_back({{"key", spec.axes[i].key}, {"values", spec.axes[i].values}, {"group", group_of[i]}});
   j["parameters"] = params;
   j["shard"] = std::to_string(shard_index) + "/" + std::to_string(shard_count);
   return j;

@@ -76,3 +76,28 @@ def test_instances_take_their_prefixed_options(scenarios, tmp_path):
         shapetrack.run(scenarios / "paper-1.yaml", tmp_path / "bad", trackers=["kf"],
                        options={"fine:kalman.accel_sigma": 1.0})
     assert not (tmp_path / "bad").exists()
+
+
+def test_mc_sweep_gives_the_cli_sweep_byte_for_byte(scenarios, tmp_path, cli):
+    scenario = scenarios / "crash.yaml"
+    key = "ego.motion.start.speed"
+    cli("mc", scenario, "--out", tmp_path / "cli", "--runs", 2, "--seed", 5, "--trackers", "kf",
+        "--sweep", f"{key}=8,12.5", "--quiet")
+    out = shapetrack.mc(scenario, tmp_path / "py", runs=2, seed=5, trackers=["kf"], sweep={key: [8, 12.5]})
+    assert out == str(tmp_path / "py")
+    for name in ("sweep.json", "sweep.csv", "points/p001/runs.csv", "points/p001/scenario.yaml"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert (tmp_path / "py" / "report.html").exists()
+    assert json.loads((tmp_path / "py" / "sweep.json").read_text())["points"][1]["values"] == {key: "12.5"}
+    # The other spellings of a sweep, and zip.
+    shapetrack.mc(scenario, tmp_path / "zip", runs=1, trackers="kf", report=False, zip=True,
+                  sweep=[(key, [8, 9]), "duration=3,4"])
+    assert not (tmp_path / "zip" / "report.html").exists()
+    assert len(json.loads((tmp_path / "zip" / "sweep.json").read_text())["points"]) == 2
+    with pytest.raises(shapetrack.OptionsError, match="a value must be a number"):
+        shapetrack.mc(scenario, tmp_path / "x", sweep={key: [None]})
+    with pytest.raises(shapetrack.OptionsError, match="expected a list of values"):
+        shapetrack.mc(scenario, tmp_path / "x", sweep={key: 3})
+    with pytest.raises(shapetrack.InputError, match="unknown key 'sped'"):
+        shapetrack.mc(scenario, tmp_path / "x", sweep={"ego.motion.start.sped": [1]})
+    assert not (tmp_path / "x").exists()

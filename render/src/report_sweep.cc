@@ -39,6 +39,8 @@ struct SweepCell {
 struct SweepData {
   json sweep;
   std::vector<std::string> keys;                       // swept keys, in order
+  std::vector<int> group;                              // per key: its group (keys of one group move together)
+  std::vector<std::size_t> group_head;                 // per group: its first key
   std::vector<std::vector<std::string>> point_values;  // per point, per key
   std::vector<std::string> trackers;                   // plain trackers, batch order
   // [metric][object][tracker][point]
@@ -50,7 +52,11 @@ SweepData ReadSweep(const std::string& dir) {
   const std::string path = (fs::path(dir) / "sweep.json").string();
   try {
     d.sweep = json::parse(io::ReadFile(path));
-    for (const auto& p : d.sweep.at("parameters")) d.keys.push_back(p.at("key").get<std::string>());
+    for (const auto& p : d.sweep.at("parameters")) {
+      d.keys.push_back(p.at("key").get<std::string>());
+      d.group.push_back(p.value("group", static_cast<int>(d.group.size())));
+      if (d.group.back() >= static_cast<int>(d.group_head.size())) d.group_head.push_back(d.keys.size() - 1);
+    }
     for (const auto& p : d.sweep.at("points")) {
       std::vector<std::string> v;
       for (const std::string& k : d.keys) v.push_back(p.at("values").at(k).get<std::string>());
@@ -83,35 +89,52 @@ bool AllNumeric(const std::vector<std::string>& values) {
   return true;
 }
 
-// One plot: x = the first key's value (or the point's position among them), one series per
-// tracker and combination of the other keys' values, its 95 % CI as the band.
-LinePlot SweepPlot(const SweepData& d, const std::string& metric, const std::string& object,
-                   const std::map<std::string, std::map<int, SweepCell>>& by_tracker) {
-  LinePlot p;
-  p.title = metric + " — " + (object == "_scene" ? std::string("scene") : object);
+// The plots of one metric and object. The first group's first key is the x axis; the second
+// group's first key makes one line per value and tracker; every combination of the further
+// groups' first keys is a plot of its own (a facet). The 95 % CI is the band of each line.
+std::vector<LinePlot> SweepPlots(const SweepData& d, const std::string& metric, const std::string& object,
+                                 const std::map<std::string, std::map<int, SweepCell>>& by_tracker) {
+  const std::size_t n_groups = d.group_head.size();
+  const std::size_t xk = d.group_head[0];
   std::vector<std::string> first;
-  for (const auto& v : d.point_values) first.push_back(v.front());
+  for (const auto& v : d.point_values) first.push_back(v[xk]);
   const bool numeric = AllNumeric(first);
   std::vector<std::string> distinct;
   for (const std::string& v : first)
     if (std::find(distinct.begin(), distinct.end(), v) == distinct.end()) distinct.push_back(v);
-  p.x_label = d.keys.front() + (numeric ? "" : " (value number)");
-  p.y_label = metric;
+  auto label = [&](std::size_t pi, std::size_t g_from, std::size_t g_to) {
+    std::string out;
+    for (std::size_t g = g_from; g < g_to && g < n_groups; ++g)
+      out += (out.empty() ? "" : ", ") + d.keys[d.group_head[g]] + "=" + d.point_values[pi][d.group_head[g]];
+    return out;
+  };
+  std::map<std::string, LinePlot> facets;  // facet label -> plot
+  std::vector<std::string> facet_order;
   for (std::size_t ti = 0; ti < d.trackers.size(); ++ti) {
     const std::string& t = d.trackers[ti];
     const auto it = by_tracker.find(t);
     if (it == by_tracker.end()) continue;
-    std::map<std::string, Series> by_rest;  // the other keys' values -> series
+    std::map<std::string, std::map<std::string, Series>> lines;  // facet -> line label -> series
+    std::vector<std::string> line_order;
     for (std::size_t pi = 0; pi < d.point_values.size(); ++pi) {
-      std::string rest;
-      for (std::size_t k = 1; k < d.keys.size(); ++k)
-        rest += (rest.empty() ? "" : ", ") + d.keys[k] + "=" + d.point_values[pi][k];
-      Series& s = by_rest[rest];
+      const std::string facet = label(pi, 2, n_groups), line = label(pi, 1, 2);
+      if (!facets.count(facet)) {
+        LinePlot& p = facets[facet];
+        facet_order.push_back(facet);
+        p.title = metric + " — " + (object == "_scene" ? std::string("scene") : object) +
+                  (facet.empty() ? "" : " — " + facet);
+        p.x_label = d.keys[xk] + (numeric ? "" : " (value number)");
+        p.y_label = metric;
+      }
+      Series& s = lines[facet][line];
       if (s.name.empty()) {
-        s.name = rest.empty() ? t : t + ", " + rest;
+        if (std::find(line_order.begin(), line_order.end(), line) == line_order.end()) line_order.push_back(line);
+        const int k = static_cast<int>(std::find(line_order.begin(), line_order.end(), line) - line_order.begin());
+        s.name = line.empty() ? t : t + ", " + line;
         s.color = TrackerColor(t, static_cast<int>(ti));
         s.markers = true;
-        s.dashed = by_rest.size() % 2 == 0;
+        s.dashed = k % 2 == 1;
+        s.width = k < 2 ? 2.0 : 1.2;
       }
       const double x = numeric ? std::strtod(first[pi].c_str(), nullptr)
                                : static_cast<double>(std::find(distinct.begin(), distinct.end(), first[pi]) - distinct.begin());
@@ -122,21 +145,26 @@ LinePlot SweepPlot(const SweepData& d, const std::string& metric, const std::str
       s.band_low.push_back(cell.lo);
       s.band_high.push_back(cell.hi);
     }
-    for (auto& [rest, s] : by_rest) {  // in x order, so the line runs left to right
-      std::vector<std::size_t> order(s.x.size());
-      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.x[a] < s.x[b]; });
-      Series sorted = s;
-      for (std::size_t i = 0; i < order.size(); ++i) {
-        sorted.x[i] = s.x[order[i]];
-        sorted.y[i] = s.y[order[i]];
-        sorted.band_low[i] = s.band_low[order[i]];
-        sorted.band_high[i] = s.band_high[order[i]];
+    for (auto& [facet, by_line] : lines)
+      for (const std::string& line : line_order) {
+        if (!by_line.count(line)) continue;
+        const Series& s = by_line.at(line);
+        std::vector<std::size_t> order(s.x.size());  // in x order, so the line runs left to right
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.x[a] < s.x[b]; });
+        Series sorted = s;
+        for (std::size_t i = 0; i < order.size(); ++i) {
+          sorted.x[i] = s.x[order[i]];
+          sorted.y[i] = s.y[order[i]];
+          sorted.band_low[i] = s.band_low[order[i]];
+          sorted.band_high[i] = s.band_high[order[i]];
+        }
+        facets[facet].series.push_back(sorted);
       }
-      p.series.push_back(sorted);
-    }
   }
-  return p;
+  std::vector<LinePlot> out;
+  for (const std::string& f : facet_order) out.push_back(facets[f]);
+  return out;
 }
 
 std::string PointsTable(const SweepData& d) {
@@ -179,8 +207,9 @@ std::string SweepReportHtml(const std::string& sweep_dir, const ReportOptions& o
       for (const auto& [t, points] : by_tracker)
         for (const auto& [pi, c] : points) any = any || (std::isfinite(c.mean) && c.n > 0);
       if (!any) continue;
-      section += Figure(RenderLinePlot(canvas, SweepPlot(d, metric, object, by_tracker), o.plot_width, o.plot_height),
-                        metric + " of " + object + " against " + d.keys.front() + ": mean over runs and its 95 % CI");
+      for (const LinePlot& p : SweepPlots(d, metric, object, by_tracker))
+        section += Figure(RenderLinePlot(canvas, p, o.plot_width, o.plot_height),
+                          p.title + " against " + d.keys[d.group_head[0]] + ": mean over runs and its 95 % CI");
     }
     if (!section.empty()) body += "<h2>" + HtmlEscape(metric) + "</h2>\n" + section;
   }

@@ -70,6 +70,20 @@ TEST(ScenarioSweep, GridPointsVaryTheLastAxisFastestAndZipPairsThem) {
   EXPECT_NE(huge.Validate().find("more than 10000 points"), std::string::npos);
 }
 
+TEST(ScenarioSweep, KeysOfOneGroupMoveTogetherAndGroupsFormTheGrid) {
+  SweepSpec spec;
+  spec.axes = {{"a", {"1", "2"}, 0}, {"b", {"x", "y", "z"}}, {"c", {"10", "20"}, 0}};
+  ASSERT_EQ(spec.Groups(), (std::vector<std::vector<std::size_t>>{{0, 2}, {1}}));
+  const std::vector<SweepPoint> p = SweepPoints(spec);
+  ASSERT_EQ(p.size(), 6u);
+  EXPECT_EQ(p[0].Label(), "a=1, b=x, c=10");
+  EXPECT_EQ(p[4].Label(), "a=2, b=y, c=20");  // a and c together, keys in their order
+  spec.axes[2].values.push_back("30");
+  EXPECT_NE(spec.Validate().find("c: keys swept together (zipped) need the same number of values (3 here, 2 for a)"),
+            std::string::npos)
+      << spec.Validate();
+}
+
 TEST(ScenarioSweep, ArgumentsSplitOnCommasOutsideBrackets) {
   const SweepAxis a = ParseSweepArgument("objects[0].shape.height=[0, 1.5], [0.3,2] ,7");
   EXPECT_EQ(a.key, "objects[0].shape.height");
@@ -95,6 +109,21 @@ TEST(ScenarioSweep, SweepFilesAreReadWithLocatedErrors) {
   EXPECT_EQ(f.trackers, (std::vector<std::string>{"grid", "box"}));
   ASSERT_EQ(f.spec.axes.size(), 2u);
   EXPECT_EQ(f.spec.axes[1].values[1], "[1, 2]");
+  std::ofstream(d / "keys.yaml") << "scenario: base.yaml\nparameters:\n  - {keys: [a, b], values: [[1, 2], [3, 4]]}\n"
+                                    "  - {key: c, values: [5, 6, 7]}\n";
+  const SweepFile g = LoadSweepFile((d / "keys.yaml").string());
+  ASSERT_EQ(g.spec.axes.size(), 3u);
+  EXPECT_EQ(g.spec.axes[1].values, (std::vector<std::string>{"2", "4"}));
+  EXPECT_EQ(SweepPoints(g.spec).size(), 6u);
+  std::ofstream(d / "badkeys.yaml") << "scenario: base.yaml\nparameters:\n  - {keys: [a, b], values: [[1, 2], [3]]}\n";
+  try {
+    LoadSweepFile((d / "badkeys.yaml").string());
+    FAIL() << "a step with one value for two keys was accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("badkeys.yaml:3:37: parameters[0].values[1]: expected a list of 2 values, one per key"),
+              std::string::npos)
+        << e.what();
+  }
   std::ofstream(d / "bad.yaml") << "scenario: base.yaml\nmode: spiral\nruns: 0\nparameters:\n  - {key: a, valeus: [1]}\n";
   try {
     LoadSweepFile((d / "bad.yaml").string());

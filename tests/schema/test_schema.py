@@ -651,11 +651,25 @@ def shipped(args):
             failures.append(f"{f}: $schema={m[1]} is not docs/schema/scenario.schema.json")
         for e in scenario.validator.iter_errors(yaml.load(text, Loader=yaml.CSafeLoader)):
             failures.append(f"{f}: {'.'.join(map(str, e.absolute_path)) or '(root)'}: {e.message[:300]}")
+    # The shipped sweep files (mc --sweep-file) against their schema, with the same header rule.
+    sweep = Schema(os.path.join(src, "docs/schema/sweep.schema.json"))
+    sweep_dir = os.path.join(src, "scenarios", "sweeps")
+    sweeps = sorted(os.path.join(sweep_dir, f) for f in os.listdir(sweep_dir) if f.endswith(".yaml"))
+    for f in sweeps:
+        with open(f, encoding="utf-8") as fh:
+            text = fh.read()
+        m = HEADER.match(text.split("\n", 1)[0])
+        if not m or os.path.realpath(os.path.join(os.path.dirname(f), m[1])) != os.path.realpath(sweep.path):
+            failures.append(f"{f}: the first line is not '# yaml-language-server: $schema=../../docs/schema/sweep.schema.json'")
+        for e in sweep.validator.iter_errors(yaml.load(text, Loader=yaml.CSafeLoader)):
+            failures.append(f"{f}: {'.'.join(map(str, e.absolute_path)) or '(root)'}: {e.message[:300]}")
+    if not sweeps:
+        failures.append(f"{sweep_dir}: no sweep file")
     examples = [(scenario, "docs/scenarios.md", "## Commented example"), (config, "docs/tracker.md", "**Config file**")]
     for schema, doc, marker in examples:
         for e in schema.validator.iter_errors(yaml_block_after(os.path.join(src, doc), marker)):
             failures.append(f"{doc} ({marker}): {'.'.join(map(str, e.absolute_path)) or '(root)'}: {e.message[:300]}")
-    print(f"{len(files)} shipped scenarios and {len(examples)} documentation examples checked")
+    print(f"{len(files)} shipped scenarios, {len(sweeps)} sweep files and {len(examples)} documentation examples checked")
     for f in failures:
         print("FAIL", f)
     return 1 if failures else 0

@@ -53,6 +53,7 @@ eval::SweepSpec SweepOfArgs(McArgs& a, const CLI::App& cmd) {
       for (const std::string& t : f.trackers) a.trackers.trackers += (a.trackers.trackers.empty() ? "" : ",") + t;
     }
     if (!f.preset.empty() && cmd.get_option("--preset")->count() == 0) a.trackers.preset = f.preset;
+    a.trackers.sets.insert(a.trackers.sets.begin(), f.sets.begin(), f.sets.end());  // the command line's last
     spec = f.spec;
     if (a.zip) spec.zip = true;
   } else {
@@ -127,7 +128,7 @@ void AddMc(CLI::App& app, int& exit_code) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_flag("--zip", args->zip, "sweep the --sweep value lists together (same lengths) instead of as a grid");
   cmd->add_option("--sweep-file", args->sweep_file,
-                  "a sweep file (YAML: scenario, mode, parameters, runs, seed, trackers, preset; "
+                  "a sweep file (YAML: scenario, mode, parameters, runs, seed, trackers, preset, set; "
                   "docs/montecarlo.md \"Sweeps\")");
   AddMaxOutputArg(*cmd, args->max_output_gb);
   AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/false);

@@ -22,14 +22,20 @@ namespace shapetrack::eval {
 struct SweepAxis {
   std::string key;
   std::vector<std::string> values;
+  /// Axes with the same group >= 0 move together (their i-th values form one step); an axis with
+  /// group -1 is a group of its own. A sweep file's `keys:` entry makes a group.
+  int group = -1;
 };
 
 struct SweepSpec {
   std::vector<SweepAxis> axes;
-  bool zip = false;  ///< false: every combination (grid); true: the i-th values of every axis together
+  bool zip = false;  ///< true: every axis in one group (the i-th values of all together)
   /// Problems as "key: message; ..." (empty if valid): no axis, an axis without values, a key
-  /// twice, zipped axes of different lengths, more than kMaxSweepPoints points.
+  /// twice, axes of one group with different lengths, more than kMaxSweepPoints points.
   [[nodiscard]] std::string Validate() const;
+  /// The groups in order of their first axis, each the indices of its axes. The points are
+  /// every combination of the groups' steps, the last group varying fastest.
+  [[nodiscard]] std::vector<std::vector<std::size_t>> Groups() const;
 };
 
 constexpr int kMaxSweepPoints = 10000;
@@ -49,8 +55,8 @@ std::vector<SweepPoint> SweepPoints(const SweepSpec& spec);
 SweepAxis ParseSweepArgument(const std::string& argument);
 
 /// A sweep file (YAML, docs/schema/sweep.schema.json): the scenario (relative to the file), the
-/// mode and the parameters; optionally the batch's runs, seed, trackers and preset, so that one
-/// command reproduces a figure.
+/// mode and the parameters; optionally the batch's runs, seed, trackers, preset and tracker
+/// options (`set`), so that one command reproduces a figure.
 struct SweepFile {
   std::string scenario;  ///< resolved against the sweep file's folder
   SweepSpec spec;
@@ -58,6 +64,7 @@ struct SweepFile {
   std::optional<uint64_t> seed;
   std::vector<std::string> trackers;
   std::string preset;
+  std::vector<std::string> sets;  ///< tracker options "key.path=value", applied before any --set
 };
 /// Throws io::InputError listing every located problem (FILE:LINE:COL: key: message).
 SweepFile LoadSweepFile(const std::string& path);
