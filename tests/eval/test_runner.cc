@@ -91,6 +91,26 @@ TEST(Runner, OracleTracksOnlyMovingTargetsAndScoresThem) {
   EXPECT_THROW(r.Get("grid", "post"), std::out_of_range);
 }
 
+// Issue 27, "one velocity": v, yaw and (vx, vy) describe the same point (the reference, the
+// center of gravity): v is the velocity's component along yaw, for every tracker, while the
+// car turns (the grid's lever arm from pivot to center of gravity made them differ before).
+TEST(Runner, SpeedIsTheReferenceVelocityAlongTheHeadingForEveryTracker) {
+  ev::RunOptions o = Options();
+  o.scenario_path = SHAPETRACK_SOURCE_DIR "/scenarios/paper-1.yaml";  // the estate turns at 30 deg/s
+  o.trackers = {"grid", "kf", "ekf", "box"};
+  const ev::RunResult r = ev::RunScenario(o);
+  ASSERT_EQ(r.objects.size(), 4u);
+  for (const auto& obj : r.objects) {
+    int turning = 0;
+    for (const auto& s : obj.samples) {
+      const shapetrack::tracker::Vec2 heading(std::cos(s.step.yaw), std::sin(s.step.yaw));
+      EXPECT_NEAR(s.step.speed, s.step.velocity.dot(heading), 1e-9) << obj.tracker << " t=" << s.step.time;
+      turning += std::abs(s.step.yaw_rate) > 0.02;
+    }
+    if (obj.tracker == "grid") EXPECT_GT(turning, 5) << "the check needs estimates of a turn";
+  }
+}
+
 TEST(Runner, SameSeedSameBytesOtherSeedOtherNumbers) {
   ev::RunOptions a = Options();
   a.out_dir = TempDir("runner-det-a").string();

@@ -94,6 +94,11 @@ void FillEstimate(const ParticleMean& m, const ShapeSource& shape, double cell_s
   // Velocity of the reference point: the pivot's (v along Psi) plus omega x (reference - pivot).
   const Vec2 lever = Rotate(shape.lead->offset - shape.lead->pivot, m.map_yaw);
   e->velocity += e->yaw_rate * Vec2(-lever.y(), lever.x());
+  // One point for every velocity output (docs/outputs.md, tracks.csv `v`): the speed is that same
+  // velocity's component along the heading, as eval reads the truth's (the center of gravity's
+  // velocity along the true heading). The pivot's own speed along Psi differed from it by the
+  // lever's share of omega x lever, so `v` and (vx, vy) described two points.
+  e->speed = e->velocity.dot(Vec2(std::cos(e->yaw), std::sin(e->yaw)));
 }
 
 void FillEstimateBeforeInit(const Vec2& first_mean, const std::vector<Vec2>& last_points,
