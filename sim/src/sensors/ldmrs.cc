@@ -28,6 +28,7 @@
 
 #include "shapetrack/sim/sensor_model.h"
 #include "shapetrack/tracker/common/random.h"
+#include "sweep_common.h"
 
 namespace shapetrack::sim {
 namespace {
@@ -99,36 +100,15 @@ class Ldmrs : public SensorModel {
   }
 
   tracker::SensorInfo Info() const override {
-    tracker::SensorInfo info;
-    info.vehicle_T_sensor = s_.mount;
-    info.min_azimuth = std::numeric_limits<double>::infinity();
-    info.max_azimuth = -std::numeric_limits<double>::infinity();
-    for (const LayerSpec& l : s_.layers) {
-      info.min_azimuth = std::min(info.min_azimuth, l.min_azimuth);
-      info.max_azimuth = std::max(info.max_azimuth, l.max_azimuth);
-    }
-    info.max_range = s_.max_range;
-    info.range_sigma = std::hypot(s_.range_sigma, s_.range_resolution / std::sqrt(12.0));
-    info.azimuth_sigma = std::hypot(s_.azimuth_jitter, p_.divergence_h / std::sqrt(12.0));
-    info.mount_height = s_.z;
-    info.pitch = s_.pitch;
-    info.layer_elevation.clear();
-    for (const LayerSpec& l : s_.layers) info.layer_elevation.push_back(l.elevation);
-    return info;
+    return sensors::LayeredInfo(s_, std::hypot(s_.azimuth_jitter, p_.divergence_h / std::sqrt(12.0)));
   }
 
   double ScanPeriod() const override { return 1.0 / s_.frequency; }
   const std::vector<SweepBeam>& Beams() const override { return beams_; }
 
-  bool InFov(double az, double range) const override {
-    if (range < s_.min_range || range > s_.max_range) return false;
-    for (const LayerSpec& l : s_.layers) {
-      if (az >= l.min_azimuth && az <= l.max_azimuth) return true;
-    }
-    return false;
-  }
+  bool InFov(double az, double range) const override { return sensors::InLayers(s_, az, range); }
 
-  double AzimuthNoise() override { return s_.azimuth_jitter > 0.0 ? s_.azimuth_jitter * rng_.Gaussian() : 0.0; }
+  double AzimuthNoise() override { return sensors::AzimuthJitter(s_, rng_); }
   std::optional<double> Measure(const Echo&) override { return std::nullopt; }  // MeasureBeam instead
   bool FormsEchoes() const override { return true; }
 
@@ -164,20 +144,7 @@ class Ldmrs : public SensorModel {
     for (std::size_t k = 0; k + 1 < out->size(); ++k) (*out)[k].flags |= kFlagTransparent;
   }
 
-  std::vector<ClutterReturn> Clutter() override {
-    std::vector<ClutterReturn> out;
-    if (!(s_.clutter_rate > 0.0) || beams_.empty()) return out;
-    const int n = rng_.Poisson(s_.clutter_rate);
-    for (int k = 0; k < n; ++k) {
-      ClutterReturn c;
-      c.beam = static_cast<std::size_t>(rng_.Below(beams_.size()));
-      const SweepBeam& beam = beams_[c.beam];
-      c.layer = beam.layers[static_cast<std::size_t>(rng_.Below(beam.layers.size()))];
-      c.range = s_.min_range + rng_.Uniform() * (std::max(s_.min_range, s_.clutter_max_range) - s_.min_range);
-      out.push_back(c);
-    }
-    return out;
-  }
+  std::vector<ClutterReturn> Clutter() override { return sensors::UniformClutter(s_, beams_, rng_); }
 
  private:
   // One echo from contributions_[begin, end): detection, then range noise.
@@ -235,27 +202,10 @@ class Ldmrs : public SensorModel {
   // measures the layer pair k mod 2 (layers {0, 1}, then {2, 3}, ...), so each layer is sampled
   // every two steps and the pairs are offset by one step.
   void BuildBeams() {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const LayerSpec& l : s_.layers) {
-      lo = std::min(lo, l.min_azimuth);
-      hi = std::max(hi, l.max_azimuth);
-    }
+    double lo = 0.0, hi = 0.0;
+    sensors::LayerSpan(s_, &lo, &hi);
     const std::size_t groups = p_.interlaced ? (s_.layers.size() + 1) / 2 : 1;
-    const std::vector<double> azimuths = SweepAzimuths(s_, hi, lo);
-    for (std::size_t k = 0; k < azimuths.size(); ++k) {
-      const double az = azimuths[k];
-      SweepBeam b;
-      b.azimuth = az;
-      b.time_offset = SweepTimeOffset(s_, hi, az);
-      const std::size_t group = static_cast<std::size_t>(k) % groups;
-      for (std::size_t i = 0; i < s_.layers.size(); ++i) {
-        if (groups > 1 && i / 2 != group) continue;
-        if (az >= s_.layers[i].min_azimuth - 1e-9 && az <= s_.layers[i].max_azimuth + 1e-9) {
-          b.layers.push_back(static_cast<int>(i));
-        }
-      }
-      if (!b.layers.empty()) beams_.push_back(std::move(b));
-    }
+    beams_ = sensors::LayeredBeams(s_, SweepAzimuths(s_, hi, lo), hi, groups);
   }
 
   // Raindrop echoes: a drop of diameter D (mm) at slant range r intercepts the share
