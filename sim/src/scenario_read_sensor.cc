@@ -19,6 +19,8 @@ namespace {
 class Layered {
  public:
   Layered(MapReader* own, MapReader* defaults) : own_(own), defaults_(defaults) {}
+  MapReader* own() const { return own_; }
+  MapReader* defaults() const { return defaults_; }
   MapReader* For(const std::string& key) {
     if (own_ && own_->Has(key)) {
       if (defaults_) defaults_->Get(key);
@@ -43,15 +45,24 @@ class SensorReader {
   SensorReader(Loader& L, MapReader* own, MapReader* defaults, SensorSpec* s) : L(L), lay(own, defaults), s(s) {}
 
   bool Read() {
+    Model();  // first: it decides which keys apply and their defaults
+    const bool generic = s->model == "generic";
+    if (generic) ApplyGenericLidarDefaults(s);
     Mount();
-    Frequency();
-    Flexres();
-    Layers();
+    if (generic) {
+      GenericFrequency();
+      GenericScan();
+      for (const char* key : {"flexres", "mirrored", "layers", "physics"}) NotOfThisModel(key, "ldmrs or ideal");
+    } else {
+      Frequency();
+      Flexres();
+      Layers();
+      for (const char* key : {"fov_deg", "beams", "elevations_deg"}) NotOfThisModel(key, "generic");
+    }
     Ranges();
     Noise();
     GroundAndClutter();
-    Model();
-    Physics();
+    if (!generic) Physics();
     return ok;
   }
 
@@ -89,6 +100,103 @@ class SensorReader {
       }
     }
     Num("step_deg", &s->angular_step, Between(0.01, 5), kDeg);
+  }
+
+  // A key of other models: refused in the sensor's own mapping; from sensor_defaults it is left
+  // to the sensors of those models (read, so that it is no unknown key).
+  void NotOfThisModel(const std::string& key, const std::string& models) {
+    if (MapReader* d = lay.defaults()) d->Get(key);
+    MapReader* r = lay.own();
+    if (!r) return;
+    if (!r->Has(key)) {
+      r->Allow(key);
+      return;
+    }
+    L.Error(r->Get(key), r->Sub(key),
+            "'" + key + "' applies only with model " + models + " (this sensor's model is " + s->model + ")");
+    ok = false;
+  }
+
+  // generic: frequency_hz in [1, 100] (any spinning or sector-scanning head; step apart).
+  void GenericFrequency() { Num("frequency_hz", &s->frequency, Between(1, 100)); }
+
+  // generic: fov_deg (0, 360], elevations_deg (the layers, increasing), then beams or step_deg
+  // (one of the two: both in one mapping is an error; a sensor's own one beats sensor_defaults').
+  void GenericScan() {
+    double lo = 0.0, hi = 0.0;
+    for (const LayerSpec& l : s->layers) { lo = std::min(lo, l.min_azimuth); hi = std::max(hi, l.max_azimuth); }
+    double fov = hi - lo;
+    Num("fov_deg", &fov, Bounds{0.0, 360.0, true, false}, kDeg);
+    std::vector<double> elevations;
+    for (const LayerSpec& l : s->layers) elevations.push_back(l.elevation);
+    if (MapReader* r = lay.For("elevations_deg"); r && r->Has("elevations_deg")) {
+      const YAML::Node en = r->Get("elevations_deg");
+      const std::string path = r->Sub("elevations_deg");
+      std::vector<double> read;
+      bool eok = en.IsSequence();
+      ForEachItem(L, en, path, [&](const YAML::Node& n, const std::string& p, std::size_t) {
+        double e = 0.0;
+        if (ReadNumber(L, n, p, &e) && CheckBounds(L, n, p, e, Between(-45, 45))) {
+          if (eok && !read.empty() && !(e * kDeg > read.back())) {
+            L.Error(n, p, "elevations_deg must increase strictly (layer 0 is the lowest)");
+            eok = false;
+          }
+          read.push_back(e * kDeg);
+        } else {
+          eok = false;
+        }
+      });
+      if (eok && (read.empty() || read.size() > 128)) {
+        L.Error(en, path, "a generic lidar needs 1 to 128 elevations (layers)");
+        eok = false;
+      }
+      if (eok) elevations = read; else ok = false;
+    } else if (r) {
+      r->Allow("elevations_deg");
+    }
+    s->layers = GenericLayers(fov, elevations);
+    // beams or step_deg.
+    MapReader* own = lay.own();
+    MapReader* defaults = lay.defaults();
+    const bool own_beams = own && own->Has("beams"), own_step = own && own->Has("step_deg");
+    const bool def_beams = defaults && defaults->Has("beams"), def_step = defaults && defaults->Has("step_deg");
+    MapReader* from = nullptr;
+    std::string key;
+    if (own_beams || own_step) {
+      from = own;
+      key = own_beams ? "beams" : "step_deg";
+      if (own_beams && own_step) Exclusive(*own);
+    } else if (def_beams || def_step) {
+      from = defaults;
+      key = def_beams ? "beams" : "step_deg";
+      if (def_beams && def_step) Exclusive(*defaults);
+    }
+    for (MapReader* m : {own, defaults}) {
+      if (!m) continue;
+      m->Get("beams");  // read (or ignored where the other mapping's wins)
+      m->Get("step_deg");
+    }
+    if (!from) return;
+    if (key == "step_deg") {
+      s->beams = 0;
+      ok = Number(L, *from, "step_deg", &s->angular_step, Between(0.01, 5), kDeg) && ok;
+      return;
+    }
+    double n = 0.0;
+    if (!Number(L, *from, "beams", &n, Between(2, 36000))) { ok = false; return; }
+    if (n != std::floor(n)) {
+      L.Error(from->Get("beams"), from->Sub("beams"), "must be a whole number");
+      ok = false;
+      return;
+    }
+    s->beams = static_cast<int>(n);
+    const bool full = fov >= 2.0 * tracker::kPi - 1e-9;
+    s->angular_step = full ? fov / s->beams : fov / (s->beams - 1);
+  }
+
+  void Exclusive(MapReader& m) {
+    L.Error(m.Get("step_deg"), m.Sub("step_deg"), "give either beams or step_deg, not both (they are mutually exclusive)");
+    ok = false;
   }
 
   // One FlexRes sector {start_deg, step_deg}; false (reported) if it cannot be read.

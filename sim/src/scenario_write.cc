@@ -127,6 +127,33 @@ void ObjectYaml(std::ostringstream& o, const ObjectSpec& obj) {
 
 std::string RangeYaml(const Range& r, double scale = 1.0) { return "[" + D(r.lo / scale) + ", " + D(r.hi / scale) + "]"; }
 
+// The LD-MRS's scan pattern: step, FlexRes sectors, the layers with their azimuth intervals.
+void LdmrsScanYaml(std::ostringstream& so, const SensorSpec& x) {
+  so << "    step_deg: " << Deg(x.angular_step) << "\n";
+  if (!x.flexres.empty()) {
+    so << "    flexres:\n";
+    for (const ResolutionSector& sec : x.flexres) {
+      so << "      - {start_deg: " << Deg(sec.start) << ", step_deg: " << Deg(sec.step) << "}\n";
+    }
+  }
+  so << "    layers:\n";
+  for (const LayerSpec& l : x.layers) {
+    so << "      - {elevation_deg: " << Deg(l.elevation) << ", min_azimuth_deg: " << Deg(l.min_azimuth)
+       << ", max_azimuth_deg: " << Deg(l.max_azimuth) << "}\n";
+  }
+}
+
+// A generic lidar's: FOV (its layers share one, centred on the mount yaw), beams or step, elevations.
+void GenericScanYaml(std::ostringstream& so, const SensorSpec& x) {
+  const double fov = x.layers.empty() ? 0.0 : x.layers.front().max_azimuth - x.layers.front().min_azimuth;
+  so << "    fov_deg: " << Deg(fov) << "\n";
+  if (x.beams > 0) so << "    beams: " << x.beams << "\n";
+  else so << "    step_deg: " << Deg(x.angular_step) << "\n";
+  so << "    elevations_deg: [";
+  for (std::size_t i = 0; i < x.layers.size(); ++i) so << (i ? ", " : "") << Deg(x.layers[i].elevation);
+  so << "]\n";
+}
+
 }  // namespace
 
 std::string ResolvedYaml(const ScenarioSpec& s) {
@@ -151,18 +178,8 @@ std::string ResolvedYaml(const ScenarioSpec& s) {
   for (const SensorSpec& x : s.sensors) {
     so << "  - x: " << D(x.mount.x) << "\n    y: " << D(x.mount.y) << "\n    z: " << D(x.z)
        << "\n    yaw_deg: " << Deg(x.mount.yaw) << "\n    pitch_deg: " << Deg(x.pitch)
-       << "\n    frequency_hz: " << D(x.frequency) << "\n    step_deg: " << Deg(x.angular_step) << "\n";
-    if (!x.flexres.empty()) {
-      so << "    flexres:\n";
-      for (const ResolutionSector& sec : x.flexres) {
-        so << "      - {start_deg: " << Deg(sec.start) << ", step_deg: " << Deg(sec.step) << "}\n";
-      }
-    }
-    so << "    layers:\n";
-    for (const LayerSpec& l : x.layers) {
-      so << "      - {elevation_deg: " << Deg(l.elevation) << ", min_azimuth_deg: " << Deg(l.min_azimuth)
-         << ", max_azimuth_deg: " << Deg(l.max_azimuth) << "}\n";
-    }
+       << "\n    frequency_hz: " << D(x.frequency) << "\n";
+    if (x.model == "generic") GenericScanYaml(so, x); else LdmrsScanYaml(so, x);
     so << "    min_range: " << D(x.min_range) << "\n    max_range: " << D(x.max_range)
        << "\n    range_resolution: " << D(x.range_resolution) << "\n    range_sigma: " << D(x.range_sigma)
        << "\n    azimuth_jitter_deg: " << Deg(x.azimuth_jitter) << "\n    dropout_rate: " << D(x.dropout_rate)
@@ -170,7 +187,7 @@ std::string ResolvedYaml(const ScenarioSpec& s) {
        << "\n    ground: " << (x.ground ? "true" : "false") << "\n    ground_dropout_rate: " << D(x.ground_dropout_rate)
        << "\n    clutter_rate: " << D(x.clutter_rate) << "\n    clutter_max_range: " << D(x.clutter_max_range)
        << "\n    model: " << Quote(x.model) << "\n";
-    if (x.model != "ideal" || !(x.physics == LdmrsPhysics{})) {
+    if (x.model != "generic" && (x.model != "ideal" || !(x.physics == LdmrsPhysics{}))) {
       const LdmrsPhysics& p = x.physics;
       so << "    physics: {divergence_v_deg: " << Deg(p.divergence_v) << ", divergence_h_deg: " << Deg(p.divergence_h)
          << ", subrays_v: " << p.subrays_v << ", subrays_h: " << p.subrays_h << ", range_10pct: " << D(p.range_10)

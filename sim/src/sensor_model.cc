@@ -14,7 +14,7 @@ namespace {
 struct Registry {
   // Built-in models: one line each (the table references their files, so the static library
   // always links them in).
-  Registry() : factories{{"ideal", MakeIdealLdmrs}, {"ldmrs", MakeLdmrs}} {}
+  Registry() : factories{{"generic", MakeGenericLidar}, {"ideal", MakeIdealLdmrs}, {"ldmrs", MakeLdmrs}} {}
   std::mutex mutex;
   std::map<std::string, SensorModelFactory> factories;
 };

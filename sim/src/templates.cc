@@ -213,6 +213,33 @@ std::vector<LayerSpec> DefaultLayers(bool mirrored) {
   return layers;
 }
 
+std::vector<LayerSpec> GenericLayers(double fov, const std::vector<double>& elevations) {
+  std::vector<LayerSpec> layers;
+  for (const double e : elevations) {
+    LayerSpec l;
+    l.elevation = e;
+    l.min_azimuth = -0.5 * fov;
+    l.max_azimuth = 0.5 * fov;
+    layers.push_back(l);
+  }
+  return layers;
+}
+
+void ApplyGenericLidarDefaults(SensorSpec* s) {
+  // docs/sensor.md, "generic": the VLP-16's geometry at its 600 RPM default.
+  const double d = kPi / 180.0;
+  s->model = "generic";
+  s->frequency = 10.0;
+  s->angular_step = 0.2 * d;
+  s->beams = 0;
+  s->flexres.clear();
+  std::vector<double> elevations;
+  for (int i = 0; i < 16; ++i) elevations.push_back((-15.0 + 2.0 * i) * d);
+  s->layers = GenericLayers(2.0 * kPi, elevations);
+  s->max_range = 100.0;
+  s->range_sigma = 0.03;
+}
+
 std::vector<SensorSpec> DefaultSensors() {
   const double d = kPi / 180.0;
   std::vector<SensorSpec> out;

@@ -51,6 +51,10 @@ CROSS_FIELD = [
     "disappear must be later than appear",
     "speed becomes negative", "speed exceeds the limit",  # along segments
     "all sensors must share one scan frequency",
+    # A sensor's keys against its model, which may come from sensor_defaults (or be the default
+    # ldmrs): generic's keys and frequencies on an ldmrs sensor, ldmrs' keys on a generic one.
+    "applies only with model", "must be 12.5, 25 or 50 Hz", "mutually exclusive",
+    "elevations_deg must increase strictly",
     "waypoint coincides with the previous one", "speed is 0 at both ends", "the path doubles back",
     "duplicate object id",
     "box center farther than 50 m",        # the norm of [x, y]
@@ -87,6 +91,14 @@ SENSOR = {
                 "detection_spread": 0.3, "echo_separation": 1, "pulse_width": 0.45, "max_echoes": 3,
                 "ground_remission": 0.15, "interlaced": True},
 }
+GENERIC = {
+    "x": 0, "y": 0, "yaw_deg": 0, "z": 1.8, "pitch_deg": 0, "frequency_hz": 10, "fov_deg": 360, "beams": 1800,
+    "elevations_deg": [-15, -1, 1, 15], "min_range": 0.5, "max_range": 100, "range_resolution": 0.002,
+    "range_sigma": 0.03, "azimuth_jitter_deg": 0, "dropout_rate": 0.01, "incidence_onset_deg": 60,
+    "incidence_max_deg": 80, "ground": True, "ground_dropout_rate": 0.5, "clutter_rate": 0,
+    "clutter_max_range": 50, "model": "generic",
+}
+GENERIC_SECTOR = {**{k: v for k, v in GENERIC.items() if k != "beams"}, "fov_deg": 90, "step_deg": 0.35}
 SURFACES = [{"z": [0.5, 0.9], "side": "rear",
              "material": {"name": "plate", "remission": 0.8, "transmission": 0, "retro_gain": 20}}]
 SEGMENTS = [{"duration": 1, "speed": 150, "acceleration": 0, "yaw_rate_deg": 3}]
@@ -127,7 +139,10 @@ def scenario_bases():
     }
     # A sensor's own keys (sensor_defaults' values would not be read where the sensor has its own).
     b = {"sensor_defaults": {}, "sensors": [copy.deepcopy(SENSOR)]}
-    return [("scenario-a", a), ("scenario-b", b)]
+    # The generic lidar: its own keys (360 deg by beams, a sector by step), and from sensor_defaults.
+    c = {"sensor_defaults": {}, "sensors": [copy.deepcopy(GENERIC), copy.deepcopy(GENERIC_SECTOR)]}
+    d = {"sensor_defaults": copy.deepcopy(GENERIC), "sensors": [{}]}
+    return [("scenario-a", a), ("scenario-b", b), ("scenario-c", c), ("scenario-d", d)]
 
 
 def config_base(registry):

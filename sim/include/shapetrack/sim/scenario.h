@@ -158,8 +158,10 @@ struct ResolutionSector {
 /// An LD-MRS scanner (defaults: LD-MRS400001). Layers are ordered lowest (0) to topmost.
 struct SensorSpec {
   /// Sensor model (sensor_model.h registry; YAML `model`): "ldmrs", the default (beam footprint,
-  /// up to three echoes, remission-limited range: docs/sensor.md), or "ideal" (one thin ray per
-  /// beam, one echo: for unit tests and the idealised checks).
+  /// up to three echoes, remission-limited range: docs/sensor.md), "ideal" (one thin ray per
+  /// beam, one echo: for unit tests and the idealised checks) or "generic" (a spinning or
+  /// sector-scanning multi-layer lidar of any FOV, step or beam count, layers and frequency; thin
+  /// rays as "ideal"; ApplyGenericLidarDefaults).
   std::string model = "ldmrs";
   LdmrsPhysics physics;        ///< used by "ldmrs"
   tracker::Pose2 mount;        ///< vehicle_T_sensor (x, y, yaw)
@@ -171,6 +173,10 @@ struct SensorSpec {
   /// the first start the first sector's step applies.
   std::vector<ResolutionSector> flexres;
   std::vector<LayerSpec> layers;
+  /// "generic": firings per layer and sweep, dividing the layers' azimuth span into equal steps
+  /// (360 deg: `beams` steps; a sector: beams - 1, both edges fired); 0 = one every angular_step.
+  /// The loader sets angular_step to that step too.
+  int beams = 0;
   double min_range = 0.5;      ///< m
   double max_range = 300.0;    ///< m
   double range_resolution = 0.04;  ///< m; 0 = no quantization
@@ -264,5 +270,12 @@ ShapeSpec ShapeTemplate(const std::string& name);
 std::vector<SensorSpec> DefaultSensors();
 /// LD-MRS400001 layers; `mirrored` flips the azimuths (for a right-hand mount).
 std::vector<LayerSpec> DefaultLayers(bool mirrored);
+/// The layers of a `generic` lidar: one per elevation (rad, in order), each over the FOV `fov`
+/// (rad, (0, 2 pi]) centred on the mount's yaw: azimuths [-fov/2, fov/2].
+std::vector<LayerSpec> GenericLayers(double fov, const std::vector<double>& elevations);
+/// Makes *s a `generic` lidar with that model's defaults (docs/sensor.md, "generic": a
+/// VLP-16-like head: 360 deg, 10 Hz, 0.2 deg, 16 layers -15..+15 deg 2 deg apart, 100 m, range
+/// sigma 0.03 m); mount, height, pitch and the other noise keys are kept.
+void ApplyGenericLidarDefaults(SensorSpec* s);
 
 }  // namespace shapetrack::sim

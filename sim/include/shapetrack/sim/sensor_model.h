@@ -155,6 +155,9 @@ std::unique_ptr<SensorModel> MakeIdealLdmrs(const SensorSpec& spec, uint64_t see
 /// The physical LD-MRS (sim/src/sensors/ldmrs.cc: beam footprint, echoes, remission-limited
 /// range; docs/sensor.md), registered as "ldmrs".
 std::unique_ptr<SensorModel> MakeLdmrs(const SensorSpec& spec, uint64_t seed);
+/// A generic scanning lidar (sim/src/sensors/generic.cc: a spinning or sector-scanning
+/// multi-layer head, thin rays as "ideal"; docs/sensor.md), registered as "generic".
+std::unique_ptr<SensorModel> MakeGenericLidar(const SensorSpec& spec, uint64_t seed);
 /// The `ldmrs` model's probability of detecting an echo of received energy `energy`
 /// (remission x retro gain x cos(incidence) x footprint fraction / slant range^2, in 1/m^2).
 double LdmrsDetectionProbability(const LdmrsPhysics& physics, double energy);
