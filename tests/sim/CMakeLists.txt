@@ -1,5 +1,5 @@
 shapetrack_test(sim_tests
-  SOURCES test_polygon.cc test_trajectory.cc test_scenario.cc test_sensor.cc test_sensor_model.cc test_ldmrs.cc test_weather.cc test_truth_rate.cc
+  SOURCES test_polygon.cc test_trajectory.cc test_scenario.cc test_sensor.cc test_sensor_model.cc test_ldmrs.cc test_weather.cc test_truth_rate.cc test_generic.cc
   LIBS shapetrack::sim)
 
 # The command line: `validate` exits 0 on the shipped scenarios, 2 with located messages on bad
