@@ -120,13 +120,13 @@ class SensorReader {
   // generic: frequency_hz in [1, 100] (any spinning or sector-scanning head; step apart).
   void GenericFrequency() { Num("frequency_hz", &s->frequency, Between(1, 100)); }
 
-  // generic: fov_deg (0, 360], elevations_deg (the layers, increasing), then beams or step_deg
+  // generic: fov_deg [0.1, 360], elevations_deg (the layers, increasing), then beams or step_deg
   // (one of the two: both in one mapping is an error; a sensor's own one beats sensor_defaults').
   void GenericScan() {
     double lo = 0.0, hi = 0.0;
     for (const LayerSpec& l : s->layers) { lo = std::min(lo, l.min_azimuth); hi = std::max(hi, l.max_azimuth); }
     double fov = hi - lo;
-    Num("fov_deg", &fov, Bounds{0.0, 360.0, true, false}, kDeg);
+    Num("fov_deg", &fov, Between(0.1, 360), kDeg);
     std::vector<double> elevations;
     for (const LayerSpec& l : s->layers) elevations.push_back(l.elevation);
     if (MapReader* r = lay.For("elevations_deg"); r && r->Has("elevations_deg")) {

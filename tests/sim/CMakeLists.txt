@@ -27,7 +27,21 @@ if(TARGET shapetrack)
     "$1" simulate "$d/run/scenario.yaml" --out "$d/again" --seed 4 || exit 1
     cmp "$d/run/scans.csv" "$d/again/scans.csv" && cmp "$d/run/scenario.yaml" "$d/again/scenario.yaml"
   ]=] sh $<TARGET_FILE:shapetrack>)
-  set_tests_properties(sim_cli_validate_shipped sim_cli_bad_input PROPERTIES LABELS unit)
+  # The generic lidar's keys: located errors, exit 2 (the cases one by one: test_generic.cc).
+  add_test(NAME sim_cli_generic_bad_input COMMAND sh -c [=[
+    d=$(mktemp -d) && trap 'rm -rf "$d"' EXIT
+    printf 'duration: 1\nsensors:\n  - {model: generic, beams: 100, step_deg: 0.2, fov_deg: 400}\n  - {model: generic, flexres: [{start_deg: 0, step_deg: 0.25}]}\n  - {model: ldmrs, elevations_deg: [0]}\n' > "$d/bad.yaml"
+    "$1" validate "$d/bad.yaml" > "$d/out.txt"; rc=$?
+    cat "$d/out.txt"
+    [ "$rc" -eq 2 ] || { echo "exit $rc, expected 2"; exit 1; }
+    grep -q "bad.yaml:3:58: sensors\[0\].fov_deg: value 400 out of range: must be in \[0.1, 360\]" "$d/out.txt" || exit 1
+    grep -q "bad.yaml:3:44: sensors\[0\].step_deg: give either beams or step_deg, not both" "$d/out.txt" || exit 1
+    grep -q "bad.yaml:4:31: sensors\[1\].flexres: 'flexres' applies only with model ldmrs or ideal (this sensor's model is generic)" "$d/out.txt" || exit 1
+    grep -q "bad.yaml:5:36: sensors\[2\].elevations_deg: 'elevations_deg' applies only with model generic (this sensor's model is ldmrs)" "$d/out.txt" || exit 1
+    "$1" simulate "$d/bad.yaml" --out "$d/run" 2> "$d/err.txt"; rc=$?
+    [ "$rc" -eq 2 ] || { echo "simulate exit $rc, expected 2"; exit 1; }
+  ]=] sh $<TARGET_FILE:shapetrack>)
+  set_tests_properties(sim_cli_validate_shipped sim_cli_bad_input sim_cli_generic_bad_input PROPERTIES LABELS unit)
 endif()
 
 # Golden hash: a seed gives the same scans with any standard library (every draw is the

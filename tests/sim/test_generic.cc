@@ -233,7 +233,7 @@ TEST(GenericLidar, KeysAreCheckedWithLocatedErrors) {
                 .find("bad.yaml:3:44: sensors[0].step_deg: give either beams or step_deg, not both"),
             std::string::npos);
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"{model: generic, fov_deg: 0}", "bad.yaml:3:31: sensors[0].fov_deg: value 0 out of range"},
+      {"{model: generic, fov_deg: 0.09}", "bad.yaml:3:31: sensors[0].fov_deg: value 0.09 out of range: must be in [0.1, 360]"},
       {"{model: generic, fov_deg: 361}", "bad.yaml:3:31: sensors[0].fov_deg: value 361 out of range"},
       {"{model: generic, beams: 1}", "bad.yaml:3:29: sensors[0].beams: value 1 out of range"},
       {"{model: generic, beams: 10.5}", "bad.yaml:3:29: sensors[0].beams: must be a whole number"},
