@@ -187,6 +187,20 @@ bool ReadBodies(Loader& L, MapReader& m, ScenarioSpec* s, std::vector<std::pair<
   return ok;
 }
 
+// A sensor_defaults key of one model's only is left to the sensors of that model: say so where
+// no sensor has that model (a warning: the file is valid, the key does nothing).
+void WarnDefaultsOfNoSensor(Loader& L, MapReader& defaults, const std::vector<SensorSpec>& sensors) {
+  bool generic = false, ldmrs = false;
+  for (const SensorSpec& x : sensors) (x.model == "generic" ? generic : ldmrs) = true;
+  const auto warn = [&](const char* key, const std::string& model) {
+    if (defaults.Has(key)) {
+      L.Warn(defaults.Get(key), defaults.Sub(key), "applies only with model " + model + ", and no sensor has it: ignored");
+    }
+  };
+  if (!generic) for (const char* key : {"fov_deg", "beams", "elevations_deg"}) warn(key, "generic");
+  if (!ldmrs) for (const char* key : {"flexres", "mirrored", "layers", "physics"}) warn(key, "ldmrs or ideal");
+}
+
 // sensors (default: the LD-MRS pair) over sensor_defaults; one scan frequency for all.
 bool ReadSensors(Loader& L, MapReader& m, ScenarioSpec* s) {
   bool ok = true;
@@ -220,6 +234,7 @@ bool ReadSensors(Loader& L, MapReader& m, ScenarioSpec* s) {
       s->sensors.push_back(sensor);
     }
   }
+  if (defaults) WarnDefaultsOfNoSensor(L, *defaults, s->sensors);
   if (defaults) defaults->Finish();
   for (std::size_t i = 1; i < s->sensors.size(); ++i) {
     if (s->sensors[i].frequency != s->sensors[0].frequency) {

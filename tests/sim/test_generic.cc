@@ -268,6 +268,15 @@ TEST(GenericLidar, KeysAreCheckedWithLocatedErrors) {
   EXPECT_EQ(mixed.sensors[1].beams, 900);
   EXPECT_EQ(mixed.sensors[2].physics.max_echoes, 1);
   EXPECT_EQ(mixed.sensors[2].beams, 0);
+  // A defaults key no sensor's model reads: valid, with a located warning.
+  const LoadResult lone = LoadScenarioString(
+      "duration: 1\nsensor_defaults: {model: generic, physics: {max_echoes: 1}}\nsensors:\n  - {x: 0}\n", "warn.yaml");
+  ASSERT_TRUE(lone.scenario);
+  std::string warnings;
+  for (const auto& w : lone.warnings) warnings += w.ToString() + "\n";
+  EXPECT_NE(warnings.find("warn.yaml:2:44: sensor_defaults.physics: applies only with model ldmrs or ideal, and no sensor has it"),
+            std::string::npos)
+      << warnings;
 }
 
 }  // namespace
