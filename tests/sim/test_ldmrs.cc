@@ -510,7 +510,7 @@ TEST(Ldmrs, BadModelMaterialAndPhysicsAreRefusedWithTheirPlaces) {
         std::string("bad.yaml:4:82: statics[0].shape.material.transmission: value 1.2 out of range: must be in [0, 1]"),
         std::string("bad.yaml:7:51: statics[1].shape.material: unknown material 'chrome' (expected one of: default,"),
         std::string("bad.yaml:7:77: statics[1].shape.surfaces[0].side: unknown side 'top'"),
-        std::string("bad.yaml:10:25: sensors[0].model: unknown sensor model 'lidar9000' (expected one of: ideal, ldmrs"),
+        std::string("bad.yaml:10:25: sensors[0].model: unknown sensor model 'lidar9000' (expected one of: generic, ideal, ldmrs"),
         std::string("bad.yaml:10:57: sensors[0].physics.subrays_v: value 0 out of range: must be in [1, 64]"),
         std::string("bad.yaml:10:72: sensors[0].physics.max_echoes: value 4 out of range: must be in [1, 3]"),
         std::string("bad.yaml:10:75: sensors[0].physics.colour: unknown key 'colour'")}) {
