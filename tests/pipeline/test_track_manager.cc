@@ -88,6 +88,27 @@ TEST(TrackManager, MissedTrackAtTheFovEdgeIsDeleted) {
   EXPECT_TRUE(m.Step({}, {}, 5 * dt, EgoMotion{4 * dt, 5 * dt, 0.0, 0.0}).empty());
 }
 
+// A spinning 360-degree sensor has no FOV edge: a missed track right behind it, on the seam at
+// +-pi where its sweep starts and ends, coasts instead of being deleted as if it had left.
+TEST(TrackManager, MissedTrackOnTheSeamOfA360DegreeSensorCoasts) {
+  SensorInfo spin;
+  spin.min_azimuth = -kPi;
+  spin.max_azimuth = kPi;
+  EXPECT_TRUE(spin.FullCircle());
+  EXPECT_FALSE(testing::FrontScanners().front().FullCircle());
+  TrackManager m(Kf(), GatingOptions{}, TrackManagementOptions{}, MotionClassOptions{}, {spin}, 1);
+  const double dt = 0.1;
+  for (int k = 0; k < 5; ++k) {  // an object 20 m behind the sensor, across the seam
+    std::vector<ScanPoint> pts;
+    std::vector<Segment> segs;
+    AddFace(-20.0, -1.0, 1.0, k * dt, pts, segs);
+    ASSERT_EQ(m.Step(pts, segs, k * dt, EgoMotion{k * dt - dt, k * dt, 0.0, 0.0}).size(), 1u);
+  }
+  const auto coasting = m.Step({}, {}, 5 * dt, EgoMotion{4 * dt, 5 * dt, 0.0, 0.0});
+  ASSERT_EQ(coasting.size(), 1u);
+  EXPECT_FALSE(coasting[0].updated);
+}
+
 TEST(TrackManager, RejectsBadOptions) {
   GatingOptions g;
   g.min_inlier_fraction = 2.0;

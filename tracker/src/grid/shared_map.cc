@@ -339,7 +339,7 @@ void SharedMap::PrepareFov(const std::vector<ScanPoint>& points) {
   }
   for (const auto& [id, s] : span) {
     const auto info = ctx_.sensors.info.find(id);
-    if (info == ctx_.sensors.info.end()) continue;
+    if (info == ctx_.sensors.info.end() || info->second.FullCircle()) continue;  // no border to cut by
     const bool cut_min = s.first <= info->second.min_azimuth + opt_.fov_border_margin;
     const bool cut_max = s.second >= info->second.max_azimuth - opt_.fov_border_margin;
     if (cut_min == cut_max) continue;  // not cut, or cut on both sides: no real end known

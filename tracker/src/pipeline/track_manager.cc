@@ -188,8 +188,9 @@ struct TrackManager::Impl {
     for (const SensorInfo& s : sensors) {
       const Vec2 p = s.vehicle_T_sensor.Inverse() * p_vehicle;
       const double az = std::atan2(p.y(), p.x());
-      if (az >= s.min_azimuth + management.fov_margin && az <= s.max_azimuth - management.fov_margin &&
-          p.norm() <= s.max_range + management.range_margin)
+      const bool in_azimuth = s.FullCircle() || (az >= s.min_azimuth + management.fov_margin &&
+                                                 az <= s.max_azimuth - management.fov_margin);
+      if (in_azimuth && p.norm() <= s.max_range + management.range_margin)
         return true;
     }
     return false;

@@ -56,6 +56,10 @@ struct SensorInfo {
   double pitch = 0.0;            ///< rad, positive tilts the beams up
   /// rad per layer index (0 = lowest); LD-MRS: -1.2, -0.4, +0.4, +1.2 deg.
   std::vector<double> layer_elevation = {-0.020943951, -0.006981317, 0.006981317, 0.020943951};
+  /// A spinning 360-degree sensor (min_azimuth -pi, max_azimuth pi, within a beam step): its
+  /// field of view has no border, so nothing it sees is cut by one, and the seam at +-pi where
+  /// its sweep starts and ends is not an edge of its view.
+  bool FullCircle() const { return max_azimuth - min_azimuth >= 2.0 * 3.14159265358979323846 - 0.02; }
 };
 
 }  // namespace shapetrack::tracker
