@@ -92,7 +92,7 @@ void DrawScaleBar(Canvas& canvas, const View& view, double x, double y) {
 }
 
 struct LegendEntry {
-  enum Kind { kFill, kLine, kDot, kDiamond, kArrow, kGray } kind;
+  enum Kind { kFill, kLine, kDashed, kDot, kRing, kDiamond, kArrow, kGray } kind;
   Color color;
   std::string label;
 };
@@ -136,6 +136,8 @@ void DrawLegend(Canvas& canvas, const std::vector<LegendEntry>& entries, const P
         break;
       }
       case LegendEntry::kLine: canvas.StrokeLine({sx, cy}, {ex, cy}, 2.5, e.color); break;
+      case LegendEntry::kDashed: canvas.StrokePolyline({{sx, cy}, {ex, cy}}, 1.8, e.color, false, size * 0.45); break;
+      case LegendEntry::kRing: canvas.StrokeCircle({(sx + ex) / 2, cy}, size * 0.33, size * 0.12, e.color); break;
       case LegendEntry::kDot: canvas.FillCircle({(sx + ex) / 2, cy}, size * 0.3, e.color); break;
       case LegendEntry::kDiamond: DrawDiamond(canvas, {(sx + ex) / 2, cy}, size * 0.4, e.color, kText); break;
       case LegendEntry::kArrow: canvas.Arrow({sx, cy}, {ex, cy}, 2.0, size * 0.6, e.color); break;
@@ -334,7 +336,29 @@ struct SceneFrame {
   std::vector<std::pair<std::string, Vec2>> labels = {};
   PixelBox hud = {}, scale_bar = {};  ///< empty unless drawn
   bool any_warning = false;
+  /// The styles this frame drew, by their rank in the legend: each layer adds the entry of a
+  /// style when it draws it, so the legend lists what is drawn and nothing else.
+  std::map<int, LegendEntry> styles = {};
+  PixelBox legend_box = {};
 };
+
+// Legend ranks: the scene, the sweep, the grid tracker, then per tracker (in run.json order) its
+// outline, point and velocity, and the warning last.
+enum LegendRank {
+  kRankTruth = 0, kRankTruthMarker, kRankEgo, kRankStatic, kRankFov, kRankBeam,
+  kRankLayer0 = 10, kRankEcho = 14,
+  kRankGridMap = 20, kRankGridHull, kRankAnchor, kRankReference,
+  kRankTracker0 = 100,  // + 4 * tracker index + 0 outline, 1 mean point / reference dot, 2 velocity
+  kRankWarning = 100000
+};
+
+// Notes that the frame drew a style, if what was drawn (`where`, px) reaches into the frame: a
+// track beyond the view is drawn by no pixel and gets no legend entry.
+void UseStyle(SceneFrame& f, int rank, LegendEntry::Kind kind, const Color& color, const std::string& label,
+              const PixelBox& where) {
+  if (where.x1 < 0 || where.y1 < 0 || where.x0 > f.W || where.y0 > f.H) return;
+  if (!f.styles.count(rank)) f.styles.emplace(rank, LegendEntry{kind, color, label});
+}
 
 struct Alert {
   std::string text;
@@ -389,6 +413,7 @@ void DrawFieldsOfView(SceneFrame& f) {
       f.canvas.FillPolygon(px, kFov);
       f.canvas.StrokeLine(px[0], px[1], 1.0, kFovEdge);
       f.canvas.StrokeLine(px[0], px.back(), 1.0, kFovEdge);
+      UseStyle(f, kRankFov, LegendEntry::kFill, kFov.WithAlpha(0.3f), "sensor FOV", BoundsOf(px));
     }
   }
 }
@@ -398,11 +423,11 @@ void DrawGridMaps(SceneFrame& f) {
   if (f.options.draw_grids)
     for (const GridRecord* g : f.record.GridsAt(f.t, f.max_age)) {
       DrawGrid(f.canvas, f.view, *g, 0.85f);
-      if (f.place) {
-        const double gw = g->width * g->cell_size, gh = g->height * g->cell_size;
-        f.drawn.push_back(BoundsOf(ToPixels(f.view, {g->world_T_grid * Vec2(0, 0), g->world_T_grid * Vec2(gw, 0),
-                                                 g->world_T_grid * Vec2(gw, gh), g->world_T_grid * Vec2(0, gh)})));
-      }
+      const double gw = g->width * g->cell_size, gh = g->height * g->cell_size;
+      const PixelBox box = BoundsOf(ToPixels(f.view, {g->world_T_grid * Vec2(0, 0), g->world_T_grid * Vec2(gw, 0),
+                                                      g->world_T_grid * Vec2(gw, gh), g->world_T_grid * Vec2(0, gh)}));
+      UseStyle(f, kRankGridMap, LegendEntry::kGray, kText, "grid: free / unknown / occupied", box);
+      if (f.place) f.drawn.push_back(box);
     }
 }
 
@@ -414,11 +439,14 @@ void DrawTruth(SceneFrame& f) {
     const auto px = ToPixels(f.view, tracker::TransformPolygon(truth->world_T_object, obj.polygon));
     if (id == "ego") {
       f.canvas.FillPolygon(px, kEgoFill);
+      UseStyle(f, kRankEgo, LegendEntry::kFill, kEgoFill, "ego", BoundsOf(px));
     } else if (obj.kind == "static") {
       f.canvas.FillPolygon(px, kStatic.WithAlpha(0.85f));
+      UseStyle(f, kRankStatic, LegendEntry::kFill, kStatic.WithAlpha(0.85f), "static obstacle", BoundsOf(px));
     } else {
       f.canvas.FillPolygon(px, kTruthFill);
       f.canvas.StrokePolyline(px, 1.6 * f.ui, kTruthEdge, true);
+      UseStyle(f, kRankTruth, LegendEntry::kFill, kTruthFill, "truth", BoundsOf(px));
     }
     // Statics (walls, parked cars) are part of the scene too; the label above each object counts.
     if (f.place) {
@@ -439,6 +467,7 @@ void DrawTruth(SceneFrame& f) {
     if (!truth) continue;
     const Vec2 p = f.view.ToPixel(truth->world_T_object.Translation());
     f.canvas.StrokeCircle(p, 5 * f.ui, 1.5 * f.ui, kTruthEdge);
+    UseStyle(f, kRankTruthMarker, LegendEntry::kRing, kTruthEdge, "truth position (no outline)", Grown(BoundsOf({p}), 5 * f.ui));
     if (f.place) f.drawn.push_back(PixelBox{p.x() - 6 * f.ui, p.y() - 26 * f.ui, p.x() + 6 * f.ui, p.y() + 6 * f.ui});
     f.labels.push_back({id, p - Vec2(0, 8 * f.ui)});
   }
@@ -454,7 +483,9 @@ void DrawScan(SceneFrame& f) {
       for (const tracker::SensorInfo& s : f.record.sensors)
         if (s.id == p->sensor) {
           const Vec2 origin = ego_at->world_T_object * s.vehicle_T_sensor.Translation();
-          f.canvas.StrokeLine(f.view.ToPixel(origin), f.view.ToPixel(p->p_world), 0.7, LayerColor(p->layer).WithAlpha(0.18f));
+          const Vec2 a = f.view.ToPixel(origin), b = f.view.ToPixel(p->p_world);
+          f.canvas.StrokeLine(a, b, 0.7, LayerColor(p->layer).WithAlpha(0.18f));
+          UseStyle(f, kRankBeam, LegendEntry::kLine, LayerColor(0).WithAlpha(0.35f), "beam", BoundsOf({a, b}));
         }
     }
   }
@@ -465,12 +496,16 @@ void DrawScan(SceneFrame& f) {
       // 2.2 px when zoomed out, growing to a 6 cm dot (at most 6 px) when zoomed in.
       const double r = std::clamp(0.03 * f.view.pixels_per_meter, 2.2 * f.ui, 6.0 * f.ui);
       // A later echo of its beam (through glass, past an edge: the `ldmrs` sensor) is a ring.
+      const Vec2 px = f.view.ToPixel(p->p_world);
+      const PixelBox at = Grown(BoundsOf({px}), r);
       if (p->echo > 0) {
-        f.canvas.StrokeCircle(f.view.ToPixel(p->p_world), r * 1.2, 0.35 * r, LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
+        f.canvas.StrokeCircle(px, r * 1.2, 0.35 * r, LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
+        UseStyle(f, kRankEcho, LegendEntry::kRing, Color::Rgb(110, 110, 110), "later echo of a beam", at);
         continue;
       }
-      f.canvas.FillCircle(f.view.ToPixel(p->p_world), ground ? r * 0.7 : r,
-                        LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
+      f.canvas.FillCircle(px, ground ? r * 0.7 : r, LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
+      const int layer = ((p->layer % 4) + 4) % 4;
+      UseStyle(f, kRankLayer0 + layer, LegendEntry::kDot, LayerColor(layer), "scan layer " + std::to_string(layer), at);
     }
 }
 
@@ -480,22 +515,35 @@ void DrawTracks(SceneFrame& f) {
     const int idx = static_cast<int>(std::find(f.record.trackers.begin(), f.record.trackers.end(), tr->tracker) -
                                      f.record.trackers.begin());
     const Color color = TrackerColor(tr->tracker, idx);
+    const int rank = kRankTracker0 + 4 * idx;  // idx = trackers.size() for one run.json does not list
     const Vec2 ref = f.view.ToPixel(tr->reference);
+    const PixelBox ref_box = Grown(BoundsOf({ref}), 4.5 * f.ui);
     if (!tr->hull.empty()) {
       const auto hull = ToPixels(f.view, tr->hull);
-      if (IsGrid(tr->tracker)) f.canvas.StrokePolyline(hull, 2.2 * f.ui, kHull, true);
-      else f.canvas.StrokePolyline(hull, 1.6 * f.ui, color, true, 6 * f.ui);
+      if (IsGrid(tr->tracker)) {
+        f.canvas.StrokePolyline(hull, 2.2 * f.ui, kHull, true);
+        UseStyle(f, kRankGridHull, LegendEntry::kLine, kHull, "grid hull", BoundsOf(hull));
+      } else {
+        f.canvas.StrokePolyline(hull, 1.6 * f.ui, color, true, 6 * f.ui);
+        UseStyle(f, rank, LegendEntry::kDashed, color, tr->tracker + " outline", BoundsOf(hull));
+      }
     }
     const Vec2 tip = f.view.ToPixel(tr->reference + tr->velocity * 1.0);  // 1 s of motion
     f.canvas.Arrow(ref, tip, 2.0 * f.ui, 9 * f.ui, color);
+    UseStyle(f, rank + 2, LegendEntry::kArrow, color, tr->tracker + " velocity (1 s)", BoundsOf({ref, tip}));
     if (IsGrid(tr->tracker)) {
-      f.canvas.FillCircle(f.view.ToPixel(tr->anchor), 3.6 * f.ui, kAnchor);
+      const Vec2 anchor = f.view.ToPixel(tr->anchor);
+      f.canvas.FillCircle(anchor, 3.6 * f.ui, kAnchor);
       f.canvas.FillCircle(ref, 3.6 * f.ui, kReference);
       f.canvas.StrokeCircle(ref, 3.6 * f.ui, 1.0, kText);
+      UseStyle(f, kRankAnchor, LegendEntry::kDot, kAnchor, "anchor", Grown(BoundsOf({anchor}), 3.6 * f.ui));
+      UseStyle(f, kRankReference, LegendEntry::kDot, kReference, "reference point", ref_box);
     } else if (IsMeanPoint(tr->tracker)) {
       DrawDiamond(f.canvas, ref, 4.5 * f.ui, color, kText);
+      UseStyle(f, rank + 1, LegendEntry::kDiamond, color, tr->tracker + " mean point", ref_box);
     } else {
       f.canvas.FillCircle(ref, 3.0 * f.ui, color);
+      UseStyle(f, rank + 1, LegendEntry::kDot, color, tr->tracker + " reference point", ref_box);
     }
     if (f.place) {
       std::vector<Vec2> px = tr->hull.empty() ? std::vector<Vec2>{} : ToPixels(f.view, tr->hull);
@@ -517,6 +565,8 @@ std::vector<Alert> DrawWarnings(SceneFrame& f) {
     for (const WarningRecord* w : f.record.WarningsAt(f.t, f.max_age)) {
       if (w->warn) {
         f.any_warning = true;
+        // The red frame and the banner are drawn for every warning; the legend explains the red.
+        UseStyle(f, kRankWarning, LegendEntry::kLine, kWarning, "collision warning", PixelBox{0, 0, 1.0 * f.W, 1.0 * f.H});
         for (const TrackRecord* tr : f.tracks)
           if (tr->tracker == w->tracker && tr->track == w->track && tr->hull.size() >= 2)
             f.canvas.StrokePolyline(ToPixels(f.view, tr->hull), 3.5 * f.ui, kWarning, true);
@@ -614,38 +664,22 @@ void DrawAlerts(SceneFrame& f, const std::vector<Alert>& alerts) {
 void DrawLegendLayer(SceneFrame& f) {
   if (f.options.draw_legend) {
     std::vector<LegendEntry> entries;
-    if (!f.record.recorded) entries.push_back({LegendEntry::kFill, kTruthFill, "truth"});  // a recording has none
-    if (!f.record.sensors.empty() && f.options.draw_fov) entries.push_back({LegendEntry::kFill, kFov.WithAlpha(0.3f), "sensor FOV"});
-    if (f.options.draw_points && !f.record.points.empty())
-      for (int l = 0; l < 4; ++l) entries.push_back({LegendEntry::kDot, LayerColor(l), "scan layer " + std::to_string(l)});
-    bool any_grid = false;
-    for (const std::string& name : f.record.trackers) any_grid |= IsGrid(name);
-    if (any_grid) {
-      if (f.options.draw_grids && !f.record.grids.empty()) entries.push_back({LegendEntry::kGray, kText, "grid: free / unknown / occupied"});
-      entries.push_back({LegendEntry::kLine, kHull, "grid hull"});
-      entries.push_back({LegendEntry::kDot, kAnchor, "anchor"});
-      entries.push_back({LegendEntry::kDot, kReference, "reference point"});
-    }
-    for (std::size_t i = 0; i < f.record.trackers.size(); ++i) {
-      const std::string& name = f.record.trackers[i];
-      const Color c = TrackerColor(name, static_cast<int>(i));
-      if (IsMeanPoint(name)) entries.push_back({LegendEntry::kDiamond, c, name + " mean point"});
-      entries.push_back({LegendEntry::kArrow, c, name + " velocity (1 s)"});
-    }
-    if (!f.record.warnings.empty()) entries.push_back({LegendEntry::kLine, kWarning, "collision warning"});
+    for (const auto& entry : f.styles) entries.push_back(entry.second);
     const double size = 13 * f.ui, margin = 8;
     const Vec2 wh = LegendSize(f.canvas, entries, size);
     f.drawn.push_back(f.hud);
     f.drawn.push_back(f.scale_bar);
     const LegendCorner corner = f.place ? ChooseLegendCorner(wh.x(), wh.y(), f.W, f.H, margin, f.hud, f.scale_bar, f.drawn)
                                       : LegendCorner::kTopRight;
-    DrawLegend(f.canvas, entries, LegendBox(corner, wh.x(), wh.y(), f.W, f.H, margin, f.hud, f.scale_bar), size);
+    if (entries.empty()) return;
+    f.legend_box = LegendBox(corner, wh.x(), wh.y(), f.W, f.H, margin, f.hud, f.scale_bar);
+    DrawLegend(f.canvas, entries, f.legend_box, size);
   }
 }
 
 }  // namespace
 
-void FrameRenderer::Draw(Canvas& canvas, double t) const {
+DrawnFrame FrameRenderer::Draw(Canvas& canvas, double t) const {
   SceneFrame f{canvas, record_, options_, ViewAt(t, canvas.width(), canvas.height())};
   f.t = t;
   f.W = canvas.width();
@@ -669,6 +703,12 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
   DrawHud(f);
   DrawAlerts(f, alerts);
   DrawLegendLayer(f);
+  DrawnFrame drawn;
+  if (options_.draw_legend && f.legend_box.x1 > f.legend_box.x0) {
+    for (const auto& entry : f.styles) drawn.legend.push_back(entry.second.label);
+    drawn.legend_box = f.legend_box;
+  }
+  return drawn;
 }
 
 Image RenderGridSnapshot(Canvas& canvas, const LoadedRun& record, const GridRecord& grid, int size) {

@@ -1,6 +1,7 @@
 // Pixel tests of scene frames drawn from a synthetic run folder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -268,9 +269,11 @@ TEST(LegendPlacement, AvoidsTheDrawnObjectWhenACornerIsFree) {
   EXPECT_EQ(ChooseLegendCorner(w, h, W, H, margin, hud, bar, {all}), LegendCorner::kTopRight);
 }
 
-// In a frame: car1 sits under the top-right legend at t = 0 in the follow-ego view (70 m wide,
-// looking 14 m ahead); with automatic placement the legend leaves it.
+// In a frame: car1 sits under the top-right legend at t = 0.16 (the first scan with tracks, whose
+// entries the legend lists) in the follow-ego view (70 m wide, looking 14 m ahead); with automatic
+// placement the legend leaves it.
 TEST_F(SceneTest, AutoPlacedLegendLeavesTheCarVisible) {
+  const double kT = 0.16;
   Canvas canvas({640, 360});
   FrameOptions o;
   o.draw_grids = false;
@@ -278,18 +281,121 @@ TEST_F(SceneTest, AutoPlacedLegendLeavesTheCarVisible) {
   FrameRenderer fixed_place(rec, o);
   o.legend_auto_place = true;
   FrameRenderer auto_place(rec, o);
-  const View view = auto_place.ViewAt(0.0, 640, 360);
-  const Vec2 car = view.ToPixel(Vec2(testing::Car1X(0.0), testing::kCar1Y));
+  const View view = auto_place.ViewAt(kT, 640, 360);
+  // A point of car1 1.8 m behind its center (it drives towards -x): the right end of its outline.
+  const Vec2 car = view.ToPixel(Vec2(testing::Car1X(kT) + 1.8, testing::kCar1Y));
   ASSERT_GT(car.x(), 320);  // right half: under the default legend's corner if it is high enough
-  const Image a = auto_place.Render(canvas, 0.0);
-  const Image f = fixed_place.Render(canvas, 0.0);
+  const Image a = auto_place.Render(canvas, kT);
+  const Image f = fixed_place.Render(canvas, kT);
   EXPECT_NE(a.rgb, f.rgb);  // the legend moved
   // Without a legend at the car: the pixel at the car's center is the same with and without one.
   o.draw_legend = false;
   FrameRenderer none(rec, o);
-  const Image n = none.Render(canvas, 0.0);
+  const Image n = none.Render(canvas, kT);
   EXPECT_NE(At(f, car), At(n, car));  // the top-right legend hides the car's center
   EXPECT_EQ(At(a, car), At(n, car));  // the placed one does not
+}
+
+// The legend is built from the styles a frame drew (issue 28, item 3): a box track's dashed
+// outline and reference dot are listed when one is drawn in the frame, and not otherwise.
+// `box_offset` moves the box estimate (hull and reference) by that much in the world.
+LoadedRun WithBoxTrackForLegend(LoadedRun rec, const Vec2& box_offset) {
+  std::vector<TrackRecord> box;
+  for (const TrackRecord& tr : rec.tracks) {
+    if (tr.tracker != "kf") continue;
+    TrackRecord b = tr;
+    b.tracker = "box";
+    b.track = 3;
+    b.reference += box_offset;
+    b.anchor = b.reference;
+    const double x = testing::Car1X(tr.time) + box_offset.x(), y = testing::kCar1Y + box_offset.y();
+    b.hull = {Vec2(x - 2.3, y - 0.9), Vec2(x + 2.3, y - 0.9), Vec2(x + 2.3, y + 0.9), Vec2(x - 2.3, y + 0.9)};
+    box.push_back(b);
+  }
+  rec.tracks.insert(rec.tracks.end(), box.begin(), box.end());
+  std::stable_sort(rec.tracks.begin(), rec.tracks.end(),
+                   [](const TrackRecord& a, const TrackRecord& b) { return a.time < b.time; });
+  rec.trackers.push_back("box");
+  return rec;
+}
+
+bool LegendListsEntry(const DrawnFrame& d, const std::string& label) {
+  return std::find(d.legend.begin(), d.legend.end(), label) != d.legend.end();
+}
+
+TEST_F(SceneTest, LegendListsTheBoxOutlineOnlyWhenOneIsDrawn) {
+  Canvas canvas({640, 360});
+  FrameOptions o;
+  o.camera.mode = CameraMode::kFixed;
+  // Without a box track: nothing of the box tracker, but every style the frame has.
+  {
+    const FrameRenderer r(rec, o);
+    const DrawnFrame d = r.Draw(canvas, 1.0);
+    for (const char* want : {"truth", "ego", "static obstacle", "sensor FOV", "scan layer 0", "scan layer 3",
+                             "grid: free / unknown / occupied", "grid hull", "anchor", "reference point",
+                             "grid velocity (1 s)", "kf mean point", "kf velocity (1 s)"})
+      EXPECT_TRUE(LegendListsEntry(d, want)) << want;
+    for (const std::string& l : d.legend) EXPECT_EQ(l.find("box"), std::string::npos) << l;
+    EXPECT_FALSE(LegendListsEntry(d, "collision warning"));  // no warnings.csv
+    EXPECT_FALSE(LegendListsEntry(d, "kf outline"));         // the kf has no hull
+    EXPECT_GT(d.legend_box.x1, d.legend_box.x0);
+  }
+  // With one: its dashed outline, its reference dot and its velocity, after the kf's entries.
+  const LoadedRun with_box = WithBoxTrackForLegend(rec, Vec2::Zero());
+  {
+    const FrameRenderer r(with_box, o);
+    const DrawnFrame d = r.Draw(canvas, 1.0);
+    for (const char* want : {"box outline", "box reference point", "box velocity (1 s)"})
+      EXPECT_TRUE(LegendListsEntry(d, want)) << want;
+    const auto kf = std::find(d.legend.begin(), d.legend.end(), "kf velocity (1 s)");
+    const auto box = std::find(d.legend.begin(), d.legend.end(), "box outline");
+    EXPECT_LT(kf - d.legend.begin(), box - d.legend.begin());  // run.json's tracker order
+    // The legend's dashed line is drawn: the entry's symbol is in the box tracker's color.
+    const Image img = canvas.Read();
+    const Color orange = TrackerColor("box", 2);
+    const double row = 13 * std::clamp(360 / 720.0, 0.6, 2.0) * 1.5;
+    const double cy = d.legend_box.y0 + 6 + row * ((box - d.legend.begin()) + 0.5);
+    int hits = 0;
+    for (int x = static_cast<int>(d.legend_box.x0) + 6; x < d.legend_box.x0 + 30; ++x) {
+      const auto c = At(img, Vec2(x, cy));
+      hits += std::abs(c[0] - orange.r * 255) < 40 && std::abs(c[1] - orange.g * 255) < 40 &&
+              std::abs(c[2] - orange.b * 255) < 40;
+    }
+    EXPECT_GT(hits, 2);
+  }
+  // A box track drawn outside the view (1 km away) draws no pixel: no entry.
+  {
+    const LoadedRun far = WithBoxTrackForLegend(rec, Vec2(1000.0, 0.0));
+    const FrameRenderer r(far, o);
+    const DrawnFrame d = r.Draw(canvas, 1.0);
+    for (const std::string& l : d.legend) EXPECT_EQ(l.find("box"), std::string::npos) << l;
+  }
+  // No legend drawn: nothing listed.
+  o.draw_legend = false;
+  const FrameRenderer none(with_box, o);
+  EXPECT_TRUE(none.Draw(canvas, 1.0).legend.empty());
+}
+
+// Collision warnings and tracks are listed in the frames that draw them only.
+TEST(SceneLegend, CollisionWarningAndTracksOnlyInTheFramesThatDrawThem) {
+  const std::string dir = TestDir("SceneLegendWarnings");
+  testing::SyntheticRunOptions so;
+  so.with_warnings = true;
+  WriteSyntheticRun(dir, so);
+  const LoadedRun rec = LoadRun(dir);
+  Canvas canvas({640, 360});
+  FrameOptions o;
+  o.camera.mode = CameraMode::kFixed;
+  const FrameRenderer r(rec, o);
+  EXPECT_TRUE(LegendListsEntry(r.Draw(canvas, 1.2), "collision warning"));   // grid warns in [1.0, 1.4]
+  EXPECT_FALSE(LegendListsEntry(r.Draw(canvas, 0.6), "collision warning"));  // nobody warns yet
+  // t = 0: no track yet (they start at the third scan), so no tracker entry.
+  const DrawnFrame first = r.Draw(canvas, 0.0);
+  EXPECT_TRUE(LegendListsEntry(first, "truth"));
+  for (const std::string& l : first.legend) {
+    EXPECT_EQ(l.find("velocity"), std::string::npos) << l;
+    EXPECT_NE(l, "grid hull");
+  }
 }
 
 }  // namespace

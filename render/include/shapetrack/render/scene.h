@@ -84,6 +84,13 @@ PixelBox LegendBox(LegendCorner corner, double w, double h, int width, int heigh
 LegendCorner ChooseLegendCorner(double w, double h, int width, int height, double margin, const PixelBox& hud,
                                 const PixelBox& scale_bar, const std::vector<PixelBox>& drawn);
 
+/// What a frame drew that a caller may check: the legend lists exactly the styles the frame
+/// drew inside its pixels (a track beyond the view adds none), in a fixed order.
+struct DrawnFrame {
+  std::vector<std::string> legend;  ///< the legend's labels, top to bottom; empty without a legend
+  PixelBox legend_box;              ///< empty (x1 <= x0) without a legend
+};
+
 class FrameRenderer {
  public:
   /// Keeps a reference to `record`; it must outlive the renderer.
@@ -91,7 +98,7 @@ class FrameRenderer {
 
   View ViewAt(double t, int width, int height) const;
   /// Clears `canvas` and draws the frame at time `t` into it (call canvas.Read() for pixels).
-  void Draw(Canvas& canvas, double t) const;
+  DrawnFrame Draw(Canvas& canvas, double t) const;
   Image Render(Canvas& canvas, double t) const;
   void RenderInto(Canvas& canvas, double t, Image& image) const;
 
