@@ -245,45 +245,95 @@ bool InSomeFov(const LoadedRun& rec, const Pose2& world_T_ego, const Vec2& p) {
 
 }  // namespace
 
-std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& rec, int max_per_object) {
+namespace {
+
+// Whether `id` has returns in the sweep drawn at t, (t - scan_period, t].
+bool HasReturnsAt(const LoadedRun& rec, const std::string& id, double t) {
+  for (const PointRecord* p : rec.PointsIn(t - rec.scan_period, t))
+    if (p->label == id) return true;
+  return false;
+}
+
+// How much of `id`'s true outline the view drawn at t shows: 2 all of it, 1 part of it, 0 none.
+int InViewAt(const LoadedRun& rec, const FrameRenderer& view_of, int width, int height, const std::string& id, double t) {
+  const auto truth = rec.TruthAt(id, t);
+  if (!truth) return 0;
+  const auto obj = rec.objects.find(id);
+  const std::vector<Vec2> outline = obj != rec.objects.end() && !obj->second.polygon.empty()
+                                        ? tracker::TransformPolygon(truth->world_T_object, obj->second.polygon)
+                                        : std::vector<Vec2>{truth->world_T_object.Translation()};
+  const View view = view_of.ViewAt(t, width, height);
+  std::size_t inside = 0;
+  for (const Vec2& p : outline) {
+    const Vec2 px = view.ToPixel(p);
+    inside += px.x() >= 0 && px.y() >= 0 && px.x() <= width && px.y() <= height;
+  }
+  return inside == outline.size() ? 2 : inside > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& rec, int max_per_object, int view_width, int view_height) {
   std::vector<SnapshotMoment> out;
   const double min_gap = std::max(0.5, 2 * rec.scan_period);
+  FrameOptions fo;  // the report's ego view (SnapshotsSection)
+  const FrameRenderer ego_view(rec, fo);
   for (const auto& entry : rec.objects) {
     const std::string& id = entry.first;
     if (id == "ego") continue;
-    std::vector<double> times;  // this object's track record times, sorted (tracks are)
+    std::vector<double> times;  // this object's track record times (any tracker), sorted, distinct
     for (const TrackRecord& tr : rec.tracks)
       if (tr.object == id) times.push_back(tr.time);
+    std::sort(times.begin(), times.end());
+    times.erase(std::unique(times.begin(), times.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+                times.end());
     const auto truth = rec.truth.find(id);
     if (times.empty() || truth == rec.truth.end() || truth->second.empty()) continue;
-    const double first = times.front(), mid_target = (times.front() + times.back()) / 2;
-    const double middle = *std::min_element(times.begin(), times.end(), [&](double a, double b) {
+    // The scans a snapshot may show: an estimate is drawn, the object has returns, and the ego view
+    // shows all of its outline; failing any such scan, part of it; failing that, returns only (the
+    // zoom still shows the object and its estimate).
+    std::vector<double> shown[3];
+    for (double t : times) {
+      if (!HasReturnsAt(rec, id, t)) continue;
+      const int in_view = InViewAt(rec, ego_view, view_width, view_height, id, t);
+      shown[in_view].push_back(t);
+    }
+    const std::vector<double>& good = !shown[2].empty() ? shown[2] : !shown[1].empty() ? shown[1] : shown[0];
+    if (good.empty()) continue;
+    const double first = good.front(), last = good.back(), mid_target = (first + last) / 2;
+    const double middle = *std::min_element(good.begin(), good.end(), [&](double a, double b) {
       return std::abs(a - mid_target) < std::abs(b - mid_target);
     });
-    const double last = truth->second.back().time;
+    const bool first_is_track = std::abs(first - times.front()) < 1e-9;
+    // Why the last shown scan is the last: the run or the object ends, the track ends, the
+    // object leaves the drawn view while it still has returns, or its returns end.
+    std::string last_reason = "last returns";
+    if (last >= truth->second.back().time - 1.5 * rec.scan_period) last_reason = "last scan";
+    else if (last >= times.back() - 1e-9) last_reason = "last estimate";
+    else if (std::any_of(times.begin(), times.end(), [&](double t) { return t > last + 1e-9 && HasReturnsAt(rec, id, t); }))
+      last_reason = "last in view";
     // Leaving the FOV or occluded: the first scan (truth row) after the first track at which the
-    // object had points in the previous sweep and has none in this one.
+    // object had points in the previous sweep and has none in this one; the moment is the last
+    // shown scan before it (the object with its last returns).
     std::optional<std::pair<double, std::string>> leave;
     bool was_visible = false;
     for (const TruthRecord& row : truth->second) {
-      if (row.time < first - 1e-9) continue;
-      bool visible = false;
-      for (const PointRecord* p : rec.PointsIn(row.time - rec.scan_period, row.time))
-        if (p->label == id) {
-          visible = true;
-          break;
-        }
-      if (was_visible && !visible && row.time > first + 1e-9) {
+      if (row.time < times.front() - 1e-9) continue;
+      const bool visible = HasReturnsAt(rec, id, row.time);
+      if (was_visible && !visible && row.time > times.front() + 1e-9) {
         const auto ego = rec.TruthAt("ego", row.time);
         const bool in_fov = ego && InSomeFov(rec, ego->world_T_object, row.world_T_object.Translation());
-        leave = std::make_pair(row.time, std::string(in_fov ? "occluded" : "leaves the FOV"));
+        const auto before = std::lower_bound(good.begin(), good.end(), row.time - 1e-9);
+        if (before != good.begin())
+          leave = std::make_pair(*(before - 1), std::string(in_fov ? "occluded" : "leaves the FOV"));
         break;
       }
       was_visible = visible;
     }
     // Priority order (first, last, leave, middle), cut to max_per_object; a moment closer than
     // min_gap to one already kept adds its reason to that one instead; then time order.
-    std::vector<SnapshotMoment> mine = {{first, id, {"first track"}}, {last, id, {"last scan"}}};
+    std::vector<SnapshotMoment> mine = {{first, id, {first_is_track ? "first track" : "first track in view"}},
+                                        {last, id, {last_reason}}};
     if (leave) mine.push_back({leave->first, id, {leave->second}});
     mine.push_back({middle, id, {"middle of the track"}});
     if (static_cast<int>(mine.size()) > max_per_object) mine.resize(static_cast<std::size_t>(std::max(max_per_object, 0)));
@@ -367,7 +417,7 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
   FrameOptions fo;
   fo.legend_auto_place = true;
   const FrameRenderer follow(rec, fo);
-  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, o.snapshots);
+  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, o.snapshots, o.snapshot_width, o.snapshot_height);
   std::string current;
   for (const SnapshotMoment& m : moments) {
     if (m.object != current) {

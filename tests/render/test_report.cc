@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "shapetrack/render/report.h"
+#include "shapetrack/render/scene.h"
 #include "shapetrack/io/files.h"
 #include "synthetic_run.h"
 #include "support/test_files.h"
@@ -192,11 +193,12 @@ TEST(Report, SnapshotMomentsFollowTheTrackedObject) {
   ASSERT_NEAR(last_scan, 2.0, 1e-9);
 
   const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, 4);
-  ASSERT_EQ(moments.size(), 3u);  // the middle (1.04) is merged into the occlusion (1.28)
+  ASSERT_EQ(moments.size(), 3u);  // the middle (1.04) is merged into the occlusion (1.20)
   for (const SnapshotMoment& m : moments) EXPECT_EQ(m.object, "car1");
   EXPECT_DOUBLE_EQ(moments[0].time, first_track);
   EXPECT_EQ(moments[0].reasons, std::vector<std::string>{"first track"});
-  EXPECT_NEAR(moments[1].time, 1.28, 1e-9);  // the first scan without points of car1
+  // The last scan with points of car1 before the first without (1.28): never a scan without returns.
+  EXPECT_NEAR(moments[1].time, 1.20, 1e-9);
   ASSERT_EQ(moments[1].reasons.size(), 2u);
   EXPECT_TRUE(moments[1].reasons[0] == "occluded" || moments[1].reasons[0] == "leaves the FOV") << moments[1].reasons[0];
   EXPECT_EQ(moments[1].reasons[1], "middle of the track");
@@ -220,6 +222,93 @@ TEST(Report, SnapshotMomentsFollowTheTrackedObject) {
   // The zoom is a square image of snapshot_height (540) px.
   EXPECT_NE(html.find("alt=\"Zoom on car1 at t = 0.16 s (first track)\" width=\"540\" height=\"540\""),
             std::string::npos);
+}
+
+// Moves car1 (truth, its returns, its estimates) by `dx` m along x.
+void ShiftCar1ForSnapshots(LoadedRun& rec, double dx) {
+  const Vec2 d(dx, 0.0);
+  for (TruthRecord& t : rec.truth.at("car1")) {
+    t.world_T_object.x += dx;
+    t.cog += d;
+  }
+  for (PointRecord& p : rec.points)
+    if (p.label == "car1") p.p_world += d;
+  for (TrackRecord& tr : rec.tracks) {
+    if (tr.object != "car1") continue;
+    tr.reference += d;
+    tr.anchor += d;
+    for (Vec2& v : tr.hull) v += d;
+  }
+}
+
+// 0: car1's outline is outside the report's ego view at t, 1: partly inside, 2: inside.
+int Car1InReportView(const LoadedRun& rec, double t) {
+  const FrameRenderer ego_view(rec, FrameOptions{});
+  const View v = ego_view.ViewAt(t, 960, 540);
+  const auto truth = rec.TruthAt("car1", t);
+  if (!truth) return 0;
+  std::size_t in = 0;
+  const auto outline = tracker::TransformPolygon(truth->world_T_object, rec.objects.at("car1").polygon);
+  for (const Vec2& p : outline) {
+    const Vec2 px = v.ToPixel(p);
+    in += px.x() >= 0 && px.x() <= 960 && px.y() >= 0 && px.y() <= 540;
+  }
+  return in == outline.size() ? 2 : in > 0 ? 1 : 0;
+}
+
+// What a snapshot at t shows of car1: an estimate drawn, returns in the drawn sweep.
+bool Car1HasEstimateAndReturns(const LoadedRun& rec, double t) {
+  bool estimate = false, returns = false;
+  for (const TrackRecord* tr : rec.TracksAt(t, 1.5 * rec.scan_period)) estimate |= tr->object == "car1";
+  for (const PointRecord* p : rec.PointsIn(t - rec.scan_period, t)) returns |= p->label == "car1";
+  return estimate && returns;
+}
+
+// Issue 28, item 1: car1 30 m further away is tracked from t = 0.16 while it is beyond the ego
+// view's right edge; its first moment is the first scan where the view shows it, never before.
+TEST(Report, SnapshotOfAnObjectFirstTrackedOutsideTheViewIsTakenWhereItIsInside) {
+  const std::string dir = testing::TestDir("SnapshotFirstOutsideView");
+  testing::WriteSyntheticRun(dir);
+  LoadedRun rec = LoadRun(dir);
+  ShiftCar1ForSnapshots(rec, 30.0);
+  double first_track = 1e300;
+  for (const TrackRecord& tr : rec.tracks)
+    if (tr.object == "car1") first_track = std::min(first_track, tr.time);
+  ASSERT_NEAR(first_track, 0.16, 1e-9);
+  ASSERT_EQ(Car1InReportView(rec, first_track), 0);  // the reproduction: beyond the view
+  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, 4);
+  ASSERT_FALSE(moments.empty());
+  EXPECT_GT(moments[0].time, first_track);
+  EXPECT_EQ(moments[0].reasons.front(), "first track in view");
+  // The first scan (track record) at which all of car1 is in the view, not one later.
+  double expected = 1e300;
+  for (const TrackRecord& tr : rec.tracks)
+    if (tr.object == "car1" && Car1InReportView(rec, tr.time) == 2) expected = std::min(expected, tr.time);
+  EXPECT_NEAR(moments[0].time, expected, 1e-9);
+  for (const SnapshotMoment& m : moments) {
+    EXPECT_EQ(Car1InReportView(rec, m.time), 2) << m.time;
+    EXPECT_TRUE(Car1HasEstimateAndReturns(rec, m.time)) << m.time;
+  }
+  // The report's caption says so.
+  const std::string html = RunReportHtml(rec);
+  EXPECT_NE(html.find("<figcaption>Following the ego at t = " + io::FormatFixed(expected, 2) + " s: car1, first track in view"),
+            std::string::npos);
+}
+
+// A track that ends before its object does: the last moment is the last scan with an estimate,
+// so the zoom is never empty.
+TEST(Report, SnapshotAfterTheTrackEndedIsItsLastEstimate) {
+  const std::string dir = testing::TestDir("SnapshotTrackEnded");
+  testing::WriteSyntheticRun(dir);
+  LoadedRun rec = LoadRun(dir);
+  rec.tracks.erase(std::remove_if(rec.tracks.begin(), rec.tracks.end(), [](const TrackRecord& t) { return t.time > 1.0; }),
+                   rec.tracks.end());
+  ASSERT_NEAR(rec.truth.at("car1").back().time, 2.0, 1e-9);  // the object lives on to 2.0 s
+  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, 4);
+  ASSERT_FALSE(moments.empty());
+  EXPECT_NEAR(moments.back().time, 0.96, 1e-9);  // the last track record at or before 1.0
+  EXPECT_EQ(moments.back().reasons.front(), "last estimate");
+  for (const SnapshotMoment& m : moments) EXPECT_TRUE(Car1HasEstimateAndReturns(rec, m.time)) << m.time;
 }
 
 }  // namespace

@@ -39,14 +39,21 @@ struct SnapshotMoment {
   std::vector<std::string> reasons;  ///< "first track", "middle of the track", "leaves the FOV", ...
 };
 
-/// The snapshot moments of every tracked object (objects.json order, then time): the first
-/// track estimate matched to it, the track record nearest the middle of its tracked interval,
-/// the first scan after that where it had scan points in the previous sweep but none in this one
-/// ("leaves the FOV" if its center is outside every sensor's field of view, else "occluded"),
-/// and its last scan (last truth row). At most `max_per_object`, in the priority first, last,
-/// leave, middle; a moment closer than max(0.5 s, 2 scan periods) to a higher-priority one is
-/// merged into it (its reason added), so the first-track and last-scan times always stay.
-std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& record, int max_per_object);
+/// The snapshot moments of every tracked object (objects.json order, then time). A moment is
+/// only ever a scan that shows the object: one of its track records (an estimate is drawn) at
+/// which it has returns in the drawn sweep and its whole true outline lies inside the report's
+/// ego view of view_width x view_height px (failing every such scan, part of the outline; failing
+/// that, returns only). Among those "shown" scans: the first ("first track", or "first track in
+/// view" when the track began outside the view or without returns), the one nearest the middle
+/// of the first and last, the last one before the first scan after the first track where it had
+/// scan points in the previous sweep but none in this one ("leaves the FOV" if its center is
+/// then outside every sensor's field of view, else "occluded"), and the last: "last scan" if
+/// within 1.5 scan periods of its last truth row, else "last estimate" (the track ended before
+/// the object did), "last in view" (later returns lie outside the view) or "last returns". At most `max_per_object`, in the priority first, last, leave, middle; a
+/// moment closer than max(0.5 s, 2 scan periods) to a higher-priority one is merged into it (its
+/// reason added), so the first and last moments always stay.
+std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& record, int max_per_object, int view_width = 960,
+                                            int view_height = 540);
 
 /// The run report's HTML.
 std::string RunReportHtml(const LoadedRun& record, const ReportOptions& options = {});
