@@ -88,6 +88,8 @@ double ReadDouble(const json& j) {
 // table and plots instead of the generic ones.
 bool IsSweepMetric(const std::string& name) { return name.find('@') != std::string::npos; }
 
+bool IsWarningMetric(const std::string& name) { return name.rfind("warn_", 0) == 0; }
+
 bool ParseSweep(const std::string& name, SweepKey* key) {
   const std::size_t at = name.find('@');
   if (at == std::string::npos) return false;

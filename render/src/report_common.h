@@ -29,6 +29,8 @@ struct SweepKey {  // "warn_missed@hull0.6" -> metric "warn_missed", family "hul
   double value = 0.0;
 };
 bool ParseSweep(const std::string& name, SweepKey* key);
+/// "warn_*" (sweeps included): a metric of the collision warnings (docs/outputs.md).
+bool IsWarningMetric(const std::string& name);
 double Mean(const std::vector<double>& v);  ///< of the finite values; NaN if none
 int TrackerIndex(const std::vector<std::string>& trackers, const std::string& name);
 

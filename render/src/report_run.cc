@@ -201,13 +201,44 @@ std::string SweepTable(const std::optional<io::RunMetrics>& metrics) {
   return html + "</tr>\n" + rows + "</table>\n";
 }
 
+// Whether a collision warning arose anywhere in the run: a tracker's, the reference's on the
+// truth or an actual collision in warnings.csv, or a safety-margin sweep value's (a larger hull
+// can warn where the tracker's own did not: a nonzero warn_* metric of metrics.json). Without
+// one the collision sections would be tables of zeros and empty plots, so they are left out.
+bool AnyCollisionWarning(const LoadedRun& rec) {
+  for (const WarningRecord& w : rec.warnings)
+    if (w.warn || w.reference_warn || w.actual) return true;
+  if (rec.metrics)
+    for (const io::TrackerMetrics& t : rec.metrics->trackers)
+      for (const auto& object : t.objects)
+        for (const auto& [name, v] : object.second)
+          if (IsWarningMetric(name) && std::isfinite(v) && v != 0.0) return true;
+  return false;
+}
+
+// Whether the run evaluated collision warnings at all: warnings.csv or warn_* metrics.
+bool HasCollisionEvaluation(const LoadedRun& rec) {
+  if (!rec.warnings.empty()) return true;
+  if (rec.metrics)
+    for (const io::TrackerMetrics& t : rec.metrics->trackers)
+      for (const auto& object : t.objects)
+        for (const auto& entry : object.second)
+          if (IsWarningMetric(entry.first)) return true;
+  return false;
+}
+
+constexpr const char* kNoWarningNote =
+    "none in this run: no tracker, no reference on the truth and no actual collision warned (warnings.csv), so the "
+    "report has no collision section and its metrics table no warn_* column (all zero or undefined; they stay in "
+    "metrics.json)";
+
 // What a recording's report says in place of the scores.
 constexpr const char* kNoTruthNote =
     "A recording without truth (shapetrack track): the scans, the tracks, their hulls and grid maps are "
     "drawn in the odometry frame; without truth there are no scores, no true outlines and no collision "
     "evaluation.";
 
-std::string MetricsTable(const std::optional<io::RunMetrics>& metrics) {
+std::string MetricsTable(const std::optional<io::RunMetrics>& metrics, bool with_warnings = true) {
   // Sweep metrics ("warn_missed@hull0.6") have their own table in "Collision warnings".
   if (!metrics) return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
   const SortedMetrics sorted = Sorted(*metrics);
@@ -216,7 +247,8 @@ std::string MetricsTable(const std::optional<io::RunMetrics>& metrics) {
   for (const auto& [tracker, objects] : sorted)
     for (const auto& [object, m] : objects)
       for (const auto& [name, v] : *m)
-        if (!IsSweepMetric(name) && seen.insert(name).second) columns.push_back(name);
+        if (!IsSweepMetric(name) && (with_warnings || !IsWarningMetric(name)) && seen.insert(name).second)
+          columns.push_back(name);
   std::string html = "<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>";
   for (const std::string& c : columns) html += "<th>" + HtmlEscape(c) + "</th>";
   html += "</tr>\n";
@@ -378,6 +410,7 @@ std::string ScenarioSection(const LoadedRun& rec) {
   if (!rec.association.empty()) row("association", rec.association);
   row("sensors", std::to_string(rec.sensors.size()));
   row("scan points", std::to_string(rec.points.size()));
+  if (HasCollisionEvaluation(rec) && !AnyCollisionWarning(rec)) row("collision warnings", kNoWarningNote);
   if (rec.recorded) return body + "</table>\n<p class=\"note\">" + kNoTruthNote + "</p>\n";
   body += "</table>\n<h3>Objects</h3>\n<table><tr><th class=\"l\">id</th><th class=\"l\">kind</th><th>length [m]</th>"
           "<th>width [m]</th><th>mean speed [m/s]</th><th>visible [s]</th><th>tracks</th></tr>\n";
@@ -526,10 +559,11 @@ std::string RunReportHtml(const LoadedRun& rec, const ReportOptions& o) {
   if (o.snapshots > 0) body += SnapshotsSection(canvas, rec, o);
   body += FinalMapsSection(canvas, rec, o);
   body += EstimatesSection(canvas, rec, o);
-  if (!rec.warnings.empty())
+  const bool warned = AnyCollisionWarning(rec);
+  if (!rec.warnings.empty() && warned)
     body += "<h2>Collision warnings</h2>\n" + WarningTimelines(canvas, rec, o) + SweepTable(rec.metrics);
-  body += "<h2>Metrics</h2>\n" +
-          (rec.recorded && !rec.metrics ? "<p class=\"note\">" + std::string(kNoTruthNote) + "</p>\n" : MetricsTable(rec.metrics));
+  body += "<h2>Metrics</h2>\n" + (rec.recorded && !rec.metrics ? "<p class=\"note\">" + std::string(kNoTruthNote) + "</p>\n"
+                                                              : MetricsTable(rec.metrics, warned));
   if (!rec.paired.empty()) {  // `shapetrack score`: the scored tracker against the others
     io::RunMetrics differences;
     for (const io::PairedMetrics& p : rec.paired) {
@@ -541,7 +575,7 @@ std::string RunReportHtml(const LoadedRun& rec, const ReportOptions& o) {
     }
     body += "<h2>Paired differences</h2>\n<p class=\"note\">a \u2212 b of the same run, per object "
             "(<code>_scene</code>: the scene metrics); metrics.json <code>paired</code>.</p>\n" +
-            MetricsTable(differences);
+            MetricsTable(differences, warned);
   }
   return Page(rec.scenario + " — shapetrack report", body);
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -309,6 +310,54 @@ TEST(Report, SnapshotAfterTheTrackEndedIsItsLastEstimate) {
   EXPECT_NEAR(moments.back().time, 0.96, 1e-9);  // the last track record at or before 1.0
   EXPECT_EQ(moments.back().reasons.front(), "last estimate");
   for (const SnapshotMoment& m : moments) EXPECT_TRUE(Car1HasEstimateAndReturns(rec, m.time)) << m.time;
+}
+
+// Issue 28, item 5: a run in which no warning can arise (here: warnings.csv of zeros, the
+// warn_* metrics zero or undefined, as paper-1 with its standing ego far from the estate) has no
+// collision section and no warn_* column; one warning of any source brings them back.
+LoadedRun RunWithoutAnyWarningForReport(const std::string& dir) {
+  testing::SyntheticRunOptions so;
+  so.with_warnings = true;
+  testing::WriteSyntheticRun(dir, so);
+  LoadedRun rec = LoadRun(dir);
+  for (WarningRecord& w : rec.warnings) {
+    w.warn = w.reference_warn = w.actual = false;
+    w.ttc = w.reference_ttc = w.actual_ttc = std::nan("");
+  }
+  for (io::TrackerMetrics& t : rec.metrics->trackers)
+    for (auto& object : t.objects) {
+      object.second["warn_events"] = 0.0;
+      object.second["warn_lead_time"] = std::nan("");
+      if (t.tracker == "grid") object.second["warn_false_per_min@hull0.6"] = 0.0;
+    }
+  return rec;
+}
+
+TEST(Report, RunWithoutAnyPossibleWarningHasNoCollisionSection) {
+  LoadedRun rec = RunWithoutAnyWarningForReport(testing::TestDir("RunReportNoWarning"));
+  ASSERT_FALSE(rec.warnings.empty());
+  const std::string html = RunReportHtml(rec);
+  EXPECT_EQ(html.find(">Collision warnings</h2>"), std::string::npos);
+  EXPECT_EQ(html.find("Safety-margin sweep"), std::string::npos);
+  EXPECT_EQ(html.find("<th>warn_events</th>"), std::string::npos);
+  EXPECT_EQ(CountOf(html, "<img "), 11);  // the plain report's images, no timeline
+  EXPECT_NE(html.find("<th class=\"l\">collision warnings</th><td>none in this run"), std::string::npos);
+  EXPECT_NE(html.find("<th>position_rmse</th>"), std::string::npos);  // the other metrics stay
+
+  // Any source of a warning brings the section back: the reference on the truth...
+  LoadedRun ref = rec;
+  ref.warnings[10].reference_warn = true;
+  ref.warnings[10].reference_ttc = 1.0;
+  const std::string with_ref = RunReportHtml(ref);
+  EXPECT_NE(with_ref.find(">Collision warnings</h2>"), std::string::npos);
+  EXPECT_NE(with_ref.find("<th>warn_events</th>"), std::string::npos);
+  EXPECT_EQ(with_ref.find("none in this run"), std::string::npos);
+  // ... or a safety-margin sweep value that warned falsely where the tracker's own hull did not.
+  LoadedRun sweep = rec;
+  for (io::TrackerMetrics& t : sweep.metrics->trackers)
+    for (auto& object : t.objects)
+      if (t.tracker == "grid") object.second["warn_false_per_min@hull0.6"] = 1.5;
+  EXPECT_NE(RunReportHtml(sweep).find(">Collision warnings</h2>"), std::string::npos);
 }
 
 }  // namespace
