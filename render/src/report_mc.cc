@@ -266,6 +266,49 @@ McTable ReadMcTable(const std::string& mc_dir) {
   return d;
 }
 
+// Whether any collision warning arose in any run: a nonzero warn_* value (a tracker's warning,
+// the reference's, an actual collision, a sweep value's false warning). Without one the
+// collision section would be zeros, and the warn_* metrics are left out of every table and plot.
+bool McAnyCollisionWarning(const McTable& d) {
+  for (const auto& [metric, per] : d.values) {
+    if (!IsWarningMetric(metric)) continue;
+    for (const auto& entry : per)
+      for (double v : entry.second)
+        if (v != 0.0) return true;
+  }
+  return false;
+}
+
+bool McHasWarningMetrics(const McTable& d) {
+  return std::any_of(d.metrics.begin(), d.metrics.end(), [](const std::string& m) { return IsWarningMetric(m); });
+}
+
+// True if every group's values are one value (over the runs): its box plot would be flat lines.
+bool ConstantOverRuns(const std::vector<std::vector<double>>& groups) {
+  for (const std::vector<double>& g : groups) {
+    if (g.empty()) continue;
+    const auto [lo, hi] = std::minmax_element(g.begin(), g.end());
+    if (*hi - *lo > 1e-9 * std::max(1.0, std::max(std::abs(*lo), std::abs(*hi)))) return false;
+  }
+  return true;
+}
+
+// A metric shown in the summary, box plots and paired tables: not a sweep column (those are in
+// "Collision warnings"), and no warn_* metric when no warning arose in any run.
+bool McShowsMetric(const std::string& m, bool warned) { return !IsSweepMetric(m) && (warned || !IsWarningMetric(m)); }
+
+// "m (grid 0, kf 1.5)": the constant values of a metric left without a box plot.
+std::string ConstantValues(const std::string& m, const std::vector<std::pair<std::string, std::vector<double>>>& groups) {
+  std::string out = "<code>" + HtmlEscape(m) + "</code> (";
+  bool first = true;
+  for (const auto& [name, values] : groups) {
+    if (values.empty()) continue;
+    out += (first ? "" : ", ") + HtmlEscape(name) + " " + Metric(values.front());
+    first = false;
+  }
+  return out + ")";
+}
+
 std::string HeaderSection(McTable& d, const std::string& scenario) {
   std::string body = "<h1>" + HtmlEscape(scenario) + " — Monte Carlo</h1>\n<p class=\"sub\">shapetrack Monte-Carlo report</p>\n<table class=\"kv\">\n";
   auto kv = [&](const std::string& k, const std::string& v) {
@@ -278,6 +321,11 @@ std::string HeaderSection(McTable& d, const std::string& scenario) {
     for (const auto& [status, n] : d.status_count[t]) s += (s.empty() ? "" : ", ") + status + ": " + std::to_string(n);
     kv("rows of " + t, s);
   }
+  if (McHasWarningMetrics(d) && !McAnyCollisionWarning(d))
+    kv("collision warnings",
+       "none in any run: no tracker, no reference on the truth, no actual collision and no safety-margin sweep value "
+       "warned, so the report has no collision section and no warn_* metric (all zero or undefined; they stay in "
+       "runs.csv and summary.json)");
   body += "</table>\n";
   if (!d.errors.empty()) {
     body += "<h3 class=\"bad\">Failed runs</h3>\n<ul>\n";
@@ -289,7 +337,7 @@ std::string HeaderSection(McTable& d, const std::string& scenario) {
 }
 
 // Summary table from summary.json.
-std::string SummarySection(const McTable& d) {
+std::string SummarySection(const McTable& d, bool warned) {
   std::string body;
   const json& st = d.summary.is_object() && d.summary.contains("trackers") ? d.summary["trackers"] : json();
   if (st.is_object()) {
@@ -298,7 +346,7 @@ std::string SummarySection(const McTable& d) {
     for (const std::string& t : d.trackers) body += "<th>" + HtmlEscape(t) + "</th>";
     body += "</tr>\n";
     for (const std::string& m : d.metrics) {
-      if (IsSweepMetric(m)) continue;  // in "Collision warnings"
+      if (!McShowsMetric(m, warned)) continue;
       body += "<tr><td class=\"l\">" + HtmlEscape(m) + "</td>";
       for (const std::string& t : d.trackers) {
         std::string cell;
@@ -319,27 +367,37 @@ std::string SummarySection(const McTable& d) {
   return body;
 }
 
-std::string DistributionsSection(Canvas& canvas, McTable& d, const ReportOptions& o, int box_w) {
-  std::string body;
-  body += "<h2>Distributions per tracker</h2>\n<div class=\"grid\">\n";
+std::string DistributionsSection(Canvas& canvas, McTable& d, const ReportOptions& o, int box_w, bool warned) {
+  std::string body, plots, constant;
   for (const std::string& m : d.metrics) {
-    if (IsSweepMetric(m)) continue;  // in "Collision warnings"
+    if (!McShowsMetric(m, warned)) continue;
     if (!d.values.count(m)) continue;
     BoxPlot bp;
     bp.title = m;
     bp.y_label = m;
-    for (std::size_t i = 0; i < d.trackers.size(); ++i)
+    std::vector<std::vector<double>> groups;
+    std::vector<std::pair<std::string, std::vector<double>>> named;
+    for (std::size_t i = 0; i < d.trackers.size(); ++i) {
       bp.groups.push_back({d.trackers[i], d.values[m][d.trackers[i]], TrackerColor(d.trackers[i], static_cast<int>(i))});
-    body += Figure(RenderBoxPlot(canvas, bp, box_w, o.plot_height),
-                   m + " over runs and objects (box: quartiles, bar: median, whiskers: 1.5 IQR, circles: outliers)");
+      groups.push_back(d.values[m][d.trackers[i]]);
+      named.emplace_back(d.trackers[i], d.values[m][d.trackers[i]]);
+    }
+    if (ConstantOverRuns(groups)) {  // flat lines: the value is the plot's whole content
+      constant += (constant.empty() ? "" : ", ") + ConstantValues(m, named);
+      continue;
+    }
+    plots += Figure(RenderBoxPlot(canvas, bp, box_w, o.plot_height),
+                    m + " over runs and objects (box: quartiles, bar: median, whiskers: 1.5 IQR, circles: outliers)");
   }
-  body += "</div>\n";
-
+  body += "<h2>Distributions per tracker</h2>\n";
+  if (!constant.empty())
+    body += "<p class=\"note\">The same value in every run, so no box plot: " + constant + ".</p>\n";
+  body += "<div class=\"grid\">\n" + plots + "</div>\n";
   return body;
 }
 
 // Paired comparison: every pair of trackers on the same (run, object).
-std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, int box_w) {
+std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, int box_w, bool warned) {
   std::string body;
   body += "<h2>Paired comparison</h2>\n<p class=\"note\">Differences a − b on the same run and object (same "
           "seed, same sensor noise): negative means a has the smaller value.</p>\n";
@@ -353,7 +411,7 @@ std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, in
         // Named variables, not structured bindings: the lambda below captures s (C++17).
         const std::string m = item.key();
         const json& s = item.value();
-        if (!s.is_object() || IsSweepMetric(m)) continue;
+        if (!s.is_object() || !McShowsMetric(m, warned)) continue;
         auto g = [&](const char* k) { return s.contains(k) ? Metric(ReadDouble(s[k])) : std::string(); };
         const double lo = s.contains("ci95_low") ? ReadDouble(s["ci95_low"]) : std::nan("");
         const double hi = s.contains("ci95_high") ? ReadDouble(s["ci95_high"]) : std::nan("");
@@ -378,9 +436,9 @@ std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, in
   if (pairs.empty())
     for (std::size_t a = 0; a < d.trackers.size(); ++a)
       for (std::size_t b = a + 1; b < d.trackers.size(); ++b) pairs.emplace_back(a, b);
-  body += "<div class=\"grid\">\n";
+  std::string plots, constant;
   for (const std::string& m : d.metrics) {
-    if (IsSweepMetric(m)) continue;  // in "Collision warnings"
+    if (!McShowsMetric(m, warned)) continue;
     if (!d.keyed.count(m)) continue;
     BoxPlot bp;
     bp.title = m + " (paired differences)";
@@ -395,9 +453,21 @@ std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, in
       if (!g.values.empty()) bp.groups.push_back(g);
     }
     if (bp.groups.empty()) continue;
-    body += Figure(RenderBoxPlot(canvas, bp, box_w, o.plot_height), m + ": paired differences over runs and objects");
+    std::vector<std::vector<double>> groups;
+    std::vector<std::pair<std::string, std::vector<double>>> named;
+    for (const BoxGroup& g : bp.groups) {
+      groups.push_back(g.values);
+      named.emplace_back(g.name, g.values);
+    }
+    if (ConstantOverRuns(groups)) {
+      constant += (constant.empty() ? "" : ", ") + ConstantValues(m, named);
+      continue;
+    }
+    plots += Figure(RenderBoxPlot(canvas, bp, box_w, o.plot_height), m + ": paired differences over runs and objects");
   }
-  body += "</div>\n";
+  if (!constant.empty())
+    body += "<p class=\"note\">The same difference in every run, so no box plot: " + constant + ".</p>\n";
+  body += "<div class=\"grid\">\n" + plots + "</div>\n";
   return body;
 }
 
@@ -410,15 +480,16 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
       d.summary.is_object() && d.summary.contains("scenario") && d.summary["scenario"].is_string()
           ? d.summary["scenario"].get<std::string>()
           : fs::path(mc_dir).lexically_normal().filename().string();
-  std::string body = HeaderSection(d, scenario) + SummarySection(d);
+  const bool warned = McAnyCollisionWarning(d);
+  std::string body = HeaderSection(d, scenario) + SummarySection(d, warned);
   CanvasOptions co;
   co.width = o.plot_width;
   co.height = o.plot_height;
   Canvas canvas(co);
   const int box_w = std::max(300, o.plot_width / 2 - 10);
-  body += McWarningSection(canvas, d.values, d.trackers, o);
-  body += DistributionsSection(canvas, d, o, box_w);
-  if (d.trackers.size() >= 2) body += PairedSection(canvas, d, o, box_w);
+  if (warned) body += McWarningSection(canvas, d.values, d.trackers, o);
+  body += DistributionsSection(canvas, d, o, box_w, warned);
+  if (d.trackers.size() >= 2) body += PairedSection(canvas, d, o, box_w, warned);
   return Page(scenario + " — shapetrack Monte-Carlo report", body);
 }
 

@@ -136,9 +136,12 @@ TEST(Report, MonteCarloReportShowsTheSafetyMarginTradeOff) {
   const std::string html = Slurp(dir + "/report.html");
   EXPECT_NE(html.find(">Collision warnings</h2>"), std::string::npos);
   EXPECT_NE(html.find("Safety-margin trade-off"), std::string::npos);
-  // 4 base warn_* box plots and their paired plots stay; the 12 sweep columns get no box plot:
-  // 2 trade-off plots + 2 lead-time plots (hull, box) instead.
+  // The base warn_* box plots that vary over the runs stay (warn_events and warn_lead_time are
+  // constant per tracker: none); the 12 sweep columns get no box plot: the trade-off plots and
+  // 2 lead-time plots (hull, box) instead.
   EXPECT_EQ(html.find("<img alt=\"warn_missed@hull0.6"), std::string::npos);
+  EXPECT_NE(html.find("<img alt=\"warn_false_per_min over runs"), std::string::npos);
+  EXPECT_EQ(html.find("<img alt=\"warn_events over runs"), std::string::npos);
   EXPECT_NE(html.find("(0 if missed) against the hull threshold."), std::string::npos);
   EXPECT_NE(html.find("(0 if missed) against the box margin [m]."), std::string::npos);
   // Means over the 6 runs: grid false/min 0.5, kf 4.0; share of grid rows with a false warning 0.5.
@@ -358,6 +361,43 @@ TEST(Report, RunWithoutAnyPossibleWarningHasNoCollisionSection) {
     for (auto& object : t.objects)
       if (t.tracker == "grid") object.second["warn_false_per_min@hull0.6"] = 1.5;
   EXPECT_NE(RunReportHtml(sweep).find(">Collision warnings</h2>"), std::string::npos);
+}
+
+// Issue 28, item 5 in the Monte-Carlo report: a metric with the same value in every run gets no
+// box plot (nor its paired differences) but a line naming the value; with no warning in any run
+// there is no collision section and no warn_* metric.
+TEST(Report, MonteCarloReportHasNoBoxPlotOfAConstantMetricNorACollisionSectionWithoutWarnings) {
+  const std::string dir = testing::TestDir("McReportConstant");
+  std::ostringstream runs;
+  runs << "run,seed,tracker,object,status,error,position_rmse,track_losses,hull_iou,warn_events,warn_missed,"
+          "warn_false_per_min@hull0.6\n";
+  for (int r = 0; r < 6; ++r) {
+    runs << r << "," << 300 + r << ",grid,car1,ok,," << io::FormatFixed(0.1 + 0.02 * r, 4) << ",0,0.8,0,0,0\n";
+    runs << r << "," << 300 + r << ",kf,car1,ok,," << io::FormatFixed(1.0 + 0.1 * r, 4) << ",0,0.3,0,0,0\n";
+  }
+  io::WriteFileAtomic(dir + "/runs.csv", runs.str());
+  io::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "constant", "runs": 6, "seed": 300,
+ "trackers": {"grid": {"track_losses": {"mean": 0, "std": 0, "n": 6}, "warn_events": {"mean": 0, "std": 0, "n": 6}}}})");
+  WriteMonteCarloReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  // position_rmse varies: its box plot and its paired plot.
+  EXPECT_NE(html.find("<img alt=\"position_rmse over runs and objects"), std::string::npos);
+  EXPECT_NE(html.find("<img alt=\"position_rmse: paired differences"), std::string::npos);
+  // track_losses (0 for both) and hull_iou (0.8 and 0.3 in every run): no box plot, no paired plot.
+  for (const char* m : {"track_losses", "hull_iou"}) {
+    EXPECT_EQ(html.find(std::string("<img alt=\"") + m + " over runs"), std::string::npos) << m;
+    EXPECT_EQ(html.find(std::string("<img alt=\"") + m + ": paired"), std::string::npos) << m;
+  }
+  EXPECT_NE(html.find("The same value in every run, so no box plot: <code>track_losses</code> (grid 0.000, kf 0.000), "
+                      "<code>hull_iou</code> (grid 0.800, kf 0.300)."),
+            std::string::npos)
+      << html.substr(0, 6000);
+  EXPECT_EQ(CountOf(html, "<img "), 2);
+  // No warning anywhere: no collision section, no warn_* row or plot, a line saying so.
+  EXPECT_EQ(html.find(">Collision warnings</h2>"), std::string::npos);
+  EXPECT_EQ(html.find(">warn_events<"), std::string::npos);
+  EXPECT_NE(html.find("<th class=\"l\">collision warnings</th><td>none in any run"), std::string::npos);
+  EXPECT_NE(html.find(">track_losses</td>"), std::string::npos);  // the summary table keeps it
 }
 
 }  // namespace
