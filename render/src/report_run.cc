@@ -286,7 +286,9 @@ bool HasReturnsAt(const LoadedRun& rec, const std::string& id, double t) {
   return false;
 }
 
-// How much of `id`'s true outline the view drawn at t shows: 2 all of it, 1 part of it, 0 none.
+// How much of `id`'s true outline the view drawn at t shows: 2 all of it, at least 5% of the
+// frame's width from its edges (room for its label and its estimates' drawings), 1 part of it,
+// 0 none.
 int InViewAt(const LoadedRun& rec, const FrameRenderer& view_of, int width, int height, const std::string& id, double t) {
   const auto truth = rec.TruthAt(id, t);
   if (!truth) return 0;
@@ -295,12 +297,14 @@ int InViewAt(const LoadedRun& rec, const FrameRenderer& view_of, int width, int 
                                         ? tracker::TransformPolygon(truth->world_T_object, obj->second.polygon)
                                         : std::vector<Vec2>{truth->world_T_object.Translation()};
   const View view = view_of.ViewAt(t, width, height);
-  std::size_t inside = 0;
+  const double m = 0.05 * width;
+  std::size_t inside = 0, well_inside = 0;
   for (const Vec2& p : outline) {
     const Vec2 px = view.ToPixel(p);
     inside += px.x() >= 0 && px.y() >= 0 && px.x() <= width && px.y() <= height;
+    well_inside += px.x() >= m && px.y() >= m && px.x() <= width - m && px.y() <= height - m;
   }
-  return inside == outline.size() ? 2 : inside > 0 ? 1 : 0;
+  return well_inside == outline.size() ? 2 : inside > 0 ? 1 : 0;
 }
 
 }  // namespace

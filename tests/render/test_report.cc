@@ -245,19 +245,21 @@ void ShiftCar1ForSnapshots(LoadedRun& rec, double dx) {
   }
 }
 
-// 0: car1's outline is outside the report's ego view at t, 1: partly inside, 2: inside.
+// 0: car1's outline is outside the report's ego view at t, 1: partly inside, 2: inside, 5% of
+// the width (48 px) away from the edges.
 int Car1InReportView(const LoadedRun& rec, double t) {
   const FrameRenderer ego_view(rec, FrameOptions{});
   const View v = ego_view.ViewAt(t, 960, 540);
   const auto truth = rec.TruthAt("car1", t);
   if (!truth) return 0;
-  std::size_t in = 0;
+  std::size_t in = 0, well_in = 0;
   const auto outline = tracker::TransformPolygon(truth->world_T_object, rec.objects.at("car1").polygon);
   for (const Vec2& p : outline) {
     const Vec2 px = v.ToPixel(p);
     in += px.x() >= 0 && px.x() <= 960 && px.y() >= 0 && px.y() <= 540;
+    well_in += px.x() >= 48 && px.x() <= 912 && px.y() >= 48 && px.y() <= 492;
   }
-  return in == outline.size() ? 2 : in > 0 ? 1 : 0;
+  return well_in == outline.size() ? 2 : in > 0 ? 1 : 0;
 }
 
 // What a snapshot at t shows of car1: an estimate drawn, returns in the drawn sweep.

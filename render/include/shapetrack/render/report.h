@@ -42,8 +42,8 @@ struct SnapshotMoment {
 /// The snapshot moments of every tracked object (objects.json order, then time). A moment is
 /// only ever a scan that shows the object: one of its track records (an estimate is drawn) at
 /// which it has returns in the drawn sweep and its whole true outline lies inside the report's
-/// ego view of view_width x view_height px (failing every such scan, part of the outline; failing
-/// that, returns only). Among those "shown" scans: the first ("first track", or "first track in
+/// ego view of view_width x view_height px, at least 5% of view_width from its edges (failing
+/// every such scan, any part of the outline in the view; failing that, returns only). Among those "shown" scans: the first ("first track", or "first track in
 /// view" when the track began outside the view or without returns), the one nearest the middle
 /// of the first and last, the last one before the first scan after the first track where it had
 /// scan points in the previous sweep but none in this one ("leaves the FOV" if its center is
