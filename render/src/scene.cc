@@ -485,7 +485,8 @@ void DrawScan(SceneFrame& f) {
           const Vec2 origin = ego_at->world_T_object * s.vehicle_T_sensor.Translation();
           const Vec2 a = f.view.ToPixel(origin), b = f.view.ToPixel(p->p_world);
           f.canvas.StrokeLine(a, b, 0.7, LayerColor(p->layer).WithAlpha(0.18f));
-          UseStyle(f, kRankBeam, LegendEntry::kLine, LayerColor(0).WithAlpha(0.35f), "beam", BoundsOf({a, b}));
+          if (!f.styles.count(kRankBeam))
+            UseStyle(f, kRankBeam, LegendEntry::kLine, LayerColor(0).WithAlpha(0.35f), "beam", BoundsOf({a, b}));
         }
     }
   }
@@ -497,15 +498,19 @@ void DrawScan(SceneFrame& f) {
       const double r = std::clamp(0.03 * f.view.pixels_per_meter, 2.2 * f.ui, 6.0 * f.ui);
       // A later echo of its beam (through glass, past an edge: the `ldmrs` sensor) is a ring.
       const Vec2 px = f.view.ToPixel(p->p_world);
-      const PixelBox at = Grown(BoundsOf({px}), r);
+      // Thousands of points a frame: the legend entry is made once per style, not per point.
+      const int layer = ((p->layer % 4) + 4) % 4;
+      const int rank = p->echo > 0 ? kRankEcho : kRankLayer0 + layer;
+      if (!f.styles.count(rank)) {
+        const PixelBox at{px.x() - r, px.y() - r, px.x() + r, px.y() + r};
+        if (p->echo > 0) UseStyle(f, rank, LegendEntry::kRing, Color::Rgb(110, 110, 110), "later echo of a beam", at);
+        else UseStyle(f, rank, LegendEntry::kDot, LayerColor(layer), "scan layer " + std::to_string(layer), at);
+      }
       if (p->echo > 0) {
         f.canvas.StrokeCircle(px, r * 1.2, 0.35 * r, LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
-        UseStyle(f, kRankEcho, LegendEntry::kRing, Color::Rgb(110, 110, 110), "later echo of a beam", at);
         continue;
       }
       f.canvas.FillCircle(px, ground ? r * 0.7 : r, LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
-      const int layer = ((p->layer % 4) + 4) % 4;
-      UseStyle(f, kRankLayer0 + layer, LegendEntry::kDot, LayerColor(layer), "scan layer " + std::to_string(layer), at);
     }
 }
 

@@ -398,5 +398,32 @@ TEST(SceneLegend, CollisionWarningAndTracksOnlyInTheFramesThatDrawThem) {
   }
 }
 
+// The sweep's styles: a layer is listed when one of its points is drawn, a later echo (ring) and
+// the beams only when drawn.
+TEST_F(SceneTest, LegendListsTheSweepStylesDrawn) {
+  Canvas canvas({640, 360});
+  FrameOptions o;
+  o.camera.mode = CameraMode::kFixed;
+  {
+    const DrawnFrame d = FrameRenderer(rec, o).Draw(canvas, 1.0);
+    EXPECT_FALSE(LegendListsEntry(d, "later echo of a beam"));
+    EXPECT_FALSE(LegendListsEntry(d, "beam"));
+  }
+  LoadedRun echoes = rec;
+  for (PointRecord& p : echoes.points)
+    if (p.layer == 2) p.echo = 1;  // every layer-2 return a second echo: rings, no layer-2 dot
+  o.draw_beams = true;
+  const DrawnFrame d = FrameRenderer(echoes, o).Draw(canvas, 1.0);
+  EXPECT_TRUE(LegendListsEntry(d, "later echo of a beam"));
+  EXPECT_TRUE(LegendListsEntry(d, "beam"));
+  EXPECT_TRUE(LegendListsEntry(d, "scan layer 1"));
+  EXPECT_FALSE(LegendListsEntry(d, "scan layer 2"));
+  o.draw_points = o.draw_beams = false;
+  for (const std::string& l : FrameRenderer(echoes, o).Draw(canvas, 1.0).legend) {
+    EXPECT_EQ(l.find("scan layer"), std::string::npos) << l;
+    EXPECT_NE(l, "later echo of a beam");
+  }
+}
+
 }  // namespace
 }  // namespace shapetrack::render
