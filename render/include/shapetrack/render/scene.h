@@ -40,7 +40,8 @@ struct FrameOptions {
   bool draw_grids = true;
   bool draw_legend = true;
   /// false (video, preview): the legend stays in the top-right corner in every frame, so a video's
-  /// legend never jumps. true (report snapshots): the legend goes to the corner where it covers
+  /// legend never changes corner (it lists the styles each frame draws, so its height may change).
+  /// true (report snapshots): the legend goes to the corner where it covers
   /// the least of the drawn truth objects, tracks, ego, HUD and scale bar (ChooseLegendCorner).
   bool legend_auto_place = false;
   bool draw_hud = true;
