@@ -34,6 +34,8 @@ td.l,th.l{text-align:left} tr:nth-child(even) td{background:#fafafa}
 .grid{display:flex;flex-wrap:wrap;gap:12px} figure{margin:0;background:#fff;border:1px solid #e4e4e0;padding:6px}
 figcaption{font-size:12px;color:#555;padding-top:4px} img{display:block;max-width:100%;height:auto}
 .kv td{text-align:left} .bad{color:#b00020} .note{color:#666;font-size:13px}
+details{margin:6px 0;background:#fff;border:1px solid #e4e4e0;padding:4px 10px}
+summary{cursor:pointer;font-weight:bold;font-size:15px;padding:4px 0} td.k{font-family:"DejaVu Sans Mono",monospace;font-size:12px}
 )";
 
 // Marks the body after load: data-images="decoded/total", data-errors="count" (resource and
@@ -104,6 +106,53 @@ bool ParseSweep(const std::string& name, SweepKey* key) {
   } catch (...) {
     return false;
   }
+}
+
+MetricGroup GroupOf(const std::string& m) {
+  auto starts = [&](const char* prefix) { return m.rfind(prefix, 0) == 0; };
+  if (IsWarningMetric(m)) return MetricGroup::kWarnings;
+  if (starts("gospa_") || starts("false_tracks") || starts("missed_objects") || starts("track_losses") ||
+      starts("samples") || starts("id_switch"))
+    return MetricGroup::kAssociation;
+  if (starts("hull_") || starts("box_iou") || starts("cell_") || starts("map_ceiling_")) return MetricGroup::kShape;
+  if (starts("position_") || starts("speed_") || starts("heading_") || starts("velocity_") || starts("yaw_rate") ||
+      starts("lateral_velocity") || starts("leaving_") || starts("anchor_drift"))
+    return MetricGroup::kMotion;
+  return MetricGroup::kOther;  // e.g. update_ms_* (cost), a metric added later
+}
+
+const char* GroupTitle(MetricGroup g) {
+  switch (g) {
+    case MetricGroup::kMotion: return "Position and velocity";
+    case MetricGroup::kShape: return "Shape and map";
+    case MetricGroup::kAssociation: return "Association";
+    case MetricGroup::kWarnings: return "Collision warnings";
+    case MetricGroup::kOther: break;
+  }
+  return "Other";
+}
+
+// eval/src/compare.cc KeyMetrics(), copied: render must not link eval.
+const std::vector<std::string>& ReportKeyMetrics() {
+  static const std::vector<std::string> k = {"position_rmse", "speed_rmse", "heading_rmse", "hull_iou",
+                                             "gospa_mean", "warn_lead_time", "warn_sustained_lead_time",
+                                             "warn_false_per_min"};
+  return k;
+}
+
+bool IsKeyMetric(const std::string& m) {
+  const auto& k = ReportKeyMetrics();
+  return std::find(k.begin(), k.end(), m) != k.end();
+}
+
+std::string BreakableName(const std::string& name) {
+  std::string out;
+  for (char c : name) out += c == '_' ? std::string("_<wbr>") : HtmlEscape(std::string(1, c));
+  return out;
+}
+
+std::string Details(const std::string& summary_html, const std::string& content) {
+  return "<details><summary>" + summary_html + "</summary>\n" + content + "</details>\n";
 }
 
 double Mean(const std::vector<double>& v) {

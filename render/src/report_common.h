@@ -31,6 +31,19 @@ struct SweepKey {  // "warn_missed@hull0.6" -> metric "warn_missed", family "hul
 bool ParseSweep(const std::string& name, SweepKey* key);
 /// "warn_*" (sweeps included): a metric of the collision warnings (docs/outputs.md).
 bool IsWarningMetric(const std::string& name);
+/// The reader's metric groups, in the order the tables show them (docs/rendering.md).
+enum class MetricGroup { kMotion, kShape, kAssociation, kWarnings, kOther };
+constexpr int kMetricGroups = 5;
+MetricGroup GroupOf(const std::string& metric);
+const char* GroupTitle(MetricGroup group);  ///< "Position and velocity", ...
+/// The few metrics a reader looks at first, in this order: a copy of eval's list
+/// (eval/src/compare.cc, KeyMetrics(); render does not link eval). Keep the two in step.
+const std::vector<std::string>& ReportKeyMetrics();
+bool IsKeyMetric(const std::string& metric);
+/// HtmlEscape(name) that may break after each '_': a long metric name as a column header.
+std::string BreakableName(const std::string& name);
+/// `<details>` with a `<summary>` title, closed: a section the reader opens on demand.
+std::string Details(const std::string& summary_html, const std::string& content);
 double Mean(const std::vector<double>& v);  ///< of the finite values; NaN if none
 int TrackerIndex(const std::vector<std::string>& trackers, const std::string& name);
 

@@ -197,7 +197,7 @@ std::string SweepTable(const std::optional<io::RunMetrics>& metrics) {
   if (rows.empty()) return "";
   std::string html = "<h3>Safety-margin sweep</h3>\n<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>"
                      "<th class=\"l\">sweep</th>";
-  for (const char* c : kColumns) html += "<th>" + HtmlEscape(c) + "</th>";
+  for (const char* c : kColumns) html += "<th>" + BreakableName(c) + "</th>";  // 1400 px wide at most
   return html + "</tr>\n" + rows + "</table>\n";
 }
 
@@ -238,31 +238,93 @@ constexpr const char* kNoTruthNote =
     "drawn in the odometry frame; without truth there are no scores, no true outlines and no collision "
     "evaluation.";
 
-std::string MetricsTable(const std::optional<io::RunMetrics>& metrics, bool with_warnings = true) {
-  // Sweep metrics ("warn_missed@hull0.6") have their own table in "Collision warnings".
-  if (!metrics) return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
-  const SortedMetrics sorted = Sorted(*metrics);
-  std::vector<std::string> columns;
-  std::set<std::string> seen;
-  for (const auto& [tracker, objects] : sorted)
-    for (const auto& [object, m] : objects)
-      for (const auto& [name, v] : *m)
-        if (!IsSweepMetric(name) && (with_warnings || !IsWarningMetric(name)) && seen.insert(name).second)
-          columns.push_back(name);
-  std::string html = "<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>";
-  for (const std::string& c : columns) html += "<th>" + HtmlEscape(c) + "</th>";
-  html += "</tr>\n";
-  for (const auto& [tracker, objects] : sorted) {
-    for (const auto& [object, m] : objects) {
-      html += "<tr><td class=\"l\">" + HtmlEscape(tracker) + "</td><td class=\"l\">" + HtmlEscape(object) + "</td>";
-      for (const std::string& c : columns) {
-        const auto it = m->find(c);
-        html += "<td>" + (it != m->end() ? Metric(it->second) : std::string("")) + "</td>";
+// metrics.json transposed for a reader: one row per (object, metric), one column per tracker (or
+// pair), so the width grows with the trackers and not with the ~50 metrics. Objects in file order,
+// the scene metrics ("_scene": GOSPA, false and missed tracks) last.
+struct MetricGrid {
+  std::vector<std::string> columns;  ///< trackers (or "a − b"), metrics.json order
+  std::vector<std::string> objects;
+  std::map<std::string, std::map<std::string, std::map<std::size_t, double>>> cells;  ///< [object][metric][column]
+};
+
+MetricGrid GridOfMetrics(const io::RunMetrics& metrics, bool with_warnings) {
+  MetricGrid g;
+  auto add = [&](std::size_t column, const std::string& object, const io::MetricValues& values) {
+    if (std::find(g.objects.begin(), g.objects.end(), object) == g.objects.end()) g.objects.push_back(object);
+    for (const auto& [name, v] : values)
+      if (!IsSweepMetric(name) && (with_warnings || !IsWarningMetric(name))) g.cells[object][name][column] = v;
+  };
+  for (const io::TrackerMetrics& t : metrics.trackers) {
+    g.columns.push_back(t.tracker);
+    for (const auto& [object, values] : t.objects)
+      if (object != "_scene") add(g.columns.size() - 1, object, values);
+  }
+  for (std::size_t c = 0; c < metrics.trackers.size(); ++c) {
+    const io::TrackerMetrics& t = metrics.trackers[c];
+    if (t.has_scene) add(c, "_scene", t.scene);
+    for (const auto& [object, values] : t.objects)
+      if (object == "_scene") add(c, "_scene", values);
+  }
+  return g;
+}
+
+// The metrics of one object in the report's order: key metrics first (ReportKeyMetrics order),
+// then the rest by group and name; `key` selects the key metrics or the others.
+std::vector<std::string> RunMetricOrder(const std::map<std::string, std::map<std::size_t, double>>& of_object, bool key,
+                                        MetricGroup group) {
+  std::vector<std::string> out;
+  if (key) {
+    for (const std::string& m : ReportKeyMetrics())
+      if (of_object.count(m)) out.push_back(m);
+    return out;
+  }
+  for (const auto& entry : of_object)
+    if (!IsKeyMetric(entry.first) && GroupOf(entry.first) == group) out.push_back(entry.first);
+  return out;
+}
+
+// A table of (object, metric) rows; empty if no row is selected.
+std::string RunMetricRowsTable(const MetricGrid& g, bool key, MetricGroup group) {
+  std::string rows;
+  for (const std::string& object : g.objects) {
+    const auto& of_object = g.cells.at(object);
+    const std::vector<std::string> names = RunMetricOrder(of_object, key, group);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      rows += "<tr>";
+      if (i == 0)
+        rows += "<td class=\"l\" rowspan=\"" + std::to_string(names.size()) + "\">" + HtmlEscape(object) + "</td>";
+      rows += "<td class=\"l k\">" + HtmlEscape(names[i]) + "</td>";
+      const auto& per = of_object.at(names[i]);
+      for (std::size_t c = 0; c < g.columns.size(); ++c) {
+        const auto it = per.find(c);
+        rows += "<td>" + (it != per.end() ? Metric(it->second) : std::string()) + "</td>";
       }
-      html += "</tr>\n";
+      rows += "</tr>\n";
     }
   }
-  return html + "</table>\n";
+  if (rows.empty()) return "";
+  std::string html = "<table class=\"metrics\"><tr><th class=\"l\">object</th><th class=\"l\">metric</th>";
+  for (const std::string& c : g.columns) html += "<th>" + HtmlEscape(c) + "</th>";
+  return html + "</tr>\n" + rows + "</table>\n";
+}
+
+// The metrics for a reader (issue 28, item 4): the key metrics (eval's list) in a table, then
+// every other metric in one closed <details> per group (position and velocity, shape and map,
+// association, warnings, other). Sweep metrics ("warn_missed@hull0.6") have their own table in
+// "Collision warnings"; without any warning in the run no warn_* metric is shown.
+std::string MetricsTable(const std::optional<io::RunMetrics>& metrics, bool with_warnings = true) {
+  if (!metrics) return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
+  const MetricGrid g = GridOfMetrics(*metrics, with_warnings);
+  std::string html = RunMetricRowsTable(g, true, MetricGroup::kOther);
+  for (int k = 0; k < kMetricGroups; ++k) {
+    const MetricGroup group = static_cast<MetricGroup>(k);
+    const std::string table = RunMetricRowsTable(g, false, group);
+    if (table.empty()) continue;
+    int n = 0;
+    for (const auto& [object, per] : g.cells) n += static_cast<int>(RunMetricOrder(per, false, group).size());
+    html += Details(std::string(GroupTitle(group)) + " <span class=\"note\">(" + std::to_string(n) + " more rows)</span>", table);
+  }
+  return html;
 }
 
 // True if `p` (world) is inside some sensor's field of view with the ego at `ego`.
@@ -566,7 +628,9 @@ std::string RunReportHtml(const LoadedRun& rec, const ReportOptions& o) {
   const bool warned = AnyCollisionWarning(rec);
   if (!rec.warnings.empty() && warned)
     body += "<h2>Collision warnings</h2>\n" + WarningTimelines(canvas, rec, o) + SweepTable(rec.metrics);
-  body += "<h2>Metrics</h2>\n" + (rec.recorded && !rec.metrics ? "<p class=\"note\">" + std::string(kNoTruthNote) + "</p>\n"
+  body += "<h2>Metrics</h2>\n<p class=\"note\">The key metrics first (per object; <code>_scene</code>: the scene "
+          "metrics), every other metric of metrics.json by group on demand; docs/outputs.md defines them.</p>\n" +
+          (rec.recorded && !rec.metrics ? "<p class=\"note\">" + std::string(kNoTruthNote) + "</p>\n"
                                                               : MetricsTable(rec.metrics, warned));
   if (!rec.paired.empty()) {  // `shapetrack score`: the scored tracker against the others
     io::RunMetrics differences;

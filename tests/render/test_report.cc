@@ -344,10 +344,10 @@ TEST(Report, RunWithoutAnyPossibleWarningHasNoCollisionSection) {
   const std::string html = RunReportHtml(rec);
   EXPECT_EQ(html.find(">Collision warnings</h2>"), std::string::npos);
   EXPECT_EQ(html.find("Safety-margin sweep"), std::string::npos);
-  EXPECT_EQ(html.find("<th>warn_events</th>"), std::string::npos);
+  EXPECT_EQ(html.find(">warn_events</td>"), std::string::npos);
   EXPECT_EQ(CountOf(html, "<img "), 11);  // the plain report's images, no timeline
   EXPECT_NE(html.find("<th class=\"l\">collision warnings</th><td>none in this run"), std::string::npos);
-  EXPECT_NE(html.find("<th>position_rmse</th>"), std::string::npos);  // the other metrics stay
+  EXPECT_NE(html.find(">position_rmse</td>"), std::string::npos);  // the other metrics stay
 
   // Any source of a warning brings the section back: the reference on the truth...
   LoadedRun ref = rec;
@@ -355,7 +355,7 @@ TEST(Report, RunWithoutAnyPossibleWarningHasNoCollisionSection) {
   ref.warnings[10].reference_ttc = 1.0;
   const std::string with_ref = RunReportHtml(ref);
   EXPECT_NE(with_ref.find(">Collision warnings</h2>"), std::string::npos);
-  EXPECT_NE(with_ref.find("<th>warn_events</th>"), std::string::npos);
+  EXPECT_NE(with_ref.find(">warn_events</td>"), std::string::npos);
   EXPECT_EQ(with_ref.find("none in this run"), std::string::npos);
   // ... or a safety-margin sweep value that warned falsely where the tracker's own hull did not.
   LoadedRun sweep = rec;
@@ -400,6 +400,65 @@ TEST(Report, MonteCarloReportHasNoBoxPlotOfAConstantMetricNorACollisionSectionWi
   EXPECT_EQ(html.find(">warn_events<"), std::string::npos);
   EXPECT_NE(html.find("<th class=\"l\">collision warnings</th><td>none in any run"), std::string::npos);
   EXPECT_NE(html.find(">track_losses</td>"), std::string::npos);  // the summary table keeps it
+}
+
+// Issue 28, item 4: the run report's metrics are metric rows x tracker columns (the width grows
+// with the trackers, not the ~50 metrics), the key metrics (eval's list) first, every other
+// metric in a closed <details> of its group.
+TEST(Report, RunReportMetricsAreKeyRowsFirstThenGroupsOnDemand) {
+  const std::string dir = testing::TestDir("RunReportMetricsGrouped");
+  testing::WriteSyntheticRun(dir);
+  LoadedRun rec = LoadRun(dir);
+  for (io::TrackerMetrics& t : rec.metrics->trackers) {
+    for (auto& object : t.objects) {
+      for (const char* m : {"anchor_drift_max", "velocity_rmse", "cell_precision", "map_ceiling_iou", "track_losses",
+                            "warn_events", "warn_lead_time", "update_ms_mean", "heading_rmse"})
+        object.second[m] = 0.5;
+      object.second["warn_events"] = 1.0;  // a warning arose: the warnings group is shown
+    }
+    t.has_scene = true;
+    t.scene["gospa_mean"] = 0.25;
+    t.scene["false_tracks_mean"] = 0.0;
+  }
+  const std::string html = RunReportHtml(rec);
+  const std::size_t metrics = html.find(">Metrics</h2>");
+  ASSERT_NE(metrics, std::string::npos);
+  const std::string section = html.substr(metrics);
+  // The key table: one column per tracker (grid, kf) beside object and metric.
+  EXPECT_NE(section.find("<table class=\"metrics\"><tr><th class=\"l\">object</th><th class=\"l\">metric</th>"
+                         "<th>grid</th><th>kf</th></tr>"),
+            std::string::npos);
+  const std::size_t first_details = section.find("<details>");
+  ASSERT_NE(first_details, std::string::npos);
+  const std::string key = section.substr(0, first_details);
+  for (const char* m : {"position_rmse", "speed_rmse", "heading_rmse", "hull_iou", "gospa_mean", "warn_lead_time"})
+    EXPECT_NE(key.find(std::string(">") + m + "</td>"), std::string::npos) << m;
+  for (const char* m : {"anchor_drift_max", "velocity_rmse", "cell_precision", "track_losses", "warn_events", "update_ms_mean"})
+    EXPECT_EQ(key.find(std::string(">") + m + "</td>"), std::string::npos) << m;
+  // Key rows in eval's order: position before speed before heading; the scene's GOSPA after car1.
+  EXPECT_LT(key.find(">position_rmse<"), key.find(">speed_rmse<"));
+  EXPECT_LT(key.find(">speed_rmse<"), key.find(">heading_rmse<"));
+  EXPECT_LT(key.find(">car1</td>"), key.find(">_scene</td>"));
+  // Then the groups, closed, in the reader's order, each metric in its own group.
+  std::vector<std::size_t> at;
+  for (const char* g : {"Position and velocity", "Shape and map", "Association", "Collision warnings", "Other"}) {
+    at.push_back(section.find(std::string("<details><summary>") + g));
+    ASSERT_NE(at.back(), std::string::npos) << g;
+  }
+  EXPECT_TRUE(std::is_sorted(at.begin(), at.end()));
+  auto in_group = [&](const char* m, int g) {
+    const std::size_t p = section.find(std::string(">") + m + "</td>", first_details);
+    return p != std::string::npos && p > at[g] && (g + 1 == 5 || p < at[g + 1]);
+  };
+  EXPECT_TRUE(in_group("anchor_drift_max", 0));
+  EXPECT_TRUE(in_group("velocity_rmse", 0));
+  EXPECT_TRUE(in_group("cell_precision", 1));
+  EXPECT_TRUE(in_group("map_ceiling_iou", 1));
+  EXPECT_TRUE(in_group("track_losses", 2));
+  EXPECT_TRUE(in_group("false_tracks_mean", 2));
+  EXPECT_TRUE(in_group("warn_events", 3));
+  EXPECT_TRUE(in_group("update_ms_mean", 4));
+  EXPECT_EQ(section.find("<details open"), std::string::npos);  // nothing expanded
 }
 
 }  // namespace
