@@ -56,7 +56,7 @@ class WarningValues {
 // The heading, note and table of the section: per tracker the means of its warning metrics.
 std::string WarningMetricsTable(const WarningValues& w, const std::vector<std::string>& trackers) {
   std::string html =
-      "<h2>Collision warnings</h2>\n<p class=\"note\">The collision predictor on each tracker's estimate against "
+      "<h3>Warning metrics per tracker</h3>\n<p class=\"note\">The collision predictor on each tracker's estimate against "
       "the same predictor on the truth (reference) and the true future (actual collision); docs/outputs.md. Means over "
       "runs and objects; \"share\" = fraction of (run, object) rows with at least one false warning.</p>\n"
       "<table><tr><th class=\"l\">tracker</th><th>false / min (reference)</th><th>share with false</th>"
@@ -297,6 +297,11 @@ bool ConstantOverRuns(const std::vector<std::vector<double>>& groups) {
 // "Collision warnings"), and no warn_* metric when no warning arose in any run.
 bool McShowsMetric(const std::string& m, bool warned) { return !IsSweepMetric(m) && (warned || !IsWarningMetric(m)); }
 
+// Shown, and in `group`: the metrics of one group's <details>.
+bool McShowsInGroup(const std::string& m, bool warned, MetricGroup group) {
+  return McShowsMetric(m, warned) && GroupOf(m) == group;
+}
+
 // "m (grid 0, kf 1.5)": the constant values of a metric left without a box plot.
 std::string ConstantValues(const std::string& m, const std::vector<std::pair<std::string, std::vector<double>>>& groups) {
   std::string out = "<code>" + HtmlEscape(m) + "</code> (";
@@ -336,41 +341,139 @@ std::string HeaderSection(McTable& d, const std::string& scenario) {
   return body;
 }
 
-// Summary table from summary.json.
-std::string SummarySection(const McTable& d, bool warned) {
+// One group's statistics from summary.json (pooled over objects): metric rows x tracker columns.
+std::string GroupStatsTable(const McTable& d, bool warned, MetricGroup group) {
   std::string body;
   const json& st = d.summary.is_object() && d.summary.contains("trackers") ? d.summary["trackers"] : json();
-  if (st.is_object()) {
-    body += "<h2>Summary</h2>\n<p class=\"note\">mean ± std, median, [p5, p95] and the 95% confidence interval "
-            "of the mean over runs.</p>\n<table><tr><th class=\"l\">metric</th>";
-    for (const std::string& t : d.trackers) body += "<th>" + HtmlEscape(t) + "</th>";
-    body += "</tr>\n";
-    for (const std::string& m : d.metrics) {
-      if (!McShowsMetric(m, warned)) continue;
-      body += "<tr><td class=\"l\">" + HtmlEscape(m) + "</td>";
-      for (const std::string& t : d.trackers) {
-        std::string cell;
-        if (st.contains(t) && st[t].is_object() && st[t].contains(m) && st[t][m].is_object()) {
-          const json& s = st[t][m];
-          auto g = [&](const char* k) { return s.contains(k) ? ReadDouble(s[k]) : std::nan(""); };
-          cell = Metric(g("mean")) + " ± " + Metric(g("std")) + "<br>median " + Metric(g("median")) + " [" +
-                 Metric(g("p5")) + ", " + Metric(g("p95")) + "]<br>CI [" + Metric(g("ci95_low")) + ", " +
-                 Metric(g("ci95_high")) + "], n=" + (s.contains("n") ? s["n"].dump() : "?");
-        }
-        body += "<td>" + cell + "</td>";
+  if (!st.is_object()) return body;
+  for (const std::string& m : d.metrics) {
+    if (!McShowsInGroup(m, warned, group)) continue;
+    body += "<tr><td class=\"l k\">" + HtmlEscape(m) + "</td>";
+    for (const std::string& t : d.trackers) {
+      std::string cell;
+      if (st.contains(t) && st[t].is_object() && st[t].contains(m) && st[t][m].is_object()) {
+        const json& s = st[t][m];
+        auto g = [&](const char* k) { return s.contains(k) ? ReadDouble(s[k]) : std::nan(""); };
+        cell = Metric(g("mean")) + " ± " + Metric(g("std")) + "<br>median " + Metric(g("median")) + " [" +
+               Metric(g("p5")) + ", " + Metric(g("p95")) + "]<br>CI [" + Metric(g("ci95_low")) + ", " +
+               Metric(g("ci95_high")) + "], n=" + (s.contains("n") ? s["n"].dump() : "?");
       }
-      body += "</tr>\n";
+      body += "<td>" + cell + "</td>";
     }
-    body += "</table>\n";
+    body += "</tr>\n";
   }
+  if (body.empty()) return body;
+  std::string head = "<h3>Statistics over runs and objects</h3>\n<p class=\"note\">mean ± std, median, [p5, p95] and "
+                     "the 95% confidence interval of the mean over runs.</p>\n<table><tr><th class=\"l\">metric</th>";
+  for (const std::string& t : d.trackers) head += "<th>" + HtmlEscape(t) + "</th>";
+  return head + "</tr>\n" + body + "</table>\n";
+}
 
+// "mean [CI low, CI high]" of a summary.json stats object; bold when the CI excludes 0 and
+// `mark_significant`.
+std::string MeanWithCi(const json& s, bool mark_significant) {
+  auto g = [&](const char* k) { return s.is_object() && s.contains(k) ? ReadDouble(s[k]) : std::nan(""); };
+  const double lo = g("ci95_low"), hi = g("ci95_high");
+  if (!std::isfinite(g("mean"))) return Metric(g("mean"));  // no value in any run (kf's hull_iou)
+  std::string cell = Metric(g("mean")) + " <span class=\"note\">[" + Metric(lo) + ", " + Metric(hi) + "]</span>";
+  if (mark_significant && std::isfinite(lo) && std::isfinite(hi) && (lo > 0 || hi < 0)) cell = "<b>" + cell + "</b>";
+  return cell;
+}
+
+// The summary's table: (object, key metric) rows, one column per tracker or pair; `per_object` is
+// summary.json's "objects" / "paired_objects" ({column: {object: {metric: stats}}}), `pooled` its
+// "trackers" / "paired" ({column: {metric: stats}}, used as one "all objects" row when the
+// folder has no per-object statistics).
+std::string KeySummaryTable(const std::vector<std::string>& columns, const json& per_object, const json& pooled,
+                            bool warned, bool differences) {
+  std::vector<std::string> objects;
+  const bool by_object = per_object.is_object() && !per_object.empty();
+  const json& source = by_object ? per_object : pooled;
+  if (!source.is_object()) return "";
+  if (by_object) {
+    for (const std::string& c : columns)
+      if (source.contains(c) && source[c].is_object())
+        for (const auto& item : source[c].items())
+          if (item.key() != "_scene" && std::find(objects.begin(), objects.end(), item.key()) == objects.end())
+            objects.push_back(item.key());
+    objects.push_back("_scene");  // the scene metrics (GOSPA) last
+  } else {
+    objects.push_back("all objects");
+  }
+  auto stats = [&](const std::string& c, const std::string& object, const std::string& m) -> const json* {
+    const auto ic = source.find(c);
+    if (ic == source.end() || !ic->is_object()) return nullptr;
+    const json* of = &*ic;
+    if (by_object) {
+      const auto io = of->find(object);
+      if (io == of->end() || !io->is_object()) return nullptr;
+      of = &*io;
+    }
+    const auto im = of->find(m);
+    return im != of->end() && im->is_object() ? &*im : nullptr;
+  };
+  std::string rows;
+  for (const std::string& object : objects) {
+    std::vector<std::string> names;
+    for (const std::string& m : ReportKeyMetrics()) {
+      if (!McShowsMetric(m, warned)) continue;
+      for (const std::string& c : columns)
+        if (stats(c, object, m)) {
+          names.push_back(m);
+          break;
+        }
+    }
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      rows += "<tr>";
+      if (i == 0)
+        rows += "<td class=\"l\" rowspan=\"" + std::to_string(names.size()) + "\">" + HtmlEscape(object) + "</td>";
+      rows += "<td class=\"l k\">" + HtmlEscape(names[i]) + "</td>";
+      for (const std::string& c : columns) {
+        const json* s = stats(c, object, names[i]);
+        rows += "<td>" + (s ? MeanWithCi(*s, differences) : std::string()) + "</td>";
+      }
+      rows += "</tr>\n";
+    }
+  }
+  if (rows.empty()) return "";
+  std::string html = "<table class=\"metrics\"><tr><th class=\"l\">object</th><th class=\"l\">metric</th>";
+  for (const std::string& c : columns) {
+    std::string name = c;
+    const std::size_t dash = differences ? c.find('-') : std::string::npos;
+    if (dash != std::string::npos) name = c.substr(0, dash) + " \u2212 " + c.substr(dash + 1);
+    html += "<th>" + HtmlEscape(name) + "</th>";
+  }
+  return html + "</tr>\n" + rows + "</table>\n";
+}
+
+// The summary page (issue 28, item 6): per tracker and object the key metrics (eval's list) with
+// their 95% CIs, and the paired differences a − b in summary.json's sign; all else on demand.
+std::string SummarySection(const McTable& d, bool warned) {
+  std::string body = "<h2>Summary</h2>\n<p class=\"note\">The key metrics per object (<code>_scene</code>: the scene "
+                     "metrics): mean over runs and its 95% confidence interval [low, high]. Every metric, its "
+                     "distribution and its paired differences are in the groups below, on demand.</p>\n";
+  const json none;
+  const json& summary = d.summary.is_object() ? d.summary : none;
+  auto member = [&](const char* k) -> const json& { return summary.contains(k) ? summary[k] : none; };
+  body += KeySummaryTable(d.trackers, member("objects"), member("trackers"), warned, false);
+  std::vector<std::string> pairs;
+  if (member("paired").is_object())
+    for (const auto& item : member("paired").items()) pairs.push_back(item.key());
+  if (pairs.empty() && member("paired_objects").is_object())
+    for (const auto& item : member("paired_objects").items()) pairs.push_back(item.key());
+  const std::string paired = KeySummaryTable(pairs, member("paired_objects"), member("paired"), warned, true);
+  if (!paired.empty())
+    body += "<h3>Paired differences</h3>\n<p class=\"note\">a \u2212 b on the same run and object (same seed, same "
+            "sensor noise): negative means a has the smaller value. Bold: the 95% confidence interval excludes 0.</p>\n" +
+            paired;
   return body;
 }
 
-std::string DistributionsSection(Canvas& canvas, McTable& d, const ReportOptions& o, int box_w, bool warned) {
+std::string DistributionsSection(Canvas& canvas, McTable& d, const ReportOptions& o, int box_w, bool warned,
+                                 MetricGroup group) {
   std::string body, plots, constant;
   for (const std::string& m : d.metrics) {
-    if (!McShowsMetric(m, warned)) continue;
+    if (!McShowsInGroup(m, warned, group)) continue;
     if (!d.values.count(m)) continue;
     BoxPlot bp;
     bp.title = m;
@@ -389,7 +492,8 @@ std::string DistributionsSection(Canvas& canvas, McTable& d, const ReportOptions
     plots += Figure(RenderBoxPlot(canvas, bp, box_w, o.plot_height),
                     m + " over runs and objects (box: quartiles, bar: median, whiskers: 1.5 IQR, circles: outliers)");
   }
-  body += "<h2>Distributions per tracker</h2>\n";
+  if (plots.empty() && constant.empty()) return "";
+  body += "<h3>Distributions per tracker</h3>\n";
   if (!constant.empty())
     body += "<p class=\"note\">The same value in every run, so no box plot: " + constant + ".</p>\n";
   body += "<div class=\"grid\">\n" + plots + "</div>\n";
@@ -397,34 +501,34 @@ std::string DistributionsSection(Canvas& canvas, McTable& d, const ReportOptions
 }
 
 // Paired comparison: every pair of trackers on the same (run, object).
-std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, int box_w, bool warned) {
-  std::string body;
-  body += "<h2>Paired comparison</h2>\n<p class=\"note\">Differences a − b on the same run and object (same "
-          "seed, same sensor noise): negative means a has the smaller value.</p>\n";
+std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, int box_w, bool warned,
+                          MetricGroup group) {
+  std::string body, rows;
   const json& paired = d.summary.is_object() && d.summary.contains("paired") ? d.summary["paired"] : json();
   if (paired.is_object() && !paired.empty()) {
-    body += "<table><tr><th class=\"l\">pair</th><th class=\"l\">metric</th><th>mean</th><th>std</th><th>median</th>"
-            "<th>p5</th><th>p95</th><th>CI low</th><th>CI high</th><th>n</th></tr>\n";
     for (const auto& [pair, ms] : paired.items()) {
       if (!ms.is_object()) continue;
       for (const auto& item : ms.items()) {
         // Named variables, not structured bindings: the lambda below captures s (C++17).
         const std::string m = item.key();
         const json& s = item.value();
-        if (!s.is_object() || !McShowsMetric(m, warned)) continue;
+        if (!s.is_object() || !McShowsInGroup(m, warned, group)) continue;
         auto g = [&](const char* k) { return s.contains(k) ? Metric(ReadDouble(s[k])) : std::string(); };
         const double lo = s.contains("ci95_low") ? ReadDouble(s["ci95_low"]) : std::nan("");
         const double hi = s.contains("ci95_high") ? ReadDouble(s["ci95_high"]) : std::nan("");
         const bool significant = std::isfinite(lo) && std::isfinite(hi) && (lo > 0 || hi < 0);
-        body += std::string("<tr") + (significant ? " style=\"font-weight:bold\"" : "") + "><td class=\"l\">" +
+        rows += std::string("<tr") + (significant ? " style=\"font-weight:bold\"" : "") + "><td class=\"l\">" +
                 HtmlEscape(pair) + "</td><td class=\"l\">" + HtmlEscape(m) + "</td><td>" + g("mean") + "</td><td>" +
                 g("std") + "</td><td>" + g("median") + "</td><td>" + g("p5") + "</td><td>" + g("p95") + "</td><td>" +
                 g("ci95_low") + "</td><td>" + g("ci95_high") + "</td><td>" + (s.contains("n") ? s["n"].dump() : "") +
                 "</td></tr>\n";
       }
     }
-    body += "</table>\n<p class=\"note\">Bold: the 95% confidence interval excludes 0.</p>\n";
   }
+  if (!rows.empty())
+    body += "<table><tr><th class=\"l\">pair</th><th class=\"l\">metric</th><th>mean</th><th>std</th><th>median</th>"
+            "<th>p5</th><th>p95</th><th>CI low</th><th>CI high</th><th>n</th></tr>\n" + rows +
+            "</table>\n<p class=\"note\">Bold: the 95% confidence interval excludes 0.</p>\n";
   // The plots' pairs in the table's order and sign: d.summary.json's "a-b" keys (a before b in
   // `mc --d.trackers` order); runs.csv lists the d.trackers alphabetically, which flips some.
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
@@ -438,7 +542,7 @@ std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, in
       for (std::size_t b = a + 1; b < d.trackers.size(); ++b) pairs.emplace_back(a, b);
   std::string plots, constant;
   for (const std::string& m : d.metrics) {
-    if (!McShowsMetric(m, warned)) continue;
+    if (!McShowsInGroup(m, warned, group)) continue;
     if (!d.keyed.count(m)) continue;
     BoxPlot bp;
     bp.title = m + " (paired differences)";
@@ -465,10 +569,12 @@ std::string PairedSection(Canvas& canvas, McTable& d, const ReportOptions& o, in
     }
     plots += Figure(RenderBoxPlot(canvas, bp, box_w, o.plot_height), m + ": paired differences over runs and objects");
   }
+  if (rows.empty() && plots.empty() && constant.empty()) return "";
   if (!constant.empty())
     body += "<p class=\"note\">The same difference in every run, so no box plot: " + constant + ".</p>\n";
   body += "<div class=\"grid\">\n" + plots + "</div>\n";
-  return body;
+  return "<h3>Paired comparison</h3>\n<p class=\"note\">Differences a − b on the same run and object (same seed, same "
+         "sensor noise): negative means a has the smaller value.</p>\n" + body;
 }
 
 }  // namespace
@@ -487,9 +593,22 @@ std::string MonteCarloReportHtml(const std::string& mc_dir, const ReportOptions&
   co.height = o.plot_height;
   Canvas canvas(co);
   const int box_w = std::max(300, o.plot_width / 2 - 10);
-  if (warned) body += McWarningSection(canvas, d.values, d.trackers, o);
-  body += DistributionsSection(canvas, d, o, box_w, warned);
-  if (d.trackers.size() >= 2) body += PairedSection(canvas, d, o, box_w, warned);
+  // Details per metric group, closed (issue 28, item 6): the page is the summary until the reader
+  // opens a group; the collision warnings' tables and trade-off plots are in their group.
+  body += "<h2>Details per metric group</h2>\n";
+  for (int k = 0; k < kMetricGroups; ++k) {
+    const MetricGroup group = static_cast<MetricGroup>(k);
+    if (group == MetricGroup::kWarnings && !warned) continue;
+    int n = 0;
+    for (const std::string& m : d.metrics) n += McShowsInGroup(m, warned, group);
+    if (n == 0) continue;
+    std::string content = GroupStatsTable(d, warned, group);
+    if (group == MetricGroup::kWarnings) content = McWarningSection(canvas, d.values, d.trackers, o) + content;
+    content += DistributionsSection(canvas, d, o, box_w, warned, group);
+    if (d.trackers.size() >= 2) content += PairedSection(canvas, d, o, box_w, warned, group);
+    body += Details(std::string(GroupTitle(group)) + " <span class=\"note\">(" + std::to_string(n) + " metrics)</span>",
+                    content);
+  }
   return Page(scenario + " — shapetrack Monte-Carlo report", body);
 }
 

@@ -103,8 +103,11 @@ TEST(Report, MonteCarloReportShowsDistributionsFailuresAndPairs) {
   ASSERT_TRUE(IsMonteCarloDir(dir));
   WriteMonteCarloReport(dir);
   const std::string html = Slurp(dir + "/report.html");
-  for (const char* section : {"Summary", "Distributions per tracker", "Paired comparison"})
-    EXPECT_NE(html.find(std::string(">") + section + "</h2>"), std::string::npos) << section;
+  EXPECT_NE(html.find(">Summary</h2>"), std::string::npos);
+  // The distributions and the paired comparison are in the metric groups' <details>.
+  for (const char* section : {"Distributions per tracker", "Paired comparison"})
+    EXPECT_NE(html.find(std::string(">") + section + "</h3>"), std::string::npos) << section;
+  EXPECT_GT(html.find(">Distributions per tracker</h3>"), html.find("<details><summary>Position and velocity"));
   EXPECT_NE(html.find("diverged, reset"), std::string::npos);  // the failed run is listed
   EXPECT_NE(html.find("grid-kf"), std::string::npos);
   // 3 metric box plots + 2 paired-difference plots (hull_iou has no kf values: no pair plot).
@@ -134,8 +137,8 @@ TEST(Report, MonteCarloReportShowsTheSafetyMarginTradeOff) {
   testing::WriteSyntheticMonteCarloWarnings(dir);
   WriteMonteCarloReport(dir);
   const std::string html = Slurp(dir + "/report.html");
-  EXPECT_NE(html.find(">Collision warnings</h2>"), std::string::npos);
-  EXPECT_NE(html.find("Safety-margin trade-off"), std::string::npos);
+  EXPECT_NE(html.find("<details><summary>Collision warnings"), std::string::npos);  // the warnings group
+  EXPECT_GT(html.find("Safety-margin trade-off"), html.find("<details><summary>Collision warnings"));
   // The base warn_* box plots that vary over the runs stay (warn_events and warn_lead_time are
   // constant per tracker: none); the 12 sweep columns get no box plot: the trade-off plots and
   // 2 lead-time plots (hull, box) instead.
@@ -390,13 +393,16 @@ TEST(Report, MonteCarloReportHasNoBoxPlotOfAConstantMetricNorACollisionSectionWi
     EXPECT_EQ(html.find(std::string("<img alt=\"") + m + " over runs"), std::string::npos) << m;
     EXPECT_EQ(html.find(std::string("<img alt=\"") + m + ": paired"), std::string::npos) << m;
   }
-  EXPECT_NE(html.find("The same value in every run, so no box plot: <code>track_losses</code> (grid 0.000, kf 0.000), "
-                      "<code>hull_iou</code> (grid 0.800, kf 0.300)."),
+  // Each in its group (association, shape and map).
+  EXPECT_NE(html.find("The same value in every run, so no box plot: <code>track_losses</code> (grid 0.000, kf 0.000)."),
             std::string::npos)
       << html.substr(0, 6000);
+  EXPECT_NE(html.find("The same value in every run, so no box plot: <code>hull_iou</code> (grid 0.800, kf 0.300)."),
+            std::string::npos);
   EXPECT_EQ(CountOf(html, "<img "), 2);
   // No warning anywhere: no collision section, no warn_* row or plot, a line saying so.
   EXPECT_EQ(html.find(">Collision warnings</h2>"), std::string::npos);
+  EXPECT_EQ(html.find("<summary>Collision warnings"), std::string::npos);
   EXPECT_EQ(html.find(">warn_events<"), std::string::npos);
   EXPECT_NE(html.find("<th class=\"l\">collision warnings</th><td>none in any run"), std::string::npos);
   EXPECT_NE(html.find(">track_losses</td>"), std::string::npos);  // the summary table keeps it
@@ -459,6 +465,59 @@ TEST(Report, RunReportMetricsAreKeyRowsFirstThenGroupsOnDemand) {
   EXPECT_TRUE(in_group("warn_events", 3));
   EXPECT_TRUE(in_group("update_ms_mean", 4));
   EXPECT_EQ(section.find("<details open"), std::string::npos);  // nothing expanded
+}
+
+// Issue 28, items 4 and 6: the Monte-Carlo report opens on its summary (per tracker and object
+// the key metrics with their 95% CIs from summary.json, the paired differences a − b in
+// summary.json's sign, bold where the CI excludes 0); every other metric, box plot and table is
+// in a closed <details> per metric group.
+TEST(Report, MonteCarloReportIsASummaryWithGroupsOnDemand) {
+  const std::string dir = testing::TestDir("McReportSummary");
+  std::ostringstream runs;
+  runs << "run,seed,tracker,object,status,error,position_rmse,velocity_rmse,hull_iou,track_losses\n";
+  for (int r = 0; r < 4; ++r) {
+    runs << r << "," << 10 + r << ",grid,car1,ok,," << 0.1 + 0.01 * r << "," << 0.2 + 0.01 * r << ",0." << 7 + r % 2 << "," << r % 2 << "\n";
+    runs << r << "," << 10 + r << ",kf,car1,ok,," << 1.0 + 0.1 * r << "," << 0.5 + 0.02 * r << ",," << r % 2 << "\n";
+  }
+  io::WriteFileAtomic(dir + "/runs.csv", runs.str());
+  io::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "summary", "runs": 4, "seed": 10,
+ "trackers": {"grid": {"position_rmse": {"mean": 0.115, "ci95_low": 0.1, "ci95_high": 0.13, "n": 4}},
+              "kf": {"position_rmse": {"mean": 1.15, "ci95_low": 1.0, "ci95_high": 1.3, "n": 4}}},
+ "objects": {"grid": {"car1": {"position_rmse": {"mean": 0.115, "ci95_low": 0.1, "ci95_high": 0.13, "n": 4},
+                                "velocity_rmse": {"mean": 0.215, "ci95_low": 0.2, "ci95_high": 0.23, "n": 4}},
+                      "_scene": {"gospa_mean": {"mean": 0.25, "ci95_low": 0.2, "ci95_high": 0.3, "n": 4}}},
+             "kf": {"car1": {"position_rmse": {"mean": 1.15, "ci95_low": 1.0, "ci95_high": 1.3, "n": 4}},
+                    "_scene": {"gospa_mean": {"mean": 1.5, "ci95_low": 1.2, "ci95_high": 1.8, "n": 4}}}},
+ "paired": {"grid-kf": {"position_rmse": {"mean": -1.035, "ci95_low": -1.2, "ci95_high": -0.9, "n": 4}}},
+ "paired_objects": {"grid-kf": {"car1": {"position_rmse": {"mean": -1.035, "ci95_low": -1.2, "ci95_high": -0.9, "n": 4}},
+                                "_scene": {"gospa_mean": {"mean": -1.25, "ci95_low": -2.5, "ci95_high": 0.1, "n": 4}}}}})");
+  WriteMonteCarloReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  const std::size_t details = html.find("<details>");
+  ASSERT_NE(details, std::string::npos);
+  const std::string summary = html.substr(0, details);
+  // Key metrics per object with their CI; velocity_rmse (not a key metric) only in its group.
+  EXPECT_NE(summary.find("<td class=\"l k\">position_rmse</td><td>0.115 <span class=\"note\">[0.100, 0.130]</span></td>"
+                         "<td>1.150 <span class=\"note\">[1.000, 1.300]</span></td>"),
+            std::string::npos)
+      << summary;
+  EXPECT_NE(summary.find(">_scene</td><td class=\"l k\">gospa_mean</td><td>0.250 "), std::string::npos);
+  EXPECT_EQ(summary.find("velocity_rmse"), std::string::npos);
+  EXPECT_EQ(summary.find("<img "), std::string::npos);  // no plot before a group is opened
+  // The paired differences in summary.json's sign, a CI excluding 0 in bold, one including it not.
+  EXPECT_NE(summary.find("<th>grid \u2212 kf</th>"), std::string::npos);
+  EXPECT_NE(summary.find("<td><b>-1.035 <span class=\"note\">[-1.200, -0.900]</span></b></td>"), std::string::npos);
+  EXPECT_NE(summary.find("<td>-1.250 <span class=\"note\">[-2.500, 0.100]</span></td>"), std::string::npos);
+  // The groups, all closed; velocity_rmse's box plot is in "Position and velocity".
+  EXPECT_EQ(html.find("<details open"), std::string::npos);
+  const std::size_t motion = html.find("<details><summary>Position and velocity");
+  const std::size_t shape = html.find("<details><summary>Shape and map");
+  ASSERT_NE(motion, std::string::npos);
+  ASSERT_NE(shape, std::string::npos);
+  const std::size_t plot = html.find("<img alt=\"velocity_rmse over runs");
+  EXPECT_GT(plot, motion);
+  EXPECT_LT(plot, shape);
+  EXPECT_NE(html.find("<details><summary>Association"), std::string::npos);  // track_losses
 }
 
 }  // namespace
