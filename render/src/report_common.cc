@@ -38,15 +38,23 @@ details{margin:6px 0;background:#fff;border:1px solid #e4e4e0;padding:4px 10px}
 summary{cursor:pointer;font-weight:bold;font-size:15px;padding:4px 0} td.k{font-family:"DejaVu Sans Mono",monospace;font-size:12px}
 )";
 
-// Marks the body after load: data-images="decoded/total", data-errors="count" (resource and
-// script errors), for the headless browser test.
+// Marks the body after load, for the headless browser test: data-images="decoded/total",
+// data-errors="count" (resource and script errors), data-width="scrollWidth/clientWidth" of the
+// page as opened, data-width-open the same with every <details> opened (then closed again), and
+// data-height (scrollHeight as opened, px).
 const char* const kScript = R"(<script>
 window.__errors=0;
 window.addEventListener('error',function(){window.__errors++;},true);
 window.addEventListener('load',function(){var im=document.images,ok=0;
 for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}
 document.body.setAttribute('data-images',ok+'/'+im.length);
-document.body.setAttribute('data-errors',String(window.__errors));});
+document.body.setAttribute('data-errors',String(window.__errors));
+var de=document.documentElement,ds=document.querySelectorAll('details'),was=[];
+document.body.setAttribute('data-width',de.scrollWidth+'/'+de.clientWidth);
+document.body.setAttribute('data-height',String(de.scrollHeight));
+for(var k=0;k<ds.length;k++){was.push(ds[k].open);ds[k].open=true;}
+document.body.setAttribute('data-width-open',de.scrollWidth+'/'+de.clientWidth);
+for(var k=0;k<ds.length;k++){ds[k].open=was[k];}});
 </script>)";
 
 std::string Img(const Image& image, const std::string& alt) {
@@ -56,6 +64,12 @@ std::string Img(const Image& image, const std::string& alt) {
 
 std::string Figure(const Image& image, const std::string& caption) {
   return "<figure>" + Img(image, caption) + "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
+}
+
+std::string FigureWith(const Image& image, const std::string& caption, const std::string& img_attributes) {
+  std::string img = Img(image, caption);
+  img.insert(4, img_attributes.empty() || img_attributes[0] == ' ' ? img_attributes : " " + img_attributes);
+  return "<figure>" + img + "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
 }
 
 std::string Num(double v, int decimals) {

@@ -16,6 +16,8 @@ extern const char* const kScript;  ///< marks the body after load, for the headl
 
 std::string Img(const Image& image, const std::string& alt);       ///< an inline PNG
 std::string Figure(const Image& image, const std::string& caption);
+/// The same with extra attributes on the <img> (e.g. ` data-legend-covers="0"`).
+std::string FigureWith(const Image& image, const std::string& caption, const std::string& img_attributes);
 std::string Num(double v, int decimals = 3);  ///< fixed decimals; "–" for NaN, "∞" for infinity
 std::string Metric(double v);                 ///< a metric for a table: adaptive decimals
 std::string Page(const std::string& title, const std::string& body);

@@ -507,6 +507,13 @@ std::string ScenarioSection(const LoadedRun& rec) {
   return body;
 }
 
+// A frame with a legend as a figure whose image says how many tracked objects the legend covers
+// (data-legend-covers, LegendCovers: 0 wanted; the browser test reads it back).
+std::string LegendFigure(Canvas& canvas, const FrameRenderer& renderer, double t, const std::string& caption) {
+  const DrawnFrame drawn = renderer.Draw(canvas, t);
+  return FigureWith(canvas.Read(), caption, "data-legend-covers=\"" + std::to_string(LegendCovers(drawn)) + "\"");
+}
+
 // Per tracked object its moments (SnapshotMoments), each in a view that follows the ego and in
 // one that follows and zooms on the object; then the whole scene at the end.
 std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportOptions& o) {
@@ -526,8 +533,7 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
     std::string why;
     for (const std::string& r : m.reasons) why += (why.empty() ? "" : ", ") + r;
     canvas.Resize(o.snapshot_width, o.snapshot_height);
-    body += Figure(follow.Render(canvas, m.time),
-                   "Following the ego at t = " + Num(m.time, 2) + " s: " + m.object + ", " + why);
+    body += LegendFigure(canvas, follow, m.time, "Following the ego at t = " + Num(m.time, 2) + " s: " + m.object + ", " + why);
     FrameOptions zo;
     zo.camera.mode = CameraMode::kFollowObject;
     zo.camera.object = m.object;
@@ -554,14 +560,14 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
     for (int k = 0; k + 1 < o.snapshots; ++k) {
       const double t = t0 + (t1 - t0) * (k + 1) / o.snapshots;
       canvas.Resize(o.snapshot_width, o.snapshot_height);
-      body += Figure(follow.Render(canvas, t), "Following the ego at t = " + Num(t, 2) + " s");
+      body += LegendFigure(canvas, follow, t, "Following the ego at t = " + Num(t, 2) + " s");
     }
   }
   fo.camera.mode = CameraMode::kFixed;
   fo.draw_fov = false;
   const FrameRenderer overview(rec, fo);
   canvas.Resize(o.snapshot_width, o.snapshot_height);
-  body += Figure(overview.Render(canvas, t1), "Whole scene at t = " + Num(t1, 2) + " s");
+  body += LegendFigure(canvas, overview, t1, "Whole scene at t = " + Num(t1, 2) + " s");
   body += "</div>\n";
   return body;
 }

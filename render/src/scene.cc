@@ -166,6 +166,12 @@ double PixelBox::Overlap(const PixelBox& o) const {
   return w > 0 && h > 0 ? w * h : 0.0;
 }
 
+int LegendCovers(const DrawnFrame& frame) {
+  if (frame.legend_box.x1 <= frame.legend_box.x0) return 0;
+  return static_cast<int>(std::count_if(frame.subjects.begin(), frame.subjects.end(),
+                                        [&](const PixelBox& b) { return frame.legend_box.Overlap(b) > 0; }));
+}
+
 PixelBox LegendBox(LegendCorner corner, double w, double h, int width, int height, double margin,
                    const PixelBox& hud, const PixelBox& scale_bar) {
   const bool has_hud = hud.x1 > hud.x0, has_bar = scale_bar.x1 > scale_bar.x0;
@@ -340,7 +346,16 @@ struct SceneFrame {
   /// style when it draws it, so the legend lists what is drawn and nothing else.
   std::map<int, LegendEntry> styles = {};
   PixelBox legend_box = {};
+  /// Pixel boxes of the tracked objects as drawn (true outlines of moving objects, track hulls,
+  /// reference points), clipped to the frame: what the legend and the HUD must not cover.
+  std::vector<PixelBox> subjects = {};
 };
+
+// Notes a subject's box if any of it is inside the frame.
+void AddSubject(SceneFrame& f, const PixelBox& b) {
+  if (b.x1 < 0 || b.y1 < 0 || b.x0 > f.W || b.y0 > f.H) return;
+  f.subjects.push_back({std::max(b.x0, 0.0), std::max(b.y0, 0.0), std::min(b.x1, 1.0 * f.W), std::min(b.y1, 1.0 * f.H)});
+}
 
 // Legend ranks: the scene, the sweep, the grid tracker, then per tracker (in run.json order) its
 // outline, point and velocity, and the warning last.
@@ -447,6 +462,7 @@ void DrawTruth(SceneFrame& f) {
       f.canvas.FillPolygon(px, kTruthFill);
       f.canvas.StrokePolyline(px, 1.6 * f.ui, kTruthEdge, true);
       UseStyle(f, kRankTruth, LegendEntry::kFill, kTruthFill, "truth", BoundsOf(px));
+      AddSubject(f, BoundsOf(px));
     }
     // Statics (walls, parked cars) are part of the scene too; the label above each object counts.
     if (f.place) {
@@ -523,8 +539,10 @@ void DrawTracks(SceneFrame& f) {
     const int rank = kRankTracker0 + 4 * idx;  // idx = trackers.size() for one run.json does not list
     const Vec2 ref = f.view.ToPixel(tr->reference);
     const PixelBox ref_box = Grown(BoundsOf({ref}), 4.5 * f.ui);
+    AddSubject(f, ref_box);
     if (!tr->hull.empty()) {
       const auto hull = ToPixels(f.view, tr->hull);
+      AddSubject(f, BoundsOf(hull));
       if (IsGrid(tr->tracker)) {
         f.canvas.StrokePolyline(hull, 2.2 * f.ui, kHull, true);
         UseStyle(f, kRankGridHull, LegendEntry::kLine, kHull, "grid hull", BoundsOf(hull));
@@ -709,6 +727,8 @@ DrawnFrame FrameRenderer::Draw(Canvas& canvas, double t) const {
   DrawAlerts(f, alerts);
   DrawLegendLayer(f);
   DrawnFrame drawn;
+  drawn.subjects = f.subjects;
+  drawn.hud = f.hud;
   if (options_.draw_legend && f.legend_box.x1 > f.legend_box.x0) {
     for (const auto& entry : f.styles) drawn.legend.push_back(entry.second.label);
     drawn.legend_box = f.legend_box;

@@ -56,26 +56,91 @@ BrowserResult Chromium(const std::string& html, const std::string& extra, const 
   return r;
 }
 
-void ExpectOpensCleanly(const std::string& html_path, const std::string& tag) {
-  ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "chromium is a project dependency (apt-get install chromium)";
+// The page's measures from the load script (report_common.cc kScript) at a 1400 px wide window:
+// the document's scroll and client width as opened and with every <details> open, its height.
+struct PageMeasures {
+  int width = -1, client = -1, width_open = -1, client_open = -1, height = -1;
+  std::vector<int> legend_covers;  ///< data-legend-covers of every image that has one
+};
+
+PageMeasures MeasuresOf(const std::string& dom) {
+  PageMeasures p;
+  std::smatch m;
+  if (std::regex_search(dom, m, std::regex("data-width=\"(\\d+)/(\\d+)\""))) p.width = std::stoi(m[1]), p.client = std::stoi(m[2]);
+  if (std::regex_search(dom, m, std::regex("data-width-open=\"(\\d+)/(\\d+)\"")))
+    p.width_open = std::stoi(m[1]), p.client_open = std::stoi(m[2]);
+  if (std::regex_search(dom, m, std::regex("data-height=\"(\\d+)\""))) p.height = std::stoi(m[1]);
+  const std::regex covers("data-legend-covers=\"(\\d+)\"");
+  for (auto it = std::sregex_iterator(dom.begin(), dom.end(), covers); it != std::sregex_iterator(); ++it)
+    p.legend_covers.push_back(std::stoi((*it)[1]));
+  return p;
+}
+
+constexpr const char* kPageWindow = "--window-size=1400,900";  // the page the reports must fit
+
+// Opens the report in headless Chromium at 1400 x 900 px and checks that every image decoded,
+// nothing was logged, nothing overflows the page width (as opened and with every <details>
+// open), and no snapshot's legend covers a tracked object; keeps a screenshot of the first
+// 1400 x 3600 px (4 screens) as <tag>-screenshot.png next to the report, under
+// <build>/test-artifacts/render/<test>/ (docs/rendering.md). Returns the measures.
+PageMeasures ExpectOpensCleanly(const std::string& html_path, const std::string& tag) {
+  PageMeasures p;
+  EXPECT_TRUE(fs::exists("/usr/bin/chromium")) << "chromium is a project dependency (apt-get install chromium)";
   const std::string html = Slurp(html_path);
   const int images = CountOf(html, "<img ");
-  ASSERT_GT(images, 0);
-  const BrowserResult r = Chromium(html_path, "--dump-dom", tag);
-  ASSERT_EQ(r.status, 0) << r.log;
+  EXPECT_GT(images, 0);
+  const BrowserResult r = Chromium(html_path, std::string("--dump-dom ") + kPageWindow, tag);
+  EXPECT_EQ(r.status, 0) << r.log;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) << "load marker missing";
+  if (!std::regex_search(r.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) {
+    ADD_FAILURE() << "load marker missing";
+    return p;
+  }
   EXPECT_EQ(std::stoi(m[1]), images) << "not every image decoded";
   EXPECT_EQ(std::stoi(m[2]), images);
   EXPECT_NE(r.dom.find("data-errors=\"0\""), std::string::npos) << "page reported errors";
   // Any console message (errors included) is logged as CONSOLE; the page logs nothing itself.
   EXPECT_EQ(r.log.find(":CONSOLE"), std::string::npos) << r.log;  // e.g. "INFO:CONSOLE:56] \"boom\""
+  p = MeasuresOf(r.dom);
+  EXPECT_GT(p.client, 1000) << "the window is 1400 px wide";
+  EXPECT_LE(p.width, p.client) << "the page overflows its width as opened";
+  EXPECT_LE(p.width_open, p.client_open) << "the page overflows its width with every <details> open";
+  EXPECT_GT(p.height, 0);
+  EXPECT_EQ(static_cast<int>(p.legend_covers.size()), CountOf(html, "data-legend-covers=\""));
+  for (std::size_t i = 0; i < p.legend_covers.size(); ++i)
+    EXPECT_EQ(p.legend_covers[i], 0) << "the legend of snapshot " << i << " covers a tracked object";
   const std::string shot = (fs::path(html_path).parent_path() / (tag + "-screenshot.png")).string();
   fs::remove(shot);
-  const BrowserResult s = Chromium(html_path, "--hide-scrollbars --window-size=1300,2400 --screenshot='" + shot + "'", tag + "-shot");
+  const BrowserResult s = Chromium(html_path, "--hide-scrollbars --window-size=1400,3600 --screenshot='" + shot + "'", tag + "-shot");
   EXPECT_EQ(s.status, 0) << s.log;
-  ASSERT_TRUE(fs::exists(shot)) << s.log;
-  EXPECT_GT(fs::file_size(shot), 20000u);  // a real page, not a blank one
+  EXPECT_TRUE(fs::exists(shot)) << s.log;
+  if (fs::exists(shot)) {
+    EXPECT_GT(fs::file_size(shot), 20000u);  // a real page, not a blank one
+  }
+  return p;
+}
+
+// The checks can fail: the synthetic run report with a table 3000 px wide added, once in the
+// page and once inside a closed <details>, overflows (issue 28, item 8).
+TEST(Report, BrowserCheckCatchesAPageWiderThanTheWindow) {
+  const std::string dir = testing::TestDir("ReportTooWide");
+  testing::WriteSyntheticRun(dir);
+  WriteRunReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  const std::size_t end = html.rfind("</body>");
+  ASSERT_NE(end, std::string::npos);
+  const std::string wide = "<table><tr><td style=\"min-width:3000px\">wide</td></tr></table>";
+  io::WriteFileAtomic(dir + "/wide.html", html.substr(0, end) + wide + html.substr(end));
+  io::WriteFileAtomic(dir + "/hidden.html", html.substr(0, end) + "<details><summary>more</summary>" + wide +
+                                                "</details>" + html.substr(end));
+  const PageMeasures open = MeasuresOf(Chromium(dir + "/wide.html", std::string("--dump-dom ") + kPageWindow, "wide").dom);
+  EXPECT_GT(open.width, open.client);
+  const PageMeasures hidden = MeasuresOf(Chromium(dir + "/hidden.html", std::string("--dump-dom ") + kPageWindow, "hidden").dom);
+  EXPECT_LE(hidden.width, hidden.client);  // closed: nothing shows...
+  EXPECT_GT(hidden.width_open, hidden.client_open);  // ... but opened it would overflow
+  const PageMeasures plain = MeasuresOf(Chromium(dir + "/report.html", std::string("--dump-dom ") + kPageWindow, "plain").dom);
+  EXPECT_LE(plain.width_open, plain.client_open);
+  EXPECT_FALSE(plain.legend_covers.empty());
 }
 
 TEST(Report, RunReportIsSelfContainedAndHasEverySection) {
@@ -112,7 +177,8 @@ TEST(Report, MonteCarloReportShowsDistributionsFailuresAndPairs) {
   EXPECT_NE(html.find("grid-kf"), std::string::npos);
   // 3 metric box plots + 2 paired-difference plots (hull_iou has no kf values: no pair plot).
   EXPECT_EQ(CountOf(html, "<img "), 5);
-  ExpectOpensCleanly(dir + "/report.html", "mc");
+  const PageMeasures mc = ExpectOpensCleanly(dir + "/report.html", "mc");
+  EXPECT_LE(mc.height, 4 * 900) << "at most 4 screens before anything is expanded";
 }
 
 TEST(Report, RunReportShowsCollisionWarningTimelines) {
@@ -130,6 +196,18 @@ TEST(Report, RunReportShowsCollisionWarningTimelines) {
   EXPECT_NE(html.find("<td class=\"l\">grid</td><td class=\"l\">car1</td><td>1</td><td>1.04</td><td>0.80</td><td>2.40</td>"),
             std::string::npos);
   EXPECT_NE(html.find("<td class=\"l\">kf</td><td class=\"l\">car1</td><td>0</td><td>–</td>"), std::string::npos);
+  // With safety-margin sweeps: the sweep table's long column names (warn_false_per_min_actual,
+  // ...) still fit a 1400 px page.
+  LoadedRun rec = LoadRun(dir);
+  for (io::TrackerMetrics& t : rec.metrics->trackers)
+    for (auto& object : t.objects)
+      for (const char* m : {"warn_false_per_min", "warn_false_time_share", "warn_missed", "warn_false_per_min_actual",
+                            "warn_missed_actual", "warn_lead_time", "warn_delay_reference"})
+        for (const char* v : {"@hull0.6", "@hull0.8"}) object.second[std::string(m) + v] = 0.25;
+  const std::string with_sweep = RunReportHtml(rec);
+  EXPECT_NE(with_sweep.find("Safety-margin sweep"), std::string::npos);
+  io::WriteFileAtomic(dir + "/report-sweep.html", with_sweep);
+  ExpectOpensCleanly(dir + "/report-sweep.html", "run-warnings");
 }
 
 TEST(Report, MonteCarloReportShowsTheSafetyMarginTradeOff) {

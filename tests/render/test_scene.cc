@@ -294,6 +294,17 @@ TEST_F(SceneTest, AutoPlacedLegendLeavesTheCarVisible) {
   const Image n = none.Render(canvas, kT);
   EXPECT_NE(At(f, car), At(n, car));  // the top-right legend hides the car's center
   EXPECT_EQ(At(a, car), At(n, car));  // the placed one does not
+  // The same in boxes (what the report's data-legend-covers counts): the fixed legend covers a
+  // subject (car1's outline, its tracks' hulls and reference points), the placed one none.
+  const DrawnFrame drawn_fixed = fixed_place.Draw(canvas, kT);
+  const DrawnFrame drawn_auto = auto_place.Draw(canvas, kT);
+  ASSERT_FALSE(drawn_auto.subjects.empty());
+  for (const PixelBox& b : drawn_auto.subjects) {  // clipped to the frame
+    EXPECT_GE(b.x0, 0.0);
+    EXPECT_LE(b.x1, 640.0);
+  }
+  EXPECT_GT(LegendCovers(drawn_fixed), 0);
+  EXPECT_EQ(LegendCovers(drawn_auto), 0);
 }
 
 // The legend is built from the styles a frame drew (issue 28, item 3): a box track's dashed

@@ -90,7 +90,15 @@ LegendCorner ChooseLegendCorner(double w, double h, int width, int height, doubl
 struct DrawnFrame {
   std::vector<std::string> legend;  ///< the legend's labels, top to bottom; empty without a legend
   PixelBox legend_box;              ///< empty (x1 <= x0) without a legend
+  PixelBox hud;                     ///< the HUD's box; empty without a HUD
+  /// The tracked objects as drawn, clipped to the frame: each moving object's true outline, each
+  /// track's hull and reference point (pixel bounding boxes). The legend and the HUD should
+  /// cover none of them (LegendCovers).
+  std::vector<PixelBox> subjects;
 };
+
+/// How many of `frame.subjects` its legend box overlaps (0 without a legend).
+int LegendCovers(const DrawnFrame& frame);
 
 class FrameRenderer {
  public:
