@@ -1,5 +1,6 @@
 // The reports: self-contained HTML, opened in headless Chromium with every image decoded and no
-// console or resource error; a screenshot is kept under build/test-artifacts/render/.
+// console or resource error, nothing wider than a 1400 px window, no snapshot legend over a tracked
+// object; screenshots are kept under build/test-artifacts/render/<test folder>/ (docs/rendering.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
