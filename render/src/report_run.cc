@@ -507,11 +507,13 @@ std::string ScenarioSection(const LoadedRun& rec) {
   return body;
 }
 
-// A frame with a legend as a figure whose image says how many tracked objects the legend covers
-// (data-legend-covers, LegendCovers: 0 wanted; the browser test reads it back).
+// A frame with a legend as a figure whose image says how many tracked objects the legend and the
+// HUD cover (data-legend-covers, data-hud-covers: 0 wanted; the browser test reads them back).
 std::string LegendFigure(Canvas& canvas, const FrameRenderer& renderer, double t, const std::string& caption) {
   const DrawnFrame drawn = renderer.Draw(canvas, t);
-  return FigureWith(canvas.Read(), caption, "data-legend-covers=\"" + std::to_string(LegendCovers(drawn)) + "\"");
+  return FigureWith(canvas.Read(), caption,
+                    "data-legend-covers=\"" + std::to_string(LegendCovers(drawn)) + "\" data-hud-covers=\"" +
+                        std::to_string(HudCovers(drawn)) + "\"");
 }
 
 // Per tracked object its moments (SnapshotMoments), each in a view that follows the ego and in
@@ -522,6 +524,7 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
   body += "<h2>Snapshots</h2>\n";
   FrameOptions fo;
   fo.legend_auto_place = true;
+  fo.hud_auto_place = true;  // the HUD, then the legend, where they cover no tracked object
   const FrameRenderer follow(rec, fo);
   const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, o.snapshots, o.snapshot_width, o.snapshot_height);
   std::string current;
@@ -549,10 +552,11 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
     }
     zo.camera.view_width = 2.0 * diag + 6.0;
     zo.draw_legend = false;  // the ego view beside it has the legend
+    zo.hud_auto_place = true;
     const FrameRenderer zoom(rec, zo);
     canvas.Resize(o.snapshot_height, o.snapshot_height);
-    body += Figure(zoom.Render(canvas, m.time),
-                   "Zoom on " + m.object + " at t = " + Num(m.time, 2) + " s (" + why + ")");
+    body += LegendFigure(canvas, zoom, m.time,
+                         "Zoom on " + m.object + " at t = " + Num(m.time, 2) + " s (" + why + ")");
   }
   if (!current.empty()) body += "</div>\n";
   body += "<div class=\"grid\">\n";

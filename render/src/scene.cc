@@ -166,28 +166,74 @@ double PixelBox::Overlap(const PixelBox& o) const {
   return w > 0 && h > 0 ? w * h : 0.0;
 }
 
-int LegendCovers(const DrawnFrame& frame) {
-  if (frame.legend_box.x1 <= frame.legend_box.x0) return 0;
-  return static_cast<int>(std::count_if(frame.subjects.begin(), frame.subjects.end(),
-                                        [&](const PixelBox& b) { return frame.legend_box.Overlap(b) > 0; }));
+namespace {
+int BoxCoversSubjects(const PixelBox& box, const std::vector<PixelBox>& subjects) {
+  if (box.x1 <= box.x0) return 0;
+  return static_cast<int>(
+      std::count_if(subjects.begin(), subjects.end(), [&](const PixelBox& b) { return box.Overlap(b) > 0; }));
 }
+}  // namespace
+
+int LegendCovers(const DrawnFrame& frame) { return BoxCoversSubjects(frame.legend_box, frame.subjects); }
+int HudCovers(const DrawnFrame& frame) { return BoxCoversSubjects(frame.hud, frame.subjects); }
 
 PixelBox LegendBox(LegendCorner corner, double w, double h, int width, int height, double margin,
                    const PixelBox& hud, const PixelBox& scale_bar) {
   const bool has_hud = hud.x1 > hud.x0, has_bar = scale_bar.x1 > scale_bar.x0;
+  // The HUD's corner (by its center's quadrant): the legend stacks beyond it.
+  const bool hud_left = (hud.x0 + hud.x1) < width, hud_top = (hud.y0 + hud.y1) < height;
+  auto below_hud = [&](bool left) { return has_hud && hud_top && hud_left == left ? hud.y1 + margin : margin; };
+  auto above_hud = [&](bool left, double bottom) {
+    return has_hud && !hud_top && hud_left == left ? std::min(bottom, hud.y0 - margin) : bottom;
+  };
   switch (corner) {
-    case LegendCorner::kTopRight: return {width - margin - w, margin, width - margin, margin + h};
-    case LegendCorner::kBottomRight: return {width - margin - w, height - margin - h, width - margin, height - margin};
+    case LegendCorner::kTopRight: {
+      const double top = below_hud(false);
+      return {width - margin - w, top, width - margin, top + h};
+    }
+    case LegendCorner::kBottomRight: {
+      const double bottom = above_hud(false, height - margin);
+      return {width - margin - w, bottom - h, width - margin, bottom};
+    }
     case LegendCorner::kTopLeft: {
-      const double top = has_hud ? hud.y1 + margin : margin;
+      const double top = below_hud(true);
       return {margin, top, margin + w, top + h};
     }
+    case LegendCorner::kBottomLeft: {
+      const double bottom = above_hud(true, has_bar ? scale_bar.y0 - margin : height - margin);
+      return {margin, bottom - h, margin + w, bottom};
+    }
+  }
+  return {};
+}
+
+PixelBox HudBox(LegendCorner corner, double w, double h, int width, int height, double margin, const PixelBox& scale_bar) {
+  const bool has_bar = scale_bar.x1 > scale_bar.x0;
+  switch (corner) {
+    case LegendCorner::kTopLeft: return {margin, margin, margin + w, margin + h};
+    case LegendCorner::kTopRight: return {width - margin - w, margin, width - margin, margin + h};
+    case LegendCorner::kBottomRight: return {width - margin - w, height - margin - h, width - margin, height - margin};
     case LegendCorner::kBottomLeft: {
       const double bottom = has_bar ? scale_bar.y0 - margin : height - margin;
       return {margin, bottom - h, margin + w, bottom};
     }
   }
   return {};
+}
+
+LegendCorner ChooseHudCorner(double w, double h, int width, int height, double margin, const PixelBox& scale_bar,
+                             const std::vector<PixelBox>& subjects) {
+  LegendCorner best = LegendCorner::kTopLeft;
+  double best_overlap = std::numeric_limits<double>::infinity();
+  for (LegendCorner c : {LegendCorner::kTopLeft, LegendCorner::kTopRight, LegendCorner::kBottomLeft,
+                         LegendCorner::kBottomRight}) {
+    const PixelBox b = HudBox(c, w, h, width, height, margin, scale_bar);
+    if (c != LegendCorner::kTopLeft && (b.x0 < 0 || b.y0 < 0 || b.x1 > width || b.y1 > height)) continue;
+    double overlap = 0;
+    for (const PixelBox& s : subjects) overlap += b.Overlap(s);
+    if (overlap < best_overlap) best = c, best_overlap = overlap;  // strict: earlier corners win ties
+  }
+  return best;
 }
 
 LegendCorner ChooseLegendCorner(double w, double h, int width, int height, double margin, const PixelBox& hud,
@@ -639,19 +685,22 @@ void DrawHud(SceneFrame& f) {
     double w = 0;
     for (const auto& l : lines) w = std::max(w, f.canvas.TextWidth(l.first, size));
     const double row = size * 1.45;
-    f.canvas.FillRect(8, 8, 8 + w + 20, 8 + row * lines.size() + 10, Color::Rgb(255, 255, 255, 0.85f));
-    f.hud = PixelBox{8, 8, 8 + w + 20, 8 + row * lines.size() + 10};
+    f.scale_bar = PixelBox{8, f.H - 14 * f.ui - 30, 16 + NiceLength(120.0 / f.view.pixels_per_meter) * f.view.pixels_per_meter + 30,
+                           static_cast<double>(f.H)};
+    const double bw = w + 20, bh = row * lines.size() + 10;
+    const LegendCorner corner = f.options.hud_auto_place ? ChooseHudCorner(bw, bh, f.W, f.H, 8, f.scale_bar, f.subjects)
+                                                         : f.options.hud_corner;
+    f.hud = HudBox(corner, bw, bh, f.W, f.H, 8, f.scale_bar);
+    f.canvas.FillRect(f.hud.x0, f.hud.y0, f.hud.x1, f.hud.y1, Color::Rgb(255, 255, 255, 0.85f));
     TextStyle ts;
     ts.size = size;
     ts.valign = VAlign::kMiddle;
     for (std::size_t i = 0; i < lines.size(); ++i) {
       ts.color = lines[i].second;
       ts.bold = i == 0;
-      f.canvas.Text(18, 13 + row * (i + 0.5), lines[i].first, ts);
+      f.canvas.Text(f.hud.x0 + 10, f.hud.y0 + 5 + row * (i + 0.5), lines[i].first, ts);
     }
     DrawScaleBar(f.canvas, f.view, 16, f.H - 14 * f.ui);
-    f.scale_bar = PixelBox{8, f.H - 14 * f.ui - 30, 16 + NiceLength(120.0 / f.view.pixels_per_meter) * f.view.pixels_per_meter + 30,
-                         static_cast<double>(f.H)};
   }
 }
 
@@ -729,11 +778,34 @@ DrawnFrame FrameRenderer::Draw(Canvas& canvas, double t) const {
   DrawnFrame drawn;
   drawn.subjects = f.subjects;
   drawn.hud = f.hud;
+  drawn.scale_bar = f.scale_bar;
   if (options_.draw_legend && f.legend_box.x1 > f.legend_box.x0) {
     for (const auto& entry : f.styles) drawn.legend.push_back(entry.second.label);
     drawn.legend_box = f.legend_box;
   }
   return drawn;
+}
+
+// The same boxes DrawTruth and DrawTracks note with AddSubject, without a canvas.
+std::vector<PixelBox> FrameRenderer::SubjectsAt(double t, int width, int height) const {
+  const View view = ViewAt(t, width, height);
+  const double ui = std::clamp(height / 720.0, 0.6, 2.0);
+  const double max_age = options_.track_max_age > 0 ? options_.track_max_age : 1.5 * record_.scan_period;
+  std::vector<PixelBox> out;
+  auto add = [&](const PixelBox& b) {
+    if (b.x1 < 0 || b.y1 < 0 || b.x0 > width || b.y0 > height) return;
+    out.push_back({std::max(b.x0, 0.0), std::max(b.y0, 0.0), std::min(b.x1, 1.0 * width), std::min(b.y1, 1.0 * height)});
+  };
+  for (const auto& [id, obj] : record_.objects) {
+    if (id == "ego" || obj.kind == "static") continue;
+    const auto truth = record_.TruthAt(id, t);
+    if (truth) add(BoundsOf(ToPixels(view, tracker::TransformPolygon(truth->world_T_object, obj.polygon))));
+  }
+  for (const TrackRecord* tr : record_.TracksAt(t, max_age)) {
+    add(Grown(BoundsOf({view.ToPixel(tr->reference)}), 4.5 * ui));
+    if (!tr->hull.empty()) add(BoundsOf(ToPixels(view, tr->hull)));
+  }
+  return out;
 }
 
 Image RenderGridSnapshot(Canvas& canvas, const LoadedRun& record, const GridRecord& grid, int size) {

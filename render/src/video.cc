@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -249,19 +250,57 @@ double CpuSeconds(int who) {
 
 }  // namespace
 
-VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_options, const VideoOptions& options,
+LegendCorner VideoHudCorner(const LoadedRun& record, const FrameOptions& frame_options, const std::vector<double>& times,
+                            Canvas& canvas) {
+  if (times.empty() || !frame_options.draw_hud) return LegendCorner::kTopLeft;
+  FrameOptions probe = frame_options;
+  probe.hud_auto_place = false;
+  probe.hud_corner = LegendCorner::kTopLeft;
+  const FrameRenderer renderer(record, probe);
+  double w = 0, h = 0;
+  PixelBox scale_bar;
+  for (std::size_t k : {std::size_t{0}, times.size() / 2, times.size() - 1}) {
+    const DrawnFrame drawn = renderer.Draw(canvas, times[k]);
+    w = std::max(w, drawn.hud.x1 - drawn.hud.x0);
+    h = std::max(h, drawn.hud.y1 - drawn.hud.y0);
+    scale_bar = drawn.scale_bar;
+  }
+  const int W = canvas.width(), H = canvas.height();
+  std::vector<PixelBox> subjects;  // of every frame: no drawing, a few boxes a frame
+  for (double t : times) {
+    const std::vector<PixelBox> at = renderer.SubjectsAt(t, W, H);
+    subjects.insert(subjects.end(), at.begin(), at.end());
+  }
+  LegendCorner best = LegendCorner::kTopLeft;
+  double best_overlap = std::numeric_limits<double>::infinity();
+  for (LegendCorner c : {LegendCorner::kTopLeft, LegendCorner::kTopRight, LegendCorner::kBottomLeft,
+                         LegendCorner::kBottomRight}) {
+    const PixelBox b = HudBox(c, w, h, W, H, 8, scale_bar);
+    if (c != LegendCorner::kTopLeft && (b.x0 < 0 || b.y0 < 0 || b.x1 > W || b.y1 > H)) continue;
+    double overlap = 0;
+    for (const PixelBox& s : subjects) overlap += b.Overlap(s);
+    if (overlap < best_overlap) best = c, best_overlap = overlap;
+  }
+  return best;
+}
+
+VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_options_in, const VideoOptions& options,
                           const std::string& path) {
   tracker::ThrowIfInvalid("video options", options.Validate());
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const double cpu0 = CpuSeconds(RUSAGE_SELF), child0 = CpuSeconds(RUSAGE_CHILDREN);
-  const FrameRenderer renderer(record, frame_options);
   CanvasOptions canvas_options;
   canvas_options.width = options.width;
   canvas_options.height = options.height;
   canvas_options.samples = options.samples;
   Canvas canvas(canvas_options);
   const std::vector<double> times = VideoFrameTimes(record, options.fps, options.start, options.end);
+  // One HUD corner for the whole shot: it moves only at a scene cut, and a video has none.
+  FrameOptions frame_options = frame_options_in;
+  frame_options.hud_auto_place = false;
+  frame_options.hud_corner = VideoHudCorner(record, frame_options, times, canvas);
+  const FrameRenderer renderer(record, frame_options);
   // On a terminal only: a bar with ETA, as `mc` draws it (io/progress.h).
   io::ProgressMeter bar(options.progress ? io::ProgressMeter::Mode::kTerminal : io::ProgressMeter::Mode::kOff,
                         "video", "frames", static_cast<int>(times.size()), 40);

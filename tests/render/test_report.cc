@@ -62,6 +62,7 @@ BrowserResult Chromium(const std::string& html, const std::string& extra, const 
 struct PageMeasures {
   int width = -1, client = -1, width_open = -1, client_open = -1, height = -1;
   std::vector<int> legend_covers;  ///< data-legend-covers of every image that has one
+  std::vector<int> hud_covers;     ///< data-hud-covers of every image that has one
 };
 
 PageMeasures MeasuresOf(const std::string& dom) {
@@ -74,6 +75,9 @@ PageMeasures MeasuresOf(const std::string& dom) {
   const std::regex covers("data-legend-covers=\"(\\d+)\"");
   for (auto it = std::sregex_iterator(dom.begin(), dom.end(), covers); it != std::sregex_iterator(); ++it)
     p.legend_covers.push_back(std::stoi((*it)[1]));
+  const std::regex hud("data-hud-covers=\"(\\d+)\"");
+  for (auto it = std::sregex_iterator(dom.begin(), dom.end(), hud); it != std::sregex_iterator(); ++it)
+    p.hud_covers.push_back(std::stoi((*it)[1]));
   return p;
 }
 
@@ -110,6 +114,9 @@ PageMeasures ExpectOpensCleanly(const std::string& html_path, const std::string&
   EXPECT_EQ(static_cast<int>(p.legend_covers.size()), CountOf(html, "data-legend-covers=\""));
   for (std::size_t i = 0; i < p.legend_covers.size(); ++i)
     EXPECT_EQ(p.legend_covers[i], 0) << "the legend of snapshot " << i << " covers a tracked object";
+  EXPECT_EQ(p.hud_covers.size(), p.legend_covers.size());
+  for (std::size_t i = 0; i < p.hud_covers.size(); ++i)
+    EXPECT_EQ(p.hud_covers[i], 0) << "the HUD of snapshot " << i << " covers a tracked object";
   const std::string shot = (fs::path(html_path).parent_path() / (tag + "-screenshot.png")).string();
   fs::remove(shot);
   const BrowserResult s = Chromium(html_path, "--hide-scrollbars --window-size=1400,3600 --screenshot='" + shot + "'", tag + "-shot");

@@ -436,5 +436,62 @@ TEST_F(SceneTest, LegendListsTheSweepStylesDrawn) {
   }
 }
 
+// Issue 28, item 2: the HUD goes to the corner that covers no tracked object. Boxes first: a car
+// under the top-left corner sends it elsewhere; nothing drawn keeps today's top left; the
+// bottom-left HUD sits above the scale bar; a legend in the HUD's corner stacks below it.
+TEST(HudPlacement, AvoidsTheTrackedObjectsAndTheLegendStacksBesideIt) {
+  const int W = 960, H = 540;
+  const double w = 280, h = 90, margin = 8;
+  const PixelBox bar{8, 490, 160, 540};
+  EXPECT_EQ(ChooseHudCorner(w, h, W, H, margin, bar, {}), LegendCorner::kTopLeft);
+  const PixelBox car{60, 30, 160, 70};
+  const LegendCorner c = ChooseHudCorner(w, h, W, H, margin, bar, {car});
+  EXPECT_NE(c, LegendCorner::kTopLeft);
+  EXPECT_EQ(HudBox(c, w, h, W, H, margin, bar).Overlap(car), 0.0);
+  const PixelBox low_left = HudBox(LegendCorner::kBottomLeft, w, h, W, H, margin, bar);
+  EXPECT_LE(low_left.y1, bar.y0);
+  // A HUD top right: the top-right legend goes below it, the top-left one to the top edge.
+  const PixelBox hud = HudBox(LegendCorner::kTopRight, w, h, W, H, margin, bar);
+  EXPECT_EQ(LegendBox(LegendCorner::kTopRight, 200, 150, W, H, margin, hud, bar).Overlap(hud), 0.0);
+  EXPECT_EQ(LegendBox(LegendCorner::kTopLeft, 200, 150, W, H, margin, hud, bar).y0, margin);
+  EXPECT_EQ(LegendBox(LegendCorner::kBottomRight, 200, 150, W, H, margin,
+                      HudBox(LegendCorner::kBottomRight, w, h, W, H, margin, bar), bar)
+                .Overlap(HudBox(LegendCorner::kBottomRight, w, h, W, H, margin, bar)),
+            0.0);
+}
+
+// In a frame: a view 20 m wide centered 30 m ahead of the ego puts car1 in the top-left corner at
+// t = 1 s, under today's HUD; the placed HUD (report snapshots) leaves it, and so does the legend.
+TEST_F(SceneTest, AutoPlacedHudLeavesTheCarVisible) {
+  const double kT = 1.0;
+  Canvas canvas({640, 360});
+  FrameOptions o;
+  o.draw_grids = false;
+  o.camera.view_width = 20;
+  o.camera.look_ahead = 1.5;
+  const FrameRenderer fixed_hud(rec, o);
+  const View view = fixed_hud.ViewAt(kT, 640, 360);
+  const Vec2 car = view.ToPixel(Vec2(testing::Car1X(kT), testing::kCar1Y));
+  ASSERT_LT(car.x(), 200);  // top left
+  ASSERT_LT(car.y(), 120);
+  const DrawnFrame top_left = fixed_hud.Draw(canvas, kT);
+  EXPECT_LT(top_left.hud.x0, 20.0);
+  EXPECT_GT(HudCovers(top_left), 0);  // today's HUD covers car1
+  o.hud_auto_place = true;
+  o.legend_auto_place = true;
+  const FrameRenderer placed(rec, o);
+  const DrawnFrame moved = placed.Draw(canvas, kT);
+  EXPECT_EQ(HudCovers(moved), 0);
+  EXPECT_EQ(LegendCovers(moved), 0);
+  EXPECT_EQ(moved.legend_box.Overlap(moved.hud), 0.0);
+  // SubjectsAt (the video's pre-pass) finds the same boxes as the drawing.
+  const std::vector<PixelBox> subjects = placed.SubjectsAt(kT, 640, 360);
+  ASSERT_EQ(subjects.size(), moved.subjects.size());
+  double area_a = 0, area_b = 0;
+  for (std::size_t i = 0; i < subjects.size(); ++i) area_a += subjects[i].Overlap(subjects[i]), area_b += moved.subjects[i].Overlap(moved.subjects[i]);
+  EXPECT_NEAR(area_a, area_b, 1e-6);
+}
+
+
 }  // namespace
 }  // namespace shapetrack::render

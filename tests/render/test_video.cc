@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "shapetrack/render/canvas.h"
 #include "shapetrack/render/video.h"
 #include "synthetic_run.h"
 
@@ -100,6 +101,44 @@ TEST(Video, FfmpegFailureIsReportedNotSilent) {
   }
   EXPECT_TRUE(threw);
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.mp4"));
+}
+
+// Issue 28, item 2 in the video: one HUD corner for the whole shot (it moves only at a scene cut,
+// and a video has none), chosen where it covers the tracked objects least over all its frames:
+// with the view of SceneTest.AutoPlacedHudLeavesTheCarVisible car1 crosses the top left, so the
+// HUD leaves that corner, and every frame draws it in the same place.
+TEST(Video, HudKeepsOneCornerChosenForTheWholeShot) {
+  const std::string dir = testing::TestDir("VideoHud");
+  testing::WriteSyntheticRun(dir);
+  const LoadedRun rec = LoadRun(dir);
+  FrameOptions fo;
+  fo.camera.view_width = 20;
+  fo.camera.look_ahead = 1.5;
+  Canvas canvas({640, 360});
+  const std::vector<double> times = VideoFrameTimes(rec, 10);
+  const LegendCorner corner = VideoHudCorner(rec, fo, times, canvas);
+  EXPECT_NE(corner, LegendCorner::kTopLeft);
+  // The chosen corner covers less, summed over the frames, than today's top left.
+  auto covered = [&](LegendCorner c) {
+    FrameOptions o = fo;
+    o.hud_corner = c;
+    const FrameRenderer r(rec, o);
+    int n = 0;
+    PixelBox first{};
+    for (double t : times) {
+      const DrawnFrame d = r.Draw(canvas, t);
+      n += HudCovers(d);
+      if (t == times.front()) first = d.hud;
+      EXPECT_DOUBLE_EQ(d.hud.x0 + (c == LegendCorner::kTopRight || c == LegendCorner::kBottomRight ? d.hud.x1 - d.hud.x0 : 0),
+                       first.x0 + (c == LegendCorner::kTopRight || c == LegendCorner::kBottomRight ? first.x1 - first.x0 : 0))
+          << "the HUD's anchor corner moved at t = " << t;
+    }
+    return n;
+  };
+  EXPECT_LT(covered(corner), covered(LegendCorner::kTopLeft));
+  // Without a HUD there is nothing to place.
+  fo.draw_hud = false;
+  EXPECT_EQ(VideoHudCorner(rec, fo, times, canvas), LegendCorner::kTopLeft);
 }
 
 }  // namespace

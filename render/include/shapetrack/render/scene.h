@@ -15,6 +15,9 @@ namespace shapetrack::render {
 
 enum class CameraMode { kFixed, kFollowEgo, kFollowObject };
 
+/// A frame corner: where the legend and the HUD go.
+enum class LegendCorner { kTopRight, kBottomRight, kTopLeft, kBottomLeft };
+
 struct CameraOptions {
   CameraMode mode = CameraMode::kFollowEgo;
   std::string object;       ///< kFollowObject: the truth id to follow
@@ -45,6 +48,12 @@ struct FrameOptions {
   /// the least of the drawn truth objects, tracks, ego, HUD and scale bar (ChooseLegendCorner).
   bool legend_auto_place = false;
   bool draw_hud = true;
+  /// Where the HUD (title, time, speeds) goes. false (video, preview): `hud_corner` in every frame
+  /// (a video chooses it once per scene, VideoHudCorner in video.h, so it never moves within a
+  /// shot). true (report snapshots): the corner where it covers the least of the frame's
+  /// subjects (ChooseHudCorner: true outlines, track hulls, reference points).
+  bool hud_auto_place = false;
+  LegendCorner hud_corner = LegendCorner::kTopLeft;  ///< today's place; bottom left sits above the scale bar
   bool label_objects = true;   ///< each truth object's id next to it
   /// A track is drawn while its latest record is younger than this (s); <= 0: 1.5 scan periods.
   double track_max_age = 0.0;
@@ -72,10 +81,9 @@ struct PixelBox {
   double Overlap(const PixelBox& o) const;  ///< area of the intersection, 0 if disjoint
 };
 
-enum class LegendCorner { kTopRight, kBottomRight, kTopLeft, kBottomLeft };
-
 /// The legend's rectangle of size w x h in `corner` of a width x height frame, `margin` px from
-/// the edges; the top-left corner sits below `hud` and the bottom-left one above `scale_bar`
+/// the edges; a corner holding `hud` stacks the legend below (top) or above (bottom) it, and the
+/// bottom-left one sits above `scale_bar`
 /// (either may be empty: x1 <= x0).
 PixelBox LegendBox(LegendCorner corner, double w, double h, int width, int height, double margin,
                    const PixelBox& hud, const PixelBox& scale_bar);
@@ -85,12 +93,21 @@ PixelBox LegendBox(LegendCorner corner, double w, double h, int width, int heigh
 LegendCorner ChooseLegendCorner(double w, double h, int width, int height, double margin, const PixelBox& hud,
                                 const PixelBox& scale_bar, const std::vector<PixelBox>& drawn);
 
+/// The HUD's rectangle of size w x h in `corner`, `margin` px from the edges; the bottom-left one
+/// sits above `scale_bar` (may be empty).
+PixelBox HudBox(LegendCorner corner, double w, double h, int width, int height, double margin, const PixelBox& scale_bar);
+/// The corner whose HUD rectangle overlaps `subjects` least (summed areas), in the order top left
+/// (today's place, so it wins ties), top right, bottom left, bottom right.
+LegendCorner ChooseHudCorner(double w, double h, int width, int height, double margin, const PixelBox& scale_bar,
+                             const std::vector<PixelBox>& subjects);
+
 /// What a frame drew that a caller may check: the legend lists exactly the styles the frame
 /// drew inside its pixels (a track beyond the view adds none), in a fixed order.
 struct DrawnFrame {
   std::vector<std::string> legend;  ///< the legend's labels, top to bottom; empty without a legend
   PixelBox legend_box;              ///< empty (x1 <= x0) without a legend
   PixelBox hud;                     ///< the HUD's box; empty without a HUD
+  PixelBox scale_bar;               ///< the scale bar's box (drawn with the HUD)
   /// The tracked objects as drawn, clipped to the frame: each moving object's true outline, each
   /// track's hull and reference point (pixel bounding boxes). The legend and the HUD should
   /// cover none of them (LegendCovers).
@@ -99,6 +116,8 @@ struct DrawnFrame {
 
 /// How many of `frame.subjects` its legend box overlaps (0 without a legend).
 int LegendCovers(const DrawnFrame& frame);
+/// How many of `frame.subjects` its HUD box overlaps (0 without a HUD).
+int HudCovers(const DrawnFrame& frame);
 
 class FrameRenderer {
  public:
@@ -108,6 +127,9 @@ class FrameRenderer {
   View ViewAt(double t, int width, int height) const;
   /// Clears `canvas` and draws the frame at time `t` into it (call canvas.Read() for pixels).
   DrawnFrame Draw(Canvas& canvas, double t) const;
+  /// The subjects (DrawnFrame::subjects) of the frame at t in a width x height image, without
+  /// drawing it: what VideoHudCorner sums over a scene.
+  std::vector<PixelBox> SubjectsAt(double t, int width, int height) const;
   Image Render(Canvas& canvas, double t) const;
   void RenderInto(Canvas& canvas, double t, Image& image) const;
 

@@ -81,7 +81,16 @@ std::vector<double> VideoFrameTimes(const LoadedRun& record, double fps, double 
 /// The x264 presets ffmpeg knows (VideoOptions::x264_preset), fastest first.
 const std::vector<std::string>& X264Presets();
 
-/// Renders every frame of the run and encodes it to `path` (.mp4).
+/// The HUD's corner for one scene of a video, kept in all its frames (issue 28, item 2): the corner
+/// whose HUD box overlaps the frames' subjects (FrameRenderer::SubjectsAt: true outlines, track
+/// hulls, reference points) least, summed over `times`; top left wins ties. The HUD's size is its
+/// largest in the first, middle and last frame (drawn into `canvas`). A video is one scene: one
+/// continuous camera from its start to its end (no cut), so its HUD never moves.
+LegendCorner VideoHudCorner(const LoadedRun& record, const FrameOptions& frame_options, const std::vector<double>& times,
+                            Canvas& canvas);
+
+/// Renders every frame of the run and encodes it to `path` (.mp4); the HUD in the corner
+/// VideoHudCorner chooses for the video (frame_options.hud_corner is not read).
 VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_options, const VideoOptions& options,
                           const std::string& path);
 
