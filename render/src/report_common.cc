@@ -34,17 +34,27 @@ td.l,th.l{text-align:left} tr:nth-child(even) td{background:#fafafa}
 .grid{display:flex;flex-wrap:wrap;gap:12px} figure{margin:0;background:#fff;border:1px solid #e4e4e0;padding:6px}
 figcaption{font-size:12px;color:#555;padding-top:4px} img{display:block;max-width:100%;height:auto}
 .kv td{text-align:left} .bad{color:#b00020} .note{color:#666;font-size:13px}
+details{margin:6px 0;background:#fff;border:1px solid #e4e4e0;padding:4px 10px}
+summary{cursor:pointer;font-weight:bold;font-size:15px;padding:4px 0} td.k{font-family:"DejaVu Sans Mono",monospace;font-size:12px}
 )";
 
-// Marks the body after load: data-images="decoded/total", data-errors="count" (resource and
-// script errors), for the headless browser test.
+// Marks the body after load, for the headless browser test: data-images="decoded/total",
+// data-errors="count" (resource and script errors), data-width="scrollWidth/clientWidth" of the
+// page as opened, data-width-open the same with every <details> opened (then closed again), and
+// data-height (scrollHeight as opened, px).
 const char* const kScript = R"(<script>
 window.__errors=0;
 window.addEventListener('error',function(){window.__errors++;},true);
 window.addEventListener('load',function(){var im=document.images,ok=0;
 for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}
 document.body.setAttribute('data-images',ok+'/'+im.length);
-document.body.setAttribute('data-errors',String(window.__errors));});
+document.body.setAttribute('data-errors',String(window.__errors));
+var de=document.documentElement,ds=document.querySelectorAll('details'),was=[];
+document.body.setAttribute('data-width',de.scrollWidth+'/'+de.clientWidth);
+document.body.setAttribute('data-height',String(de.scrollHeight));
+for(var k=0;k<ds.length;k++){was.push(ds[k].open);ds[k].open=true;}
+document.body.setAttribute('data-width-open',de.scrollWidth+'/'+de.clientWidth);
+for(var k=0;k<ds.length;k++){ds[k].open=was[k];}});
 </script>)";
 
 std::string Img(const Image& image, const std::string& alt) {
@@ -54,6 +64,12 @@ std::string Img(const Image& image, const std::string& alt) {
 
 std::string Figure(const Image& image, const std::string& caption) {
   return "<figure>" + Img(image, caption) + "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
+}
+
+std::string FigureWith(const Image& image, const std::string& caption, const std::string& img_attributes) {
+  std::string img = Img(image, caption);
+  img.insert(4, img_attributes.empty() || img_attributes[0] == ' ' ? img_attributes : " " + img_attributes);
+  return "<figure>" + img + "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
 }
 
 std::string Num(double v, int decimals) {
@@ -88,6 +104,8 @@ double ReadDouble(const json& j) {
 // table and plots instead of the generic ones.
 bool IsSweepMetric(const std::string& name) { return name.find('@') != std::string::npos; }
 
+bool IsWarningMetric(const std::string& name) { return name.rfind("warn_", 0) == 0; }
+
 bool ParseSweep(const std::string& name, SweepKey* key) {
   const std::size_t at = name.find('@');
   if (at == std::string::npos) return false;
@@ -102,6 +120,53 @@ bool ParseSweep(const std::string& name, SweepKey* key) {
   } catch (...) {
     return false;
   }
+}
+
+MetricGroup GroupOf(const std::string& m) {
+  auto starts = [&](const char* prefix) { return m.rfind(prefix, 0) == 0; };
+  if (IsWarningMetric(m)) return MetricGroup::kWarnings;
+  if (starts("gospa_") || starts("false_tracks") || starts("missed_objects") || starts("track_losses") ||
+      starts("samples") || starts("id_switch"))
+    return MetricGroup::kAssociation;
+  if (starts("hull_") || starts("box_iou") || starts("cell_") || starts("map_ceiling_")) return MetricGroup::kShape;
+  if (starts("position_") || starts("speed_") || starts("heading_") || starts("velocity_") || starts("yaw_rate") ||
+      starts("lateral_velocity") || starts("leaving_") || starts("anchor_drift"))
+    return MetricGroup::kMotion;
+  return MetricGroup::kOther;  // e.g. update_ms_* (cost), a metric added later
+}
+
+const char* GroupTitle(MetricGroup g) {
+  switch (g) {
+    case MetricGroup::kMotion: return "Position and velocity";
+    case MetricGroup::kShape: return "Shape and map";
+    case MetricGroup::kAssociation: return "Association";
+    case MetricGroup::kWarnings: return "Collision warnings";
+    case MetricGroup::kOther: break;
+  }
+  return "Other";
+}
+
+// eval/src/compare.cc KeyMetrics(), copied: render must not link eval.
+const std::vector<std::string>& ReportKeyMetrics() {
+  static const std::vector<std::string> k = {"position_rmse", "speed_rmse", "heading_rmse", "hull_iou",
+                                             "gospa_mean", "warn_lead_time", "warn_sustained_lead_time",
+                                             "warn_false_per_min"};
+  return k;
+}
+
+bool IsKeyMetric(const std::string& m) {
+  const auto& k = ReportKeyMetrics();
+  return std::find(k.begin(), k.end(), m) != k.end();
+}
+
+std::string BreakableName(const std::string& name) {
+  std::string out;
+  for (char c : name) out += c == '_' ? std::string("_<wbr>") : HtmlEscape(std::string(1, c));
+  return out;
+}
+
+std::string Details(const std::string& summary_html, const std::string& content) {
+  return "<details><summary>" + summary_html + "</summary>\n" + content + "</details>\n";
 }
 
 double Mean(const std::vector<double>& v) {

@@ -197,9 +197,40 @@ std::string SweepTable(const std::optional<io::RunMetrics>& metrics) {
   if (rows.empty()) return "";
   std::string html = "<h3>Safety-margin sweep</h3>\n<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>"
                      "<th class=\"l\">sweep</th>";
-  for (const char* c : kColumns) html += "<th>" + HtmlEscape(c) + "</th>";
+  for (const char* c : kColumns) html += "<th>" + BreakableName(c) + "</th>";  // 1400 px wide at most
   return html + "</tr>\n" + rows + "</table>\n";
 }
+
+// Whether a collision warning arose anywhere in the run: a tracker's, the reference's on the
+// truth or an actual collision in warnings.csv, or a safety-margin sweep value's (a larger hull
+// can warn where the tracker's own did not: a nonzero warn_* metric of metrics.json). Without
+// one the collision sections would be tables of zeros and empty plots, so they are left out.
+bool AnyCollisionWarning(const LoadedRun& rec) {
+  for (const WarningRecord& w : rec.warnings)
+    if (w.warn || w.reference_warn || w.actual) return true;
+  if (rec.metrics)
+    for (const io::TrackerMetrics& t : rec.metrics->trackers)
+      for (const auto& object : t.objects)
+        for (const auto& [name, v] : object.second)
+          if (IsWarningMetric(name) && std::isfinite(v) && v != 0.0) return true;
+  return false;
+}
+
+// Whether the run evaluated collision warnings at all: warnings.csv or warn_* metrics.
+bool HasCollisionEvaluation(const LoadedRun& rec) {
+  if (!rec.warnings.empty()) return true;
+  if (rec.metrics)
+    for (const io::TrackerMetrics& t : rec.metrics->trackers)
+      for (const auto& object : t.objects)
+        for (const auto& entry : object.second)
+          if (IsWarningMetric(entry.first)) return true;
+  return false;
+}
+
+constexpr const char* kNoWarningNote =
+    "none in this run: no tracker, no reference on the truth and no actual collision warned (warnings.csv), so the "
+    "report has no collision section and its metrics table no warn_* column (all zero or undefined; they stay in "
+    "metrics.json)";
 
 // What a recording's report says in place of the scores.
 constexpr const char* kNoTruthNote =
@@ -207,30 +238,93 @@ constexpr const char* kNoTruthNote =
     "drawn in the odometry frame; without truth there are no scores, no true outlines and no collision "
     "evaluation.";
 
-std::string MetricsTable(const std::optional<io::RunMetrics>& metrics) {
-  // Sweep metrics ("warn_missed@hull0.6") have their own table in "Collision warnings".
-  if (!metrics) return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
-  const SortedMetrics sorted = Sorted(*metrics);
-  std::vector<std::string> columns;
-  std::set<std::string> seen;
-  for (const auto& [tracker, objects] : sorted)
-    for (const auto& [object, m] : objects)
-      for (const auto& [name, v] : *m)
-        if (!IsSweepMetric(name) && seen.insert(name).second) columns.push_back(name);
-  std::string html = "<table><tr><th class=\"l\">tracker</th><th class=\"l\">object</th>";
-  for (const std::string& c : columns) html += "<th>" + HtmlEscape(c) + "</th>";
-  html += "</tr>\n";
-  for (const auto& [tracker, objects] : sorted) {
-    for (const auto& [object, m] : objects) {
-      html += "<tr><td class=\"l\">" + HtmlEscape(tracker) + "</td><td class=\"l\">" + HtmlEscape(object) + "</td>";
-      for (const std::string& c : columns) {
-        const auto it = m->find(c);
-        html += "<td>" + (it != m->end() ? Metric(it->second) : std::string("")) + "</td>";
+// metrics.json transposed for a reader: one row per (object, metric), one column per tracker (or
+// pair), so the width grows with the trackers and not with the ~50 metrics. Objects in file order,
+// the scene metrics ("_scene": GOSPA, false and missed tracks) last.
+struct MetricGrid {
+  std::vector<std::string> columns;  ///< trackers (or "a − b"), metrics.json order
+  std::vector<std::string> objects;
+  std::map<std::string, std::map<std::string, std::map<std::size_t, double>>> cells;  ///< [object][metric][column]
+};
+
+MetricGrid GridOfMetrics(const io::RunMetrics& metrics, bool with_warnings) {
+  MetricGrid g;
+  auto add = [&](std::size_t column, const std::string& object, const io::MetricValues& values) {
+    if (std::find(g.objects.begin(), g.objects.end(), object) == g.objects.end()) g.objects.push_back(object);
+    for (const auto& [name, v] : values)
+      if (!IsSweepMetric(name) && (with_warnings || !IsWarningMetric(name))) g.cells[object][name][column] = v;
+  };
+  for (const io::TrackerMetrics& t : metrics.trackers) {
+    g.columns.push_back(t.tracker);
+    for (const auto& [object, values] : t.objects)
+      if (object != "_scene") add(g.columns.size() - 1, object, values);
+  }
+  for (std::size_t c = 0; c < metrics.trackers.size(); ++c) {
+    const io::TrackerMetrics& t = metrics.trackers[c];
+    if (t.has_scene) add(c, "_scene", t.scene);
+    for (const auto& [object, values] : t.objects)
+      if (object == "_scene") add(c, "_scene", values);
+  }
+  return g;
+}
+
+// The metrics of one object in the report's order: key metrics first (ReportKeyMetrics order),
+// then the rest by group and name; `key` selects the key metrics or the others.
+std::vector<std::string> RunMetricOrder(const std::map<std::string, std::map<std::size_t, double>>& of_object, bool key,
+                                        MetricGroup group) {
+  std::vector<std::string> out;
+  if (key) {
+    for (const std::string& m : ReportKeyMetrics())
+      if (of_object.count(m)) out.push_back(m);
+    return out;
+  }
+  for (const auto& entry : of_object)
+    if (!IsKeyMetric(entry.first) && GroupOf(entry.first) == group) out.push_back(entry.first);
+  return out;
+}
+
+// A table of (object, metric) rows; empty if no row is selected.
+std::string RunMetricRowsTable(const MetricGrid& g, bool key, MetricGroup group) {
+  std::string rows;
+  for (const std::string& object : g.objects) {
+    const auto& of_object = g.cells.at(object);
+    const std::vector<std::string> names = RunMetricOrder(of_object, key, group);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      rows += "<tr>";
+      if (i == 0)
+        rows += "<td class=\"l\" rowspan=\"" + std::to_string(names.size()) + "\">" + HtmlEscape(object) + "</td>";
+      rows += "<td class=\"l k\">" + HtmlEscape(names[i]) + "</td>";
+      const auto& per = of_object.at(names[i]);
+      for (std::size_t c = 0; c < g.columns.size(); ++c) {
+        const auto it = per.find(c);
+        rows += "<td>" + (it != per.end() ? Metric(it->second) : std::string()) + "</td>";
       }
-      html += "</tr>\n";
+      rows += "</tr>\n";
     }
   }
-  return html + "</table>\n";
+  if (rows.empty()) return "";
+  std::string html = "<table class=\"metrics\"><tr><th class=\"l\">object</th><th class=\"l\">metric</th>";
+  for (const std::string& c : g.columns) html += "<th>" + HtmlEscape(c) + "</th>";
+  return html + "</tr>\n" + rows + "</table>\n";
+}
+
+// The metrics for a reader (issue 28, item 4): the key metrics (eval's list) in a table, then
+// every other metric in one closed <details> per group (position and velocity, shape and map,
+// association, warnings, other). Sweep metrics ("warn_missed@hull0.6") have their own table in
+// "Collision warnings"; without any warning in the run no warn_* metric is shown.
+std::string MetricsTable(const std::optional<io::RunMetrics>& metrics, bool with_warnings = true) {
+  if (!metrics) return "<p class=\"note\">No metrics.json in this run folder.</p>\n";
+  const MetricGrid g = GridOfMetrics(*metrics, with_warnings);
+  std::string html = RunMetricRowsTable(g, true, MetricGroup::kOther);
+  for (int k = 0; k < kMetricGroups; ++k) {
+    const MetricGroup group = static_cast<MetricGroup>(k);
+    const std::string table = RunMetricRowsTable(g, false, group);
+    if (table.empty()) continue;
+    int n = 0;
+    for (const auto& [object, per] : g.cells) n += static_cast<int>(RunMetricOrder(per, false, group).size());
+    html += Details(std::string(GroupTitle(group)) + " <span class=\"note\">(" + std::to_string(n) + " more rows)</span>", table);
+  }
+  return html;
 }
 
 // True if `p` (world) is inside some sensor's field of view with the ego at `ego`.
@@ -245,45 +339,99 @@ bool InSomeFov(const LoadedRun& rec, const Pose2& world_T_ego, const Vec2& p) {
 
 }  // namespace
 
-std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& rec, int max_per_object) {
+namespace {
+
+// Whether `id` has returns in the sweep drawn at t, (t - scan_period, t].
+bool HasReturnsAt(const LoadedRun& rec, const std::string& id, double t) {
+  for (const PointRecord* p : rec.PointsIn(t - rec.scan_period, t))
+    if (p->label == id) return true;
+  return false;
+}
+
+// How much of `id`'s true outline the view drawn at t shows: 2 all of it, at least 5% of the
+// frame's width from its edges (room for its label and its estimates' drawings), 1 part of it,
+// 0 none.
+int InViewAt(const LoadedRun& rec, const FrameRenderer& view_of, int width, int height, const std::string& id, double t) {
+  const auto truth = rec.TruthAt(id, t);
+  if (!truth) return 0;
+  const auto obj = rec.objects.find(id);
+  const std::vector<Vec2> outline = obj != rec.objects.end() && !obj->second.polygon.empty()
+                                        ? tracker::TransformPolygon(truth->world_T_object, obj->second.polygon)
+                                        : std::vector<Vec2>{truth->world_T_object.Translation()};
+  const View view = view_of.ViewAt(t, width, height);
+  const double m = 0.05 * width;
+  std::size_t inside = 0, well_inside = 0;
+  for (const Vec2& p : outline) {
+    const Vec2 px = view.ToPixel(p);
+    inside += px.x() >= 0 && px.y() >= 0 && px.x() <= width && px.y() <= height;
+    well_inside += px.x() >= m && px.y() >= m && px.x() <= width - m && px.y() <= height - m;
+  }
+  return well_inside == outline.size() ? 2 : inside > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& rec, int max_per_object, int view_width, int view_height) {
   std::vector<SnapshotMoment> out;
   const double min_gap = std::max(0.5, 2 * rec.scan_period);
+  FrameOptions fo;  // the report's ego view (SnapshotsSection)
+  const FrameRenderer ego_view(rec, fo);
   for (const auto& entry : rec.objects) {
     const std::string& id = entry.first;
     if (id == "ego") continue;
-    std::vector<double> times;  // this object's track record times, sorted (tracks are)
+    std::vector<double> times;  // this object's track record times (any tracker), sorted, distinct
     for (const TrackRecord& tr : rec.tracks)
       if (tr.object == id) times.push_back(tr.time);
+    std::sort(times.begin(), times.end());
+    times.erase(std::unique(times.begin(), times.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+                times.end());
     const auto truth = rec.truth.find(id);
     if (times.empty() || truth == rec.truth.end() || truth->second.empty()) continue;
-    const double first = times.front(), mid_target = (times.front() + times.back()) / 2;
-    const double middle = *std::min_element(times.begin(), times.end(), [&](double a, double b) {
+    // The scans a snapshot may show: an estimate is drawn, the object has returns, and the ego view
+    // shows all of its outline; failing any such scan, part of it; failing that, returns only (the
+    // zoom still shows the object and its estimate).
+    std::vector<double> shown[3];
+    for (double t : times) {
+      if (!HasReturnsAt(rec, id, t)) continue;
+      const int in_view = InViewAt(rec, ego_view, view_width, view_height, id, t);
+      shown[in_view].push_back(t);
+    }
+    const std::vector<double>& good = !shown[2].empty() ? shown[2] : !shown[1].empty() ? shown[1] : shown[0];
+    if (good.empty()) continue;
+    const double first = good.front(), last = good.back(), mid_target = (first + last) / 2;
+    const double middle = *std::min_element(good.begin(), good.end(), [&](double a, double b) {
       return std::abs(a - mid_target) < std::abs(b - mid_target);
     });
-    const double last = truth->second.back().time;
+    const bool first_is_track = std::abs(first - times.front()) < 1e-9;
+    // Why the last shown scan is the last: the run or the object ends, the track ends, the
+    // object leaves the drawn view while it still has returns, or its returns end.
+    std::string last_reason = "last returns";
+    if (last >= truth->second.back().time - 1.5 * rec.scan_period) last_reason = "last scan";
+    else if (last >= times.back() - 1e-9) last_reason = "last estimate";
+    else if (std::any_of(times.begin(), times.end(), [&](double t) { return t > last + 1e-9 && HasReturnsAt(rec, id, t); }))
+      last_reason = "last in view";
     // Leaving the FOV or occluded: the first scan (truth row) after the first track at which the
-    // object had points in the previous sweep and has none in this one.
+    // object had points in the previous sweep and has none in this one; the moment is the last
+    // shown scan before it (the object with its last returns).
     std::optional<std::pair<double, std::string>> leave;
     bool was_visible = false;
     for (const TruthRecord& row : truth->second) {
-      if (row.time < first - 1e-9) continue;
-      bool visible = false;
-      for (const PointRecord* p : rec.PointsIn(row.time - rec.scan_period, row.time))
-        if (p->label == id) {
-          visible = true;
-          break;
-        }
-      if (was_visible && !visible && row.time > first + 1e-9) {
+      if (row.time < times.front() - 1e-9) continue;
+      const bool visible = HasReturnsAt(rec, id, row.time);
+      if (was_visible && !visible && row.time > times.front() + 1e-9) {
         const auto ego = rec.TruthAt("ego", row.time);
         const bool in_fov = ego && InSomeFov(rec, ego->world_T_object, row.world_T_object.Translation());
-        leave = std::make_pair(row.time, std::string(in_fov ? "occluded" : "leaves the FOV"));
+        const auto before = std::lower_bound(good.begin(), good.end(), row.time - 1e-9);
+        if (before != good.begin())
+          leave = std::make_pair(*(before - 1), std::string(in_fov ? "occluded" : "leaves the FOV"));
         break;
       }
       was_visible = visible;
     }
     // Priority order (first, last, leave, middle), cut to max_per_object; a moment closer than
     // min_gap to one already kept adds its reason to that one instead; then time order.
-    std::vector<SnapshotMoment> mine = {{first, id, {"first track"}}, {last, id, {"last scan"}}};
+    std::vector<SnapshotMoment> mine = {{first, id, {first_is_track ? "first track" : "first track in view"}},
+                                        {last, id, {last_reason}}};
     if (leave) mine.push_back({leave->first, id, {leave->second}});
     mine.push_back({middle, id, {"middle of the track"}});
     if (static_cast<int>(mine.size()) > max_per_object) mine.resize(static_cast<std::size_t>(std::max(max_per_object, 0)));
@@ -328,6 +476,7 @@ std::string ScenarioSection(const LoadedRun& rec) {
   if (!rec.association.empty()) row("association", rec.association);
   row("sensors", std::to_string(rec.sensors.size()));
   row("scan points", std::to_string(rec.points.size()));
+  if (HasCollisionEvaluation(rec) && !AnyCollisionWarning(rec)) row("collision warnings", kNoWarningNote);
   if (rec.recorded) return body + "</table>\n<p class=\"note\">" + kNoTruthNote + "</p>\n";
   body += "</table>\n<h3>Objects</h3>\n<table><tr><th class=\"l\">id</th><th class=\"l\">kind</th><th>length [m]</th>"
           "<th>width [m]</th><th>mean speed [m/s]</th><th>visible [s]</th><th>tracks</th></tr>\n";
@@ -358,6 +507,15 @@ std::string ScenarioSection(const LoadedRun& rec) {
   return body;
 }
 
+// A frame with a legend as a figure whose image says how many tracked objects the legend and the
+// HUD cover (data-legend-covers, data-hud-covers: 0 wanted; the browser test reads them back).
+std::string LegendFigure(Canvas& canvas, const FrameRenderer& renderer, double t, const std::string& caption) {
+  const DrawnFrame drawn = renderer.Draw(canvas, t);
+  return FigureWith(canvas.Read(), caption,
+                    "data-legend-covers=\"" + std::to_string(LegendCovers(drawn)) + "\" data-hud-covers=\"" +
+                        std::to_string(HudCovers(drawn)) + "\"");
+}
+
 // Per tracked object its moments (SnapshotMoments), each in a view that follows the ego and in
 // one that follows and zooms on the object; then the whole scene at the end.
 std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportOptions& o) {
@@ -366,8 +524,9 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
   body += "<h2>Snapshots</h2>\n";
   FrameOptions fo;
   fo.legend_auto_place = true;
+  fo.hud_auto_place = true;  // the HUD, then the legend, where they cover no tracked object
   const FrameRenderer follow(rec, fo);
-  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, o.snapshots);
+  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, o.snapshots, o.snapshot_width, o.snapshot_height);
   std::string current;
   for (const SnapshotMoment& m : moments) {
     if (m.object != current) {
@@ -377,8 +536,7 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
     std::string why;
     for (const std::string& r : m.reasons) why += (why.empty() ? "" : ", ") + r;
     canvas.Resize(o.snapshot_width, o.snapshot_height);
-    body += Figure(follow.Render(canvas, m.time),
-                   "Following the ego at t = " + Num(m.time, 2) + " s: " + m.object + ", " + why);
+    body += LegendFigure(canvas, follow, m.time, "Following the ego at t = " + Num(m.time, 2) + " s: " + m.object + ", " + why);
     FrameOptions zo;
     zo.camera.mode = CameraMode::kFollowObject;
     zo.camera.object = m.object;
@@ -394,10 +552,11 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
     }
     zo.camera.view_width = 2.0 * diag + 6.0;
     zo.draw_legend = false;  // the ego view beside it has the legend
+    zo.hud_auto_place = true;
     const FrameRenderer zoom(rec, zo);
     canvas.Resize(o.snapshot_height, o.snapshot_height);
-    body += Figure(zoom.Render(canvas, m.time),
-                   "Zoom on " + m.object + " at t = " + Num(m.time, 2) + " s (" + why + ")");
+    body += LegendFigure(canvas, zoom, m.time,
+                         "Zoom on " + m.object + " at t = " + Num(m.time, 2) + " s (" + why + ")");
   }
   if (!current.empty()) body += "</div>\n";
   body += "<div class=\"grid\">\n";
@@ -405,14 +564,14 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
     for (int k = 0; k + 1 < o.snapshots; ++k) {
       const double t = t0 + (t1 - t0) * (k + 1) / o.snapshots;
       canvas.Resize(o.snapshot_width, o.snapshot_height);
-      body += Figure(follow.Render(canvas, t), "Following the ego at t = " + Num(t, 2) + " s");
+      body += LegendFigure(canvas, follow, t, "Following the ego at t = " + Num(t, 2) + " s");
     }
   }
   fo.camera.mode = CameraMode::kFixed;
   fo.draw_fov = false;
   const FrameRenderer overview(rec, fo);
   canvas.Resize(o.snapshot_width, o.snapshot_height);
-  body += Figure(overview.Render(canvas, t1), "Whole scene at t = " + Num(t1, 2) + " s");
+  body += LegendFigure(canvas, overview, t1, "Whole scene at t = " + Num(t1, 2) + " s");
   body += "</div>\n";
   return body;
 }
@@ -476,10 +635,13 @@ std::string RunReportHtml(const LoadedRun& rec, const ReportOptions& o) {
   if (o.snapshots > 0) body += SnapshotsSection(canvas, rec, o);
   body += FinalMapsSection(canvas, rec, o);
   body += EstimatesSection(canvas, rec, o);
-  if (!rec.warnings.empty())
+  const bool warned = AnyCollisionWarning(rec);
+  if (!rec.warnings.empty() && warned)
     body += "<h2>Collision warnings</h2>\n" + WarningTimelines(canvas, rec, o) + SweepTable(rec.metrics);
-  body += "<h2>Metrics</h2>\n" +
-          (rec.recorded && !rec.metrics ? "<p class=\"note\">" + std::string(kNoTruthNote) + "</p>\n" : MetricsTable(rec.metrics));
+  body += "<h2>Metrics</h2>\n<p class=\"note\">The key metrics first (per object; <code>_scene</code>: the scene "
+          "metrics), every other metric of metrics.json by group on demand; docs/outputs.md defines them.</p>\n" +
+          (rec.recorded && !rec.metrics ? "<p class=\"note\">" + std::string(kNoTruthNote) + "</p>\n"
+                                                              : MetricsTable(rec.metrics, warned));
   if (!rec.paired.empty()) {  // `shapetrack score`: the scored tracker against the others
     io::RunMetrics differences;
     for (const io::PairedMetrics& p : rec.paired) {
@@ -491,7 +653,7 @@ std::string RunReportHtml(const LoadedRun& rec, const ReportOptions& o) {
     }
     body += "<h2>Paired differences</h2>\n<p class=\"note\">a \u2212 b of the same run, per object "
             "(<code>_scene</code>: the scene metrics); metrics.json <code>paired</code>.</p>\n" +
-            MetricsTable(differences);
+            MetricsTable(differences, warned);
   }
   return Page(rec.scenario + " — shapetrack report", body);
 }

@@ -92,7 +92,7 @@ void DrawScaleBar(Canvas& canvas, const View& view, double x, double y) {
 }
 
 struct LegendEntry {
-  enum Kind { kFill, kLine, kDot, kDiamond, kArrow, kGray } kind;
+  enum Kind { kFill, kLine, kDashed, kDot, kRing, kDiamond, kArrow, kGray } kind;
   Color color;
   std::string label;
 };
@@ -136,6 +136,8 @@ void DrawLegend(Canvas& canvas, const std::vector<LegendEntry>& entries, const P
         break;
       }
       case LegendEntry::kLine: canvas.StrokeLine({sx, cy}, {ex, cy}, 2.5, e.color); break;
+      case LegendEntry::kDashed: canvas.StrokePolyline({{sx, cy}, {ex, cy}}, 1.8, e.color, false, size * 0.45); break;
+      case LegendEntry::kRing: canvas.StrokeCircle({(sx + ex) / 2, cy}, size * 0.33, size * 0.12, e.color); break;
       case LegendEntry::kDot: canvas.FillCircle({(sx + ex) / 2, cy}, size * 0.3, e.color); break;
       case LegendEntry::kDiamond: DrawDiamond(canvas, {(sx + ex) / 2, cy}, size * 0.4, e.color, kText); break;
       case LegendEntry::kArrow: canvas.Arrow({sx, cy}, {ex, cy}, 2.0, size * 0.6, e.color); break;
@@ -164,22 +166,74 @@ double PixelBox::Overlap(const PixelBox& o) const {
   return w > 0 && h > 0 ? w * h : 0.0;
 }
 
+namespace {
+int BoxCoversSubjects(const PixelBox& box, const std::vector<PixelBox>& subjects) {
+  if (box.x1 <= box.x0) return 0;
+  return static_cast<int>(
+      std::count_if(subjects.begin(), subjects.end(), [&](const PixelBox& b) { return box.Overlap(b) > 0; }));
+}
+}  // namespace
+
+int LegendCovers(const DrawnFrame& frame) { return BoxCoversSubjects(frame.legend_box, frame.subjects); }
+int HudCovers(const DrawnFrame& frame) { return BoxCoversSubjects(frame.hud, frame.subjects); }
+
 PixelBox LegendBox(LegendCorner corner, double w, double h, int width, int height, double margin,
                    const PixelBox& hud, const PixelBox& scale_bar) {
   const bool has_hud = hud.x1 > hud.x0, has_bar = scale_bar.x1 > scale_bar.x0;
+  // The HUD's corner (by its center's quadrant): the legend stacks beyond it.
+  const bool hud_left = (hud.x0 + hud.x1) < width, hud_top = (hud.y0 + hud.y1) < height;
+  auto below_hud = [&](bool left) { return has_hud && hud_top && hud_left == left ? hud.y1 + margin : margin; };
+  auto above_hud = [&](bool left, double bottom) {
+    return has_hud && !hud_top && hud_left == left ? std::min(bottom, hud.y0 - margin) : bottom;
+  };
   switch (corner) {
-    case LegendCorner::kTopRight: return {width - margin - w, margin, width - margin, margin + h};
-    case LegendCorner::kBottomRight: return {width - margin - w, height - margin - h, width - margin, height - margin};
+    case LegendCorner::kTopRight: {
+      const double top = below_hud(false);
+      return {width - margin - w, top, width - margin, top + h};
+    }
+    case LegendCorner::kBottomRight: {
+      const double bottom = above_hud(false, height - margin);
+      return {width - margin - w, bottom - h, width - margin, bottom};
+    }
     case LegendCorner::kTopLeft: {
-      const double top = has_hud ? hud.y1 + margin : margin;
+      const double top = below_hud(true);
       return {margin, top, margin + w, top + h};
     }
+    case LegendCorner::kBottomLeft: {
+      const double bottom = above_hud(true, has_bar ? scale_bar.y0 - margin : height - margin);
+      return {margin, bottom - h, margin + w, bottom};
+    }
+  }
+  return {};
+}
+
+PixelBox HudBox(LegendCorner corner, double w, double h, int width, int height, double margin, const PixelBox& scale_bar) {
+  const bool has_bar = scale_bar.x1 > scale_bar.x0;
+  switch (corner) {
+    case LegendCorner::kTopLeft: return {margin, margin, margin + w, margin + h};
+    case LegendCorner::kTopRight: return {width - margin - w, margin, width - margin, margin + h};
+    case LegendCorner::kBottomRight: return {width - margin - w, height - margin - h, width - margin, height - margin};
     case LegendCorner::kBottomLeft: {
       const double bottom = has_bar ? scale_bar.y0 - margin : height - margin;
       return {margin, bottom - h, margin + w, bottom};
     }
   }
   return {};
+}
+
+LegendCorner ChooseHudCorner(double w, double h, int width, int height, double margin, const PixelBox& scale_bar,
+                             const std::vector<PixelBox>& subjects) {
+  LegendCorner best = LegendCorner::kTopLeft;
+  double best_overlap = std::numeric_limits<double>::infinity();
+  for (LegendCorner c : {LegendCorner::kTopLeft, LegendCorner::kTopRight, LegendCorner::kBottomLeft,
+                         LegendCorner::kBottomRight}) {
+    const PixelBox b = HudBox(c, w, h, width, height, margin, scale_bar);
+    if (c != LegendCorner::kTopLeft && (b.x0 < 0 || b.y0 < 0 || b.x1 > width || b.y1 > height)) continue;
+    double overlap = 0;
+    for (const PixelBox& s : subjects) overlap += b.Overlap(s);
+    if (overlap < best_overlap) best = c, best_overlap = overlap;  // strict: earlier corners win ties
+  }
+  return best;
 }
 
 LegendCorner ChooseLegendCorner(double w, double h, int width, int height, double margin, const PixelBox& hud,
@@ -334,7 +388,38 @@ struct SceneFrame {
   std::vector<std::pair<std::string, Vec2>> labels = {};
   PixelBox hud = {}, scale_bar = {};  ///< empty unless drawn
   bool any_warning = false;
+  /// The styles this frame drew, by their rank in the legend: each layer adds the entry of a
+  /// style when it draws it, so the legend lists what is drawn and nothing else.
+  std::map<int, LegendEntry> styles = {};
+  PixelBox legend_box = {};
+  /// Pixel boxes of the tracked objects as drawn (true outlines of moving objects, track hulls,
+  /// reference points), clipped to the frame: what the legend and the HUD must not cover.
+  std::vector<PixelBox> subjects = {};
 };
+
+// Notes a subject's box if any of it is inside the frame.
+void AddSubject(SceneFrame& f, const PixelBox& b) {
+  if (b.x1 < 0 || b.y1 < 0 || b.x0 > f.W || b.y0 > f.H) return;
+  f.subjects.push_back({std::max(b.x0, 0.0), std::max(b.y0, 0.0), std::min(b.x1, 1.0 * f.W), std::min(b.y1, 1.0 * f.H)});
+}
+
+// Legend ranks: the scene, the sweep, the grid tracker, then per tracker (in run.json order) its
+// outline, point and velocity, and the warning last.
+enum LegendRank {
+  kRankTruth = 0, kRankTruthMarker, kRankEgo, kRankStatic, kRankFov, kRankBeam,
+  kRankLayer0 = 10, kRankEcho = 14,
+  kRankGridMap = 20, kRankGridHull, kRankAnchor, kRankReference,
+  kRankTracker0 = 100,  // + 4 * tracker index + 0 outline, 1 mean point / reference dot, 2 velocity
+  kRankWarning = 100000
+};
+
+// Notes that the frame drew a style, if what was drawn (`where`, px) reaches into the frame: a
+// track beyond the view is drawn by no pixel and gets no legend entry.
+void UseStyle(SceneFrame& f, int rank, LegendEntry::Kind kind, const Color& color, const std::string& label,
+              const PixelBox& where) {
+  if (where.x1 < 0 || where.y1 < 0 || where.x0 > f.W || where.y0 > f.H) return;
+  if (!f.styles.count(rank)) f.styles.emplace(rank, LegendEntry{kind, color, label});
+}
 
 struct Alert {
   std::string text;
@@ -389,6 +474,7 @@ void DrawFieldsOfView(SceneFrame& f) {
       f.canvas.FillPolygon(px, kFov);
       f.canvas.StrokeLine(px[0], px[1], 1.0, kFovEdge);
       f.canvas.StrokeLine(px[0], px.back(), 1.0, kFovEdge);
+      UseStyle(f, kRankFov, LegendEntry::kFill, kFov.WithAlpha(0.3f), "sensor FOV", BoundsOf(px));
     }
   }
 }
@@ -398,11 +484,11 @@ void DrawGridMaps(SceneFrame& f) {
   if (f.options.draw_grids)
     for (const GridRecord* g : f.record.GridsAt(f.t, f.max_age)) {
       DrawGrid(f.canvas, f.view, *g, 0.85f);
-      if (f.place) {
-        const double gw = g->width * g->cell_size, gh = g->height * g->cell_size;
-        f.drawn.push_back(BoundsOf(ToPixels(f.view, {g->world_T_grid * Vec2(0, 0), g->world_T_grid * Vec2(gw, 0),
-                                                 g->world_T_grid * Vec2(gw, gh), g->world_T_grid * Vec2(0, gh)})));
-      }
+      const double gw = g->width * g->cell_size, gh = g->height * g->cell_size;
+      const PixelBox box = BoundsOf(ToPixels(f.view, {g->world_T_grid * Vec2(0, 0), g->world_T_grid * Vec2(gw, 0),
+                                                      g->world_T_grid * Vec2(gw, gh), g->world_T_grid * Vec2(0, gh)}));
+      UseStyle(f, kRankGridMap, LegendEntry::kGray, kText, "grid: free / unknown / occupied", box);
+      if (f.place) f.drawn.push_back(box);
     }
 }
 
@@ -414,11 +500,15 @@ void DrawTruth(SceneFrame& f) {
     const auto px = ToPixels(f.view, tracker::TransformPolygon(truth->world_T_object, obj.polygon));
     if (id == "ego") {
       f.canvas.FillPolygon(px, kEgoFill);
+      UseStyle(f, kRankEgo, LegendEntry::kFill, kEgoFill, "ego", BoundsOf(px));
     } else if (obj.kind == "static") {
       f.canvas.FillPolygon(px, kStatic.WithAlpha(0.85f));
+      UseStyle(f, kRankStatic, LegendEntry::kFill, kStatic.WithAlpha(0.85f), "static obstacle", BoundsOf(px));
     } else {
       f.canvas.FillPolygon(px, kTruthFill);
       f.canvas.StrokePolyline(px, 1.6 * f.ui, kTruthEdge, true);
+      UseStyle(f, kRankTruth, LegendEntry::kFill, kTruthFill, "truth", BoundsOf(px));
+      AddSubject(f, BoundsOf(px));
     }
     // Statics (walls, parked cars) are part of the scene too; the label above each object counts.
     if (f.place) {
@@ -439,6 +529,7 @@ void DrawTruth(SceneFrame& f) {
     if (!truth) continue;
     const Vec2 p = f.view.ToPixel(truth->world_T_object.Translation());
     f.canvas.StrokeCircle(p, 5 * f.ui, 1.5 * f.ui, kTruthEdge);
+    UseStyle(f, kRankTruthMarker, LegendEntry::kRing, kTruthEdge, "truth position (no outline)", Grown(BoundsOf({p}), 5 * f.ui));
     if (f.place) f.drawn.push_back(PixelBox{p.x() - 6 * f.ui, p.y() - 26 * f.ui, p.x() + 6 * f.ui, p.y() + 6 * f.ui});
     f.labels.push_back({id, p - Vec2(0, 8 * f.ui)});
   }
@@ -454,7 +545,10 @@ void DrawScan(SceneFrame& f) {
       for (const tracker::SensorInfo& s : f.record.sensors)
         if (s.id == p->sensor) {
           const Vec2 origin = ego_at->world_T_object * s.vehicle_T_sensor.Translation();
-          f.canvas.StrokeLine(f.view.ToPixel(origin), f.view.ToPixel(p->p_world), 0.7, LayerColor(p->layer).WithAlpha(0.18f));
+          const Vec2 a = f.view.ToPixel(origin), b = f.view.ToPixel(p->p_world);
+          f.canvas.StrokeLine(a, b, 0.7, LayerColor(p->layer).WithAlpha(0.18f));
+          if (!f.styles.count(kRankBeam))
+            UseStyle(f, kRankBeam, LegendEntry::kLine, LayerColor(0).WithAlpha(0.35f), "beam", BoundsOf({a, b}));
         }
     }
   }
@@ -465,12 +559,20 @@ void DrawScan(SceneFrame& f) {
       // 2.2 px when zoomed out, growing to a 6 cm dot (at most 6 px) when zoomed in.
       const double r = std::clamp(0.03 * f.view.pixels_per_meter, 2.2 * f.ui, 6.0 * f.ui);
       // A later echo of its beam (through glass, past an edge: the `ldmrs` sensor) is a ring.
+      const Vec2 px = f.view.ToPixel(p->p_world);
+      // Thousands of points a frame: the legend entry is made once per style, not per point.
+      const int layer = ((p->layer % 4) + 4) % 4;
+      const int rank = p->echo > 0 ? kRankEcho : kRankLayer0 + layer;
+      if (!f.styles.count(rank)) {
+        const PixelBox at{px.x() - r, px.y() - r, px.x() + r, px.y() + r};
+        if (p->echo > 0) UseStyle(f, rank, LegendEntry::kRing, Color::Rgb(110, 110, 110), "later echo of a beam", at);
+        else UseStyle(f, rank, LegendEntry::kDot, LayerColor(layer), "scan layer " + std::to_string(layer), at);
+      }
       if (p->echo > 0) {
-        f.canvas.StrokeCircle(f.view.ToPixel(p->p_world), r * 1.2, 0.35 * r, LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
+        f.canvas.StrokeCircle(px, r * 1.2, 0.35 * r, LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
         continue;
       }
-      f.canvas.FillCircle(f.view.ToPixel(p->p_world), ground ? r * 0.7 : r,
-                        LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
+      f.canvas.FillCircle(px, ground ? r * 0.7 : r, LayerColor(p->layer).WithAlpha(ground ? 0.35f : 1.0f));
     }
 }
 
@@ -480,22 +582,37 @@ void DrawTracks(SceneFrame& f) {
     const int idx = static_cast<int>(std::find(f.record.trackers.begin(), f.record.trackers.end(), tr->tracker) -
                                      f.record.trackers.begin());
     const Color color = TrackerColor(tr->tracker, idx);
+    const int rank = kRankTracker0 + 4 * idx;  // idx = trackers.size() for one run.json does not list
     const Vec2 ref = f.view.ToPixel(tr->reference);
+    const PixelBox ref_box = Grown(BoundsOf({ref}), 4.5 * f.ui);
+    AddSubject(f, ref_box);
     if (!tr->hull.empty()) {
       const auto hull = ToPixels(f.view, tr->hull);
-      if (IsGrid(tr->tracker)) f.canvas.StrokePolyline(hull, 2.2 * f.ui, kHull, true);
-      else f.canvas.StrokePolyline(hull, 1.6 * f.ui, color, true, 6 * f.ui);
+      AddSubject(f, BoundsOf(hull));
+      if (IsGrid(tr->tracker)) {
+        f.canvas.StrokePolyline(hull, 2.2 * f.ui, kHull, true);
+        UseStyle(f, kRankGridHull, LegendEntry::kLine, kHull, "grid hull", BoundsOf(hull));
+      } else {
+        f.canvas.StrokePolyline(hull, 1.6 * f.ui, color, true, 6 * f.ui);
+        UseStyle(f, rank, LegendEntry::kDashed, color, tr->tracker + " outline", BoundsOf(hull));
+      }
     }
     const Vec2 tip = f.view.ToPixel(tr->reference + tr->velocity * 1.0);  // 1 s of motion
     f.canvas.Arrow(ref, tip, 2.0 * f.ui, 9 * f.ui, color);
+    UseStyle(f, rank + 2, LegendEntry::kArrow, color, tr->tracker + " velocity (1 s)", BoundsOf({ref, tip}));
     if (IsGrid(tr->tracker)) {
-      f.canvas.FillCircle(f.view.ToPixel(tr->anchor), 3.6 * f.ui, kAnchor);
+      const Vec2 anchor = f.view.ToPixel(tr->anchor);
+      f.canvas.FillCircle(anchor, 3.6 * f.ui, kAnchor);
       f.canvas.FillCircle(ref, 3.6 * f.ui, kReference);
       f.canvas.StrokeCircle(ref, 3.6 * f.ui, 1.0, kText);
+      UseStyle(f, kRankAnchor, LegendEntry::kDot, kAnchor, "anchor", Grown(BoundsOf({anchor}), 3.6 * f.ui));
+      UseStyle(f, kRankReference, LegendEntry::kDot, kReference, "reference point", ref_box);
     } else if (IsMeanPoint(tr->tracker)) {
       DrawDiamond(f.canvas, ref, 4.5 * f.ui, color, kText);
+      UseStyle(f, rank + 1, LegendEntry::kDiamond, color, tr->tracker + " mean point", ref_box);
     } else {
       f.canvas.FillCircle(ref, 3.0 * f.ui, color);
+      UseStyle(f, rank + 1, LegendEntry::kDot, color, tr->tracker + " reference point", ref_box);
     }
     if (f.place) {
       std::vector<Vec2> px = tr->hull.empty() ? std::vector<Vec2>{} : ToPixels(f.view, tr->hull);
@@ -517,6 +634,8 @@ std::vector<Alert> DrawWarnings(SceneFrame& f) {
     for (const WarningRecord* w : f.record.WarningsAt(f.t, f.max_age)) {
       if (w->warn) {
         f.any_warning = true;
+        // The red frame and the banner are drawn for every warning; the legend explains the red.
+        UseStyle(f, kRankWarning, LegendEntry::kLine, kWarning, "collision warning", PixelBox{0, 0, 1.0 * f.W, 1.0 * f.H});
         for (const TrackRecord* tr : f.tracks)
           if (tr->tracker == w->tracker && tr->track == w->track && tr->hull.size() >= 2)
             f.canvas.StrokePolyline(ToPixels(f.view, tr->hull), 3.5 * f.ui, kWarning, true);
@@ -566,19 +685,22 @@ void DrawHud(SceneFrame& f) {
     double w = 0;
     for (const auto& l : lines) w = std::max(w, f.canvas.TextWidth(l.first, size));
     const double row = size * 1.45;
-    f.canvas.FillRect(8, 8, 8 + w + 20, 8 + row * lines.size() + 10, Color::Rgb(255, 255, 255, 0.85f));
-    f.hud = PixelBox{8, 8, 8 + w + 20, 8 + row * lines.size() + 10};
+    f.scale_bar = PixelBox{8, f.H - 14 * f.ui - 30, 16 + NiceLength(120.0 / f.view.pixels_per_meter) * f.view.pixels_per_meter + 30,
+                           static_cast<double>(f.H)};
+    const double bw = w + 20, bh = row * lines.size() + 10;
+    const LegendCorner corner = f.options.hud_auto_place ? ChooseHudCorner(bw, bh, f.W, f.H, 8, f.scale_bar, f.subjects)
+                                                         : f.options.hud_corner;
+    f.hud = HudBox(corner, bw, bh, f.W, f.H, 8, f.scale_bar);
+    f.canvas.FillRect(f.hud.x0, f.hud.y0, f.hud.x1, f.hud.y1, Color::Rgb(255, 255, 255, 0.85f));
     TextStyle ts;
     ts.size = size;
     ts.valign = VAlign::kMiddle;
     for (std::size_t i = 0; i < lines.size(); ++i) {
       ts.color = lines[i].second;
       ts.bold = i == 0;
-      f.canvas.Text(18, 13 + row * (i + 0.5), lines[i].first, ts);
+      f.canvas.Text(f.hud.x0 + 10, f.hud.y0 + 5 + row * (i + 0.5), lines[i].first, ts);
     }
     DrawScaleBar(f.canvas, f.view, 16, f.H - 14 * f.ui);
-    f.scale_bar = PixelBox{8, f.H - 14 * f.ui - 30, 16 + NiceLength(120.0 / f.view.pixels_per_meter) * f.view.pixels_per_meter + 30,
-                         static_cast<double>(f.H)};
   }
 }
 
@@ -614,38 +736,22 @@ void DrawAlerts(SceneFrame& f, const std::vector<Alert>& alerts) {
 void DrawLegendLayer(SceneFrame& f) {
   if (f.options.draw_legend) {
     std::vector<LegendEntry> entries;
-    if (!f.record.recorded) entries.push_back({LegendEntry::kFill, kTruthFill, "truth"});  // a recording has none
-    if (!f.record.sensors.empty() && f.options.draw_fov) entries.push_back({LegendEntry::kFill, kFov.WithAlpha(0.3f), "sensor FOV"});
-    if (f.options.draw_points && !f.record.points.empty())
-      for (int l = 0; l < 4; ++l) entries.push_back({LegendEntry::kDot, LayerColor(l), "scan layer " + std::to_string(l)});
-    bool any_grid = false;
-    for (const std::string& name : f.record.trackers) any_grid |= IsGrid(name);
-    if (any_grid) {
-      if (f.options.draw_grids && !f.record.grids.empty()) entries.push_back({LegendEntry::kGray, kText, "grid: free / unknown / occupied"});
-      entries.push_back({LegendEntry::kLine, kHull, "grid hull"});
-      entries.push_back({LegendEntry::kDot, kAnchor, "anchor"});
-      entries.push_back({LegendEntry::kDot, kReference, "reference point"});
-    }
-    for (std::size_t i = 0; i < f.record.trackers.size(); ++i) {
-      const std::string& name = f.record.trackers[i];
-      const Color c = TrackerColor(name, static_cast<int>(i));
-      if (IsMeanPoint(name)) entries.push_back({LegendEntry::kDiamond, c, name + " mean point"});
-      entries.push_back({LegendEntry::kArrow, c, name + " velocity (1 s)"});
-    }
-    if (!f.record.warnings.empty()) entries.push_back({LegendEntry::kLine, kWarning, "collision warning"});
+    for (const auto& entry : f.styles) entries.push_back(entry.second);
     const double size = 13 * f.ui, margin = 8;
     const Vec2 wh = LegendSize(f.canvas, entries, size);
     f.drawn.push_back(f.hud);
     f.drawn.push_back(f.scale_bar);
     const LegendCorner corner = f.place ? ChooseLegendCorner(wh.x(), wh.y(), f.W, f.H, margin, f.hud, f.scale_bar, f.drawn)
                                       : LegendCorner::kTopRight;
-    DrawLegend(f.canvas, entries, LegendBox(corner, wh.x(), wh.y(), f.W, f.H, margin, f.hud, f.scale_bar), size);
+    if (entries.empty()) return;
+    f.legend_box = LegendBox(corner, wh.x(), wh.y(), f.W, f.H, margin, f.hud, f.scale_bar);
+    DrawLegend(f.canvas, entries, f.legend_box, size);
   }
 }
 
 }  // namespace
 
-void FrameRenderer::Draw(Canvas& canvas, double t) const {
+DrawnFrame FrameRenderer::Draw(Canvas& canvas, double t) const {
   SceneFrame f{canvas, record_, options_, ViewAt(t, canvas.width(), canvas.height())};
   f.t = t;
   f.W = canvas.width();
@@ -669,6 +775,37 @@ void FrameRenderer::Draw(Canvas& canvas, double t) const {
   DrawHud(f);
   DrawAlerts(f, alerts);
   DrawLegendLayer(f);
+  DrawnFrame drawn;
+  drawn.subjects = f.subjects;
+  drawn.hud = f.hud;
+  drawn.scale_bar = f.scale_bar;
+  if (options_.draw_legend && f.legend_box.x1 > f.legend_box.x0) {
+    for (const auto& entry : f.styles) drawn.legend.push_back(entry.second.label);
+    drawn.legend_box = f.legend_box;
+  }
+  return drawn;
+}
+
+// The same boxes DrawTruth and DrawTracks note with AddSubject, without a canvas.
+std::vector<PixelBox> FrameRenderer::SubjectsAt(double t, int width, int height) const {
+  const View view = ViewAt(t, width, height);
+  const double ui = std::clamp(height / 720.0, 0.6, 2.0);
+  const double max_age = options_.track_max_age > 0 ? options_.track_max_age : 1.5 * record_.scan_period;
+  std::vector<PixelBox> out;
+  auto add = [&](const PixelBox& b) {
+    if (b.x1 < 0 || b.y1 < 0 || b.x0 > width || b.y0 > height) return;
+    out.push_back({std::max(b.x0, 0.0), std::max(b.y0, 0.0), std::min(b.x1, 1.0 * width), std::min(b.y1, 1.0 * height)});
+  };
+  for (const auto& [id, obj] : record_.objects) {
+    if (id == "ego" || obj.kind == "static") continue;
+    const auto truth = record_.TruthAt(id, t);
+    if (truth) add(BoundsOf(ToPixels(view, tracker::TransformPolygon(truth->world_T_object, obj.polygon))));
+  }
+  for (const TrackRecord* tr : record_.TracksAt(t, max_age)) {
+    add(Grown(BoundsOf({view.ToPixel(tr->reference)}), 4.5 * ui));
+    if (!tr->hull.empty()) add(BoundsOf(ToPixels(view, tr->hull)));
+  }
+  return out;
 }
 
 Image RenderGridSnapshot(Canvas& canvas, const LoadedRun& record, const GridRecord& grid, int size) {

@@ -1,9 +1,11 @@
 // The reports: self-contained HTML, opened in headless Chromium with every image decoded and no
-// console or resource error; a screenshot is kept under build/test-artifacts/render/.
+// console or resource error, nothing wider than a 1400 px window, no snapshot legend over a tracked
+// object; screenshots are kept under build/test-artifacts/render/<test folder>/ (docs/rendering.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +14,7 @@
 #include <sstream>
 
 #include "shapetrack/render/report.h"
+#include "shapetrack/render/scene.h"
 #include "shapetrack/io/files.h"
 #include "synthetic_run.h"
 #include "support/test_files.h"
@@ -54,26 +57,98 @@ BrowserResult Chromium(const std::string& html, const std::string& extra, const 
   return r;
 }
 
-void ExpectOpensCleanly(const std::string& html_path, const std::string& tag) {
-  ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "chromium is a project dependency (apt-get install chromium)";
+// The page's measures from the load script (report_common.cc kScript) at a 1400 px wide window:
+// the document's scroll and client width as opened and with every <details> open, its height.
+struct PageMeasures {
+  int width = -1, client = -1, width_open = -1, client_open = -1, height = -1;
+  std::vector<int> legend_covers;  ///< data-legend-covers of every image that has one
+  std::vector<int> hud_covers;     ///< data-hud-covers of every image that has one
+};
+
+PageMeasures MeasuresOf(const std::string& dom) {
+  PageMeasures p;
+  std::smatch m;
+  if (std::regex_search(dom, m, std::regex("data-width=\"(\\d+)/(\\d+)\""))) p.width = std::stoi(m[1]), p.client = std::stoi(m[2]);
+  if (std::regex_search(dom, m, std::regex("data-width-open=\"(\\d+)/(\\d+)\"")))
+    p.width_open = std::stoi(m[1]), p.client_open = std::stoi(m[2]);
+  if (std::regex_search(dom, m, std::regex("data-height=\"(\\d+)\""))) p.height = std::stoi(m[1]);
+  const std::regex covers("data-legend-covers=\"(\\d+)\"");
+  for (auto it = std::sregex_iterator(dom.begin(), dom.end(), covers); it != std::sregex_iterator(); ++it)
+    p.legend_covers.push_back(std::stoi((*it)[1]));
+  const std::regex hud("data-hud-covers=\"(\\d+)\"");
+  for (auto it = std::sregex_iterator(dom.begin(), dom.end(), hud); it != std::sregex_iterator(); ++it)
+    p.hud_covers.push_back(std::stoi((*it)[1]));
+  return p;
+}
+
+constexpr const char* kPageWindow = "--window-size=1400,900";  // the page the reports must fit
+
+// Opens the report in headless Chromium at 1400 x 900 px and checks that every image decoded,
+// nothing was logged, nothing overflows the page width (as opened and with every <details>
+// open), and no snapshot's legend covers a tracked object; keeps a screenshot of the first
+// 1400 x 3600 px (4 screens) as <tag>-screenshot.png next to the report, under
+// <build>/test-artifacts/render/<test>/ (docs/rendering.md). Returns the measures.
+PageMeasures ExpectOpensCleanly(const std::string& html_path, const std::string& tag) {
+  PageMeasures p;
+  EXPECT_TRUE(fs::exists("/usr/bin/chromium")) << "chromium is a project dependency (apt-get install chromium)";
   const std::string html = Slurp(html_path);
   const int images = CountOf(html, "<img ");
-  ASSERT_GT(images, 0);
-  const BrowserResult r = Chromium(html_path, "--dump-dom", tag);
-  ASSERT_EQ(r.status, 0) << r.log;
+  EXPECT_GT(images, 0);
+  const BrowserResult r = Chromium(html_path, std::string("--dump-dom ") + kPageWindow, tag);
+  EXPECT_EQ(r.status, 0) << r.log;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) << "load marker missing";
+  if (!std::regex_search(r.dom, m, std::regex("data-images=\"(\\d+)/(\\d+)\""))) {
+    ADD_FAILURE() << "load marker missing";
+    return p;
+  }
   EXPECT_EQ(std::stoi(m[1]), images) << "not every image decoded";
   EXPECT_EQ(std::stoi(m[2]), images);
   EXPECT_NE(r.dom.find("data-errors=\"0\""), std::string::npos) << "page reported errors";
   // Any console message (errors included) is logged as CONSOLE; the page logs nothing itself.
   EXPECT_EQ(r.log.find(":CONSOLE"), std::string::npos) << r.log;  // e.g. "INFO:CONSOLE:56] \"boom\""
+  p = MeasuresOf(r.dom);
+  EXPECT_GT(p.client, 1000) << "the window is 1400 px wide";
+  EXPECT_LE(p.width, p.client) << "the page overflows its width as opened";
+  EXPECT_LE(p.width_open, p.client_open) << "the page overflows its width with every <details> open";
+  EXPECT_GT(p.height, 0);
+  EXPECT_EQ(static_cast<int>(p.legend_covers.size()), CountOf(html, "data-legend-covers=\""));
+  for (std::size_t i = 0; i < p.legend_covers.size(); ++i)
+    EXPECT_EQ(p.legend_covers[i], 0) << "the legend of snapshot " << i << " covers a tracked object";
+  EXPECT_EQ(p.hud_covers.size(), p.legend_covers.size());
+  for (std::size_t i = 0; i < p.hud_covers.size(); ++i)
+    EXPECT_EQ(p.hud_covers[i], 0) << "the HUD of snapshot " << i << " covers a tracked object";
   const std::string shot = (fs::path(html_path).parent_path() / (tag + "-screenshot.png")).string();
   fs::remove(shot);
-  const BrowserResult s = Chromium(html_path, "--hide-scrollbars --window-size=1300,2400 --screenshot='" + shot + "'", tag + "-shot");
+  const BrowserResult s = Chromium(html_path, "--hide-scrollbars --window-size=1400,3600 --screenshot='" + shot + "'", tag + "-shot");
   EXPECT_EQ(s.status, 0) << s.log;
-  ASSERT_TRUE(fs::exists(shot)) << s.log;
-  EXPECT_GT(fs::file_size(shot), 20000u);  // a real page, not a blank one
+  EXPECT_TRUE(fs::exists(shot)) << s.log;
+  if (fs::exists(shot)) {
+    EXPECT_GT(fs::file_size(shot), 20000u);  // a real page, not a blank one
+  }
+  return p;
+}
+
+// The checks can fail: the synthetic run report with a table 3000 px wide added, once in the
+// page and once inside a closed <details>, overflows (issue 28, item 8).
+TEST(Report, BrowserCheckCatchesAPageWiderThanTheWindow) {
+  const std::string dir = testing::TestDir("ReportTooWide");
+  testing::WriteSyntheticRun(dir);
+  WriteRunReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  const std::size_t end = html.rfind("</body>");
+  ASSERT_NE(end, std::string::npos);
+  const std::string wide = "<table><tr><td style=\"min-width:3000px\">wide</td></tr></table>";
+  io::WriteFileAtomic(dir + "/wide.html", html.substr(0, end) + wide + html.substr(end));
+  io::WriteFileAtomic(dir + "/hidden.html", html.substr(0, end) + "<details><summary>more</summary>" + wide +
+                                                "</details>" + html.substr(end));
+  const PageMeasures open = MeasuresOf(Chromium(dir + "/wide.html", std::string("--dump-dom ") + kPageWindow, "wide").dom);
+  EXPECT_GT(open.width, open.client);
+  const PageMeasures hidden = MeasuresOf(Chromium(dir + "/hidden.html", std::string("--dump-dom ") + kPageWindow, "hidden").dom);
+  EXPECT_LE(hidden.width, hidden.client);  // closed: nothing shows...
+  EXPECT_GT(hidden.width_open, hidden.client_open);  // ... but opened it would overflow
+  const PageMeasures plain = MeasuresOf(Chromium(dir + "/report.html", std::string("--dump-dom ") + kPageWindow, "plain").dom);
+  EXPECT_LE(plain.width_open, plain.client_open);
+  EXPECT_FALSE(plain.legend_covers.empty());
 }
 
 TEST(Report, RunReportIsSelfContainedAndHasEverySection) {
@@ -101,13 +176,17 @@ TEST(Report, MonteCarloReportShowsDistributionsFailuresAndPairs) {
   ASSERT_TRUE(IsMonteCarloDir(dir));
   WriteMonteCarloReport(dir);
   const std::string html = Slurp(dir + "/report.html");
-  for (const char* section : {"Summary", "Distributions per tracker", "Paired comparison"})
-    EXPECT_NE(html.find(std::string(">") + section + "</h2>"), std::string::npos) << section;
+  EXPECT_NE(html.find(">Summary</h2>"), std::string::npos);
+  // The distributions and the paired comparison are in the metric groups' <details>.
+  for (const char* section : {"Distributions per tracker", "Paired comparison"})
+    EXPECT_NE(html.find(std::string(">") + section + "</h3>"), std::string::npos) << section;
+  EXPECT_GT(html.find(">Distributions per tracker</h3>"), html.find("<details><summary>Position and velocity"));
   EXPECT_NE(html.find("diverged, reset"), std::string::npos);  // the failed run is listed
   EXPECT_NE(html.find("grid-kf"), std::string::npos);
   // 3 metric box plots + 2 paired-difference plots (hull_iou has no kf values: no pair plot).
   EXPECT_EQ(CountOf(html, "<img "), 5);
-  ExpectOpensCleanly(dir + "/report.html", "mc");
+  const PageMeasures mc = ExpectOpensCleanly(dir + "/report.html", "mc");
+  EXPECT_LE(mc.height, 4 * 900) << "at most 4 screens before anything is expanded";
 }
 
 TEST(Report, RunReportShowsCollisionWarningTimelines) {
@@ -125,6 +204,18 @@ TEST(Report, RunReportShowsCollisionWarningTimelines) {
   EXPECT_NE(html.find("<td class=\"l\">grid</td><td class=\"l\">car1</td><td>1</td><td>1.04</td><td>0.80</td><td>2.40</td>"),
             std::string::npos);
   EXPECT_NE(html.find("<td class=\"l\">kf</td><td class=\"l\">car1</td><td>0</td><td>–</td>"), std::string::npos);
+  // With safety-margin sweeps: the sweep table's long column names (warn_false_per_min_actual,
+  // ...) still fit a 1400 px page.
+  LoadedRun rec = LoadRun(dir);
+  for (io::TrackerMetrics& t : rec.metrics->trackers)
+    for (auto& object : t.objects)
+      for (const char* m : {"warn_false_per_min", "warn_false_time_share", "warn_missed", "warn_false_per_min_actual",
+                            "warn_missed_actual", "warn_lead_time", "warn_delay_reference"})
+        for (const char* v : {"@hull0.6", "@hull0.8"}) object.second[std::string(m) + v] = 0.25;
+  const std::string with_sweep = RunReportHtml(rec);
+  EXPECT_NE(with_sweep.find("Safety-margin sweep"), std::string::npos);
+  io::WriteFileAtomic(dir + "/report-sweep.html", with_sweep);
+  ExpectOpensCleanly(dir + "/report-sweep.html", "run-warnings");
 }
 
 TEST(Report, MonteCarloReportShowsTheSafetyMarginTradeOff) {
@@ -132,11 +223,14 @@ TEST(Report, MonteCarloReportShowsTheSafetyMarginTradeOff) {
   testing::WriteSyntheticMonteCarloWarnings(dir);
   WriteMonteCarloReport(dir);
   const std::string html = Slurp(dir + "/report.html");
-  EXPECT_NE(html.find(">Collision warnings</h2>"), std::string::npos);
-  EXPECT_NE(html.find("Safety-margin trade-off"), std::string::npos);
-  // 4 base warn_* box plots and their paired plots stay; the 12 sweep columns get no box plot:
-  // 2 trade-off plots + 2 lead-time plots (hull, box) instead.
+  EXPECT_NE(html.find("<details><summary>Collision warnings"), std::string::npos);  // the warnings group
+  EXPECT_GT(html.find("Safety-margin trade-off"), html.find("<details><summary>Collision warnings"));
+  // The base warn_* box plots that vary over the runs stay (warn_events and warn_lead_time are
+  // constant per tracker: none); the 12 sweep columns get no box plot: the trade-off plots and
+  // 2 lead-time plots (hull, box) instead.
   EXPECT_EQ(html.find("<img alt=\"warn_missed@hull0.6"), std::string::npos);
+  EXPECT_NE(html.find("<img alt=\"warn_false_per_min over runs"), std::string::npos);
+  EXPECT_EQ(html.find("<img alt=\"warn_events over runs"), std::string::npos);
   EXPECT_NE(html.find("(0 if missed) against the hull threshold."), std::string::npos);
   EXPECT_NE(html.find("(0 if missed) against the box margin [m]."), std::string::npos);
   // Means over the 6 runs: grid false/min 0.5, kf 4.0; share of grid rows with a false warning 0.5.
@@ -192,11 +286,12 @@ TEST(Report, SnapshotMomentsFollowTheTrackedObject) {
   ASSERT_NEAR(last_scan, 2.0, 1e-9);
 
   const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, 4);
-  ASSERT_EQ(moments.size(), 3u);  // the middle (1.04) is merged into the occlusion (1.28)
+  ASSERT_EQ(moments.size(), 3u);  // the middle (1.04) is merged into the occlusion (1.20)
   for (const SnapshotMoment& m : moments) EXPECT_EQ(m.object, "car1");
   EXPECT_DOUBLE_EQ(moments[0].time, first_track);
   EXPECT_EQ(moments[0].reasons, std::vector<std::string>{"first track"});
-  EXPECT_NEAR(moments[1].time, 1.28, 1e-9);  // the first scan without points of car1
+  // The last scan with points of car1 before the first without (1.28): never a scan without returns.
+  EXPECT_NEAR(moments[1].time, 1.20, 1e-9);
   ASSERT_EQ(moments[1].reasons.size(), 2u);
   EXPECT_TRUE(moments[1].reasons[0] == "occluded" || moments[1].reasons[0] == "leaves the FOV") << moments[1].reasons[0];
   EXPECT_EQ(moments[1].reasons[1], "middle of the track");
@@ -220,6 +315,295 @@ TEST(Report, SnapshotMomentsFollowTheTrackedObject) {
   // The zoom is a square image of snapshot_height (540) px.
   EXPECT_NE(html.find("alt=\"Zoom on car1 at t = 0.16 s (first track)\" width=\"540\" height=\"540\""),
             std::string::npos);
+}
+
+// Moves car1 (truth, its returns, its estimates) by `dx` m along x.
+void ShiftCar1ForSnapshots(LoadedRun& rec, double dx) {
+  const Vec2 d(dx, 0.0);
+  for (TruthRecord& t : rec.truth.at("car1")) {
+    t.world_T_object.x += dx;
+    t.cog += d;
+  }
+  for (PointRecord& p : rec.points)
+    if (p.label == "car1") p.p_world += d;
+  for (TrackRecord& tr : rec.tracks) {
+    if (tr.object != "car1") continue;
+    tr.reference += d;
+    tr.anchor += d;
+    for (Vec2& v : tr.hull) v += d;
+  }
+}
+
+// 0: car1's outline is outside the report's ego view at t, 1: partly inside, 2: inside, 5% of
+// the width (48 px) away from the edges.
+int Car1InReportView(const LoadedRun& rec, double t) {
+  const FrameRenderer ego_view(rec, FrameOptions{});
+  const View v = ego_view.ViewAt(t, 960, 540);
+  const auto truth = rec.TruthAt("car1", t);
+  if (!truth) return 0;
+  std::size_t in = 0, well_in = 0;
+  const auto outline = tracker::TransformPolygon(truth->world_T_object, rec.objects.at("car1").polygon);
+  for (const Vec2& p : outline) {
+    const Vec2 px = v.ToPixel(p);
+    in += px.x() >= 0 && px.x() <= 960 && px.y() >= 0 && px.y() <= 540;
+    well_in += px.x() >= 48 && px.x() <= 912 && px.y() >= 48 && px.y() <= 492;
+  }
+  return well_in == outline.size() ? 2 : in > 0 ? 1 : 0;
+}
+
+// What a snapshot at t shows of car1: an estimate drawn, returns in the drawn sweep.
+bool Car1HasEstimateAndReturns(const LoadedRun& rec, double t) {
+  bool estimate = false, returns = false;
+  for (const TrackRecord* tr : rec.TracksAt(t, 1.5 * rec.scan_period)) estimate |= tr->object == "car1";
+  for (const PointRecord* p : rec.PointsIn(t - rec.scan_period, t)) returns |= p->label == "car1";
+  return estimate && returns;
+}
+
+// Issue 28, item 1: car1 30 m further away is tracked from t = 0.16 while it is beyond the ego
+// view's right edge; its first moment is the first scan where the view shows it, never before.
+TEST(Report, SnapshotOfAnObjectFirstTrackedOutsideTheViewIsTakenWhereItIsInside) {
+  const std::string dir = testing::TestDir("SnapshotFirstOutsideView");
+  testing::WriteSyntheticRun(dir);
+  LoadedRun rec = LoadRun(dir);
+  ShiftCar1ForSnapshots(rec, 30.0);
+  double first_track = 1e300;
+  for (const TrackRecord& tr : rec.tracks)
+    if (tr.object == "car1") first_track = std::min(first_track, tr.time);
+  ASSERT_NEAR(first_track, 0.16, 1e-9);
+  ASSERT_EQ(Car1InReportView(rec, first_track), 0);  // the reproduction: beyond the view
+  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, 4);
+  ASSERT_FALSE(moments.empty());
+  EXPECT_GT(moments[0].time, first_track);
+  EXPECT_EQ(moments[0].reasons.front(), "first track in view");
+  // The first scan (track record) at which all of car1 is in the view, not one later.
+  double expected = 1e300;
+  for (const TrackRecord& tr : rec.tracks)
+    if (tr.object == "car1" && Car1InReportView(rec, tr.time) == 2) expected = std::min(expected, tr.time);
+  EXPECT_NEAR(moments[0].time, expected, 1e-9);
+  for (const SnapshotMoment& m : moments) {
+    EXPECT_EQ(Car1InReportView(rec, m.time), 2) << m.time;
+    EXPECT_TRUE(Car1HasEstimateAndReturns(rec, m.time)) << m.time;
+  }
+  // The report's caption says so.
+  const std::string html = RunReportHtml(rec);
+  EXPECT_NE(html.find("<figcaption>Following the ego at t = " + io::FormatFixed(expected, 2) + " s: car1, first track in view"),
+            std::string::npos);
+}
+
+// A track that ends before its object does: the last moment is the last scan with an estimate,
+// so the zoom is never empty.
+TEST(Report, SnapshotAfterTheTrackEndedIsItsLastEstimate) {
+  const std::string dir = testing::TestDir("SnapshotTrackEnded");
+  testing::WriteSyntheticRun(dir);
+  LoadedRun rec = LoadRun(dir);
+  rec.tracks.erase(std::remove_if(rec.tracks.begin(), rec.tracks.end(), [](const TrackRecord& t) { return t.time > 1.0; }),
+                   rec.tracks.end());
+  ASSERT_NEAR(rec.truth.at("car1").back().time, 2.0, 1e-9);  // the object lives on to 2.0 s
+  const std::vector<SnapshotMoment> moments = SnapshotMoments(rec, 4);
+  ASSERT_FALSE(moments.empty());
+  EXPECT_NEAR(moments.back().time, 0.96, 1e-9);  // the last track record at or before 1.0
+  EXPECT_EQ(moments.back().reasons.front(), "last estimate");
+  for (const SnapshotMoment& m : moments) EXPECT_TRUE(Car1HasEstimateAndReturns(rec, m.time)) << m.time;
+}
+
+// Issue 28, item 5: a run in which no warning can arise (here: warnings.csv of zeros, the
+// warn_* metrics zero or undefined, as paper-1 with its standing ego far from the estate) has no
+// collision section and no warn_* column; one warning of any source brings them back.
+LoadedRun RunWithoutAnyWarningForReport(const std::string& dir) {
+  testing::SyntheticRunOptions so;
+  so.with_warnings = true;
+  testing::WriteSyntheticRun(dir, so);
+  LoadedRun rec = LoadRun(dir);
+  for (WarningRecord& w : rec.warnings) {
+    w.warn = w.reference_warn = w.actual = false;
+    w.ttc = w.reference_ttc = w.actual_ttc = std::nan("");
+  }
+  for (io::TrackerMetrics& t : rec.metrics->trackers)
+    for (auto& object : t.objects) {
+      object.second["warn_events"] = 0.0;
+      object.second["warn_lead_time"] = std::nan("");
+      if (t.tracker == "grid") object.second["warn_false_per_min@hull0.6"] = 0.0;
+    }
+  return rec;
+}
+
+TEST(Report, RunWithoutAnyPossibleWarningHasNoCollisionSection) {
+  LoadedRun rec = RunWithoutAnyWarningForReport(testing::TestDir("RunReportNoWarning"));
+  ASSERT_FALSE(rec.warnings.empty());
+  const std::string html = RunReportHtml(rec);
+  EXPECT_EQ(html.find(">Collision warnings</h2>"), std::string::npos);
+  EXPECT_EQ(html.find("Safety-margin sweep"), std::string::npos);
+  EXPECT_EQ(html.find(">warn_events</td>"), std::string::npos);
+  EXPECT_EQ(CountOf(html, "<img "), 11);  // the plain report's images, no timeline
+  EXPECT_NE(html.find("<th class=\"l\">collision warnings</th><td>none in this run"), std::string::npos);
+  EXPECT_NE(html.find(">position_rmse</td>"), std::string::npos);  // the other metrics stay
+
+  // Any source of a warning brings the section back: the reference on the truth...
+  LoadedRun ref = rec;
+  ref.warnings[10].reference_warn = true;
+  ref.warnings[10].reference_ttc = 1.0;
+  const std::string with_ref = RunReportHtml(ref);
+  EXPECT_NE(with_ref.find(">Collision warnings</h2>"), std::string::npos);
+  EXPECT_NE(with_ref.find(">warn_events</td>"), std::string::npos);
+  EXPECT_EQ(with_ref.find("none in this run"), std::string::npos);
+  // ... or a safety-margin sweep value that warned falsely where the tracker's own hull did not.
+  LoadedRun sweep = rec;
+  for (io::TrackerMetrics& t : sweep.metrics->trackers)
+    for (auto& object : t.objects)
+      if (t.tracker == "grid") object.second["warn_false_per_min@hull0.6"] = 1.5;
+  EXPECT_NE(RunReportHtml(sweep).find(">Collision warnings</h2>"), std::string::npos);
+}
+
+// Issue 28, item 5 in the Monte-Carlo report: a metric with the same value in every run gets no
+// box plot (nor its paired differences) but a line naming the value; with no warning in any run
+// there is no collision section and no warn_* metric.
+TEST(Report, MonteCarloReportHasNoBoxPlotOfAConstantMetricNorACollisionSectionWithoutWarnings) {
+  const std::string dir = testing::TestDir("McReportConstant");
+  std::ostringstream runs;
+  runs << "run,seed,tracker,object,status,error,position_rmse,track_losses,hull_iou,warn_events,warn_missed,"
+          "warn_false_per_min@hull0.6\n";
+  for (int r = 0; r < 6; ++r) {
+    runs << r << "," << 300 + r << ",grid,car1,ok,," << io::FormatFixed(0.1 + 0.02 * r, 4) << ",0,0.8,0,0,0\n";
+    runs << r << "," << 300 + r << ",kf,car1,ok,," << io::FormatFixed(1.0 + 0.1 * r, 4) << ",0,0.3,0,0,0\n";
+  }
+  io::WriteFileAtomic(dir + "/runs.csv", runs.str());
+  io::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "constant", "runs": 6, "seed": 300,
+ "trackers": {"grid": {"track_losses": {"mean": 0, "std": 0, "n": 6}, "warn_events": {"mean": 0, "std": 0, "n": 6}}}})");
+  WriteMonteCarloReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  // position_rmse varies: its box plot and its paired plot.
+  EXPECT_NE(html.find("<img alt=\"position_rmse over runs and objects"), std::string::npos);
+  EXPECT_NE(html.find("<img alt=\"position_rmse: paired differences"), std::string::npos);
+  // track_losses (0 for both) and hull_iou (0.8 and 0.3 in every run): no box plot, no paired plot.
+  for (const char* m : {"track_losses", "hull_iou"}) {
+    EXPECT_EQ(html.find(std::string("<img alt=\"") + m + " over runs"), std::string::npos) << m;
+    EXPECT_EQ(html.find(std::string("<img alt=\"") + m + ": paired"), std::string::npos) << m;
+  }
+  // Each in its group (association, shape and map).
+  EXPECT_NE(html.find("The same value in every run, so no box plot: <code>track_losses</code> (grid 0.000, kf 0.000)."),
+            std::string::npos)
+      << html.substr(0, 6000);
+  EXPECT_NE(html.find("The same value in every run, so no box plot: <code>hull_iou</code> (grid 0.800, kf 0.300)."),
+            std::string::npos);
+  EXPECT_EQ(CountOf(html, "<img "), 2);
+  // No warning anywhere: no collision section, no warn_* row or plot, a line saying so.
+  EXPECT_EQ(html.find(">Collision warnings</h2>"), std::string::npos);
+  EXPECT_EQ(html.find("<summary>Collision warnings"), std::string::npos);
+  EXPECT_EQ(html.find(">warn_events<"), std::string::npos);
+  EXPECT_NE(html.find("<th class=\"l\">collision warnings</th><td>none in any run"), std::string::npos);
+  EXPECT_NE(html.find(">track_losses</td>"), std::string::npos);  // the summary table keeps it
+}
+
+// Issue 28, item 4: the run report's metrics are metric rows x tracker columns (the width grows
+// with the trackers, not the ~50 metrics), the key metrics (eval's list) first, every other
+// metric in a closed <details> of its group.
+TEST(Report, RunReportMetricsAreKeyRowsFirstThenGroupsOnDemand) {
+  const std::string dir = testing::TestDir("RunReportMetricsGrouped");
+  testing::WriteSyntheticRun(dir);
+  LoadedRun rec = LoadRun(dir);
+  for (io::TrackerMetrics& t : rec.metrics->trackers) {
+    for (auto& object : t.objects) {
+      for (const char* m : {"anchor_drift_max", "velocity_rmse", "cell_precision", "map_ceiling_iou", "track_losses",
+                            "warn_events", "warn_lead_time", "update_ms_mean", "heading_rmse"})
+        object.second[m] = 0.5;
+      object.second["warn_events"] = 1.0;  // a warning arose: the warnings group is shown
+    }
+    t.has_scene = true;
+    t.scene["gospa_mean"] = 0.25;
+    t.scene["false_tracks_mean"] = 0.0;
+  }
+  const std::string html = RunReportHtml(rec);
+  const std::size_t metrics = html.find(">Metrics</h2>");
+  ASSERT_NE(metrics, std::string::npos);
+  const std::string section = html.substr(metrics);
+  // The key table: one column per tracker (grid, kf) beside object and metric.
+  EXPECT_NE(section.find("<table class=\"metrics\"><tr><th class=\"l\">object</th><th class=\"l\">metric</th>"
+                         "<th>grid</th><th>kf</th></tr>"),
+            std::string::npos);
+  const std::size_t first_details = section.find("<details>");
+  ASSERT_NE(first_details, std::string::npos);
+  const std::string key = section.substr(0, first_details);
+  for (const char* m : {"position_rmse", "speed_rmse", "heading_rmse", "hull_iou", "gospa_mean", "warn_lead_time"})
+    EXPECT_NE(key.find(std::string(">") + m + "</td>"), std::string::npos) << m;
+  for (const char* m : {"anchor_drift_max", "velocity_rmse", "cell_precision", "track_losses", "warn_events", "update_ms_mean"})
+    EXPECT_EQ(key.find(std::string(">") + m + "</td>"), std::string::npos) << m;
+  // Key rows in eval's order: position before speed before heading; the scene's GOSPA after car1.
+  EXPECT_LT(key.find(">position_rmse<"), key.find(">speed_rmse<"));
+  EXPECT_LT(key.find(">speed_rmse<"), key.find(">heading_rmse<"));
+  EXPECT_LT(key.find(">car1</td>"), key.find(">_scene</td>"));
+  // Then the groups, closed, in the reader's order, each metric in its own group.
+  std::vector<std::size_t> at;
+  for (const char* g : {"Position and velocity", "Shape and map", "Association", "Collision warnings", "Other"}) {
+    at.push_back(section.find(std::string("<details><summary>") + g));
+    ASSERT_NE(at.back(), std::string::npos) << g;
+  }
+  EXPECT_TRUE(std::is_sorted(at.begin(), at.end()));
+  auto in_group = [&](const char* m, int g) {
+    const std::size_t p = section.find(std::string(">") + m + "</td>", first_details);
+    return p != std::string::npos && p > at[g] && (g + 1 == 5 || p < at[g + 1]);
+  };
+  EXPECT_TRUE(in_group("anchor_drift_max", 0));
+  EXPECT_TRUE(in_group("velocity_rmse", 0));
+  EXPECT_TRUE(in_group("cell_precision", 1));
+  EXPECT_TRUE(in_group("map_ceiling_iou", 1));
+  EXPECT_TRUE(in_group("track_losses", 2));
+  EXPECT_TRUE(in_group("false_tracks_mean", 2));
+  EXPECT_TRUE(in_group("warn_events", 3));
+  EXPECT_TRUE(in_group("update_ms_mean", 4));
+  EXPECT_EQ(section.find("<details open"), std::string::npos);  // nothing expanded
+}
+
+// Issue 28, items 4 and 6: the Monte-Carlo report opens on its summary (per tracker and object
+// the key metrics with their 95% CIs from summary.json, the paired differences a − b in
+// summary.json's sign, bold where the CI excludes 0); every other metric, box plot and table is
+// in a closed <details> per metric group.
+TEST(Report, MonteCarloReportIsASummaryWithGroupsOnDemand) {
+  const std::string dir = testing::TestDir("McReportSummary");
+  std::ostringstream runs;
+  runs << "run,seed,tracker,object,status,error,position_rmse,velocity_rmse,hull_iou,track_losses\n";
+  for (int r = 0; r < 4; ++r) {
+    runs << r << "," << 10 + r << ",grid,car1,ok,," << 0.1 + 0.01 * r << "," << 0.2 + 0.01 * r << ",0." << 7 + r % 2 << "," << r % 2 << "\n";
+    runs << r << "," << 10 + r << ",kf,car1,ok,," << 1.0 + 0.1 * r << "," << 0.5 + 0.02 * r << ",," << r % 2 << "\n";
+  }
+  io::WriteFileAtomic(dir + "/runs.csv", runs.str());
+  io::WriteFileAtomic(dir + "/summary.json", R"({"scenario": "summary", "runs": 4, "seed": 10,
+ "trackers": {"grid": {"position_rmse": {"mean": 0.115, "ci95_low": 0.1, "ci95_high": 0.13, "n": 4}},
+              "kf": {"position_rmse": {"mean": 1.15, "ci95_low": 1.0, "ci95_high": 1.3, "n": 4}}},
+ "objects": {"grid": {"car1": {"position_rmse": {"mean": 0.115, "ci95_low": 0.1, "ci95_high": 0.13, "n": 4},
+                                "velocity_rmse": {"mean": 0.215, "ci95_low": 0.2, "ci95_high": 0.23, "n": 4}},
+                      "_scene": {"gospa_mean": {"mean": 0.25, "ci95_low": 0.2, "ci95_high": 0.3, "n": 4}}},
+             "kf": {"car1": {"position_rmse": {"mean": 1.15, "ci95_low": 1.0, "ci95_high": 1.3, "n": 4}},
+                    "_scene": {"gospa_mean": {"mean": 1.5, "ci95_low": 1.2, "ci95_high": 1.8, "n": 4}}}},
+ "paired": {"grid-kf": {"position_rmse": {"mean": -1.035, "ci95_low": -1.2, "ci95_high": -0.9, "n": 4}}},
+ "paired_objects": {"grid-kf": {"car1": {"position_rmse": {"mean": -1.035, "ci95_low": -1.2, "ci95_high": -0.9, "n": 4}},
+                                "_scene": {"gospa_mean": {"mean": -1.25, "ci95_low": -2.5, "ci95_high": 0.1, "n": 4}}}}})");
+  WriteMonteCarloReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  const std::size_t details = html.find("<details>");
+  ASSERT_NE(details, std::string::npos);
+  const std::string summary = html.substr(0, details);
+  // Key metrics per object with their CI; velocity_rmse (not a key metric) only in its group.
+  EXPECT_NE(summary.find("<td class=\"l k\">position_rmse</td><td>0.115 <span class=\"note\">[0.100, 0.130]</span></td>"
+                         "<td>1.150 <span class=\"note\">[1.000, 1.300]</span></td>"),
+            std::string::npos)
+      << summary;
+  EXPECT_NE(summary.find(">_scene</td><td class=\"l k\">gospa_mean</td><td>0.250 "), std::string::npos);
+  EXPECT_EQ(summary.find("velocity_rmse"), std::string::npos);
+  EXPECT_EQ(summary.find("<img "), std::string::npos);  // no plot before a group is opened
+  // The paired differences in summary.json's sign, a CI excluding 0 in bold, one including it not.
+  EXPECT_NE(summary.find("<th>grid \u2212 kf</th>"), std::string::npos);
+  EXPECT_NE(summary.find("<td><b>-1.035 <span class=\"note\">[-1.200, -0.900]</span></b></td>"), std::string::npos);
+  EXPECT_NE(summary.find("<td>-1.250 <span class=\"note\">[-2.500, 0.100]</span></td>"), std::string::npos);
+  // The groups, all closed; velocity_rmse's box plot is in "Position and velocity".
+  EXPECT_EQ(html.find("<details open"), std::string::npos);
+  const std::size_t motion = html.find("<details><summary>Position and velocity");
+  const std::size_t shape = html.find("<details><summary>Shape and map");
+  ASSERT_NE(motion, std::string::npos);
+  ASSERT_NE(shape, std::string::npos);
+  const std::size_t plot = html.find("<img alt=\"velocity_rmse over runs");
+  EXPECT_GT(plot, motion);
+  EXPECT_LT(plot, shape);
+  EXPECT_NE(html.find("<details><summary>Association"), std::string::npos);  // track_losses
 }
 
 }  // namespace
