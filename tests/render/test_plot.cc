@@ -74,6 +74,40 @@ TEST(Plot, LinePlotDrawsSeriesInsideTheAxesAndText) {
   WritePng(img, testing::TestDir("LinePlot") + "/plot.png");
 }
 
+// A series' band (a 95 % CI in the sweep report) fills between band_low and band_high in its
+// colour, translucent, under the line; the y range grows to hold it.
+TEST(Plot, LinePlotFillsTheBandOfASeries) {
+  Canvas canvas({16, 16});
+  LinePlot p;
+  Series s;
+  s.name = "grid";
+  s.color = Color::Rgb(0, 0, 230);
+  for (int i = 0; i <= 4; ++i) {
+    s.x.push_back(i);
+    s.y.push_back(1.0);
+  }
+  p.series.push_back(s);
+  const Image plain = RenderLinePlot(canvas, p, 400, 240);
+  p.series[0].band_low = {0.5, 0.5, 0.5, 0.5, 0.5};
+  p.series[0].band_high = {1.5, 1.5, 1.5, 1.5, 1.5};
+  const Image band = RenderLinePlot(canvas, p, 400, 240);
+  // The band: bluish pixels that are neither the line's colour nor white/grey.
+  auto tinted = [](const Image& img) {
+    int n = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        const auto* q = img.Pixel(x, y);
+        n += q[2] > 200 && q[0] > 120 && q[0] < 235 && q[1] > 120 && q[1] < 235;
+      }
+    return n;
+  };
+  const int line_only = tinted(plain), with_band = tinted(band);  // the line's antialiased edge is tinted too
+  EXPECT_GT(with_band - line_only, 5000) << line_only << " " << with_band;
+  // A NaN end leaves that segment's band out.
+  p.series[0].band_low[4] = std::nan("");
+  EXPECT_LT(tinted(RenderLinePlot(canvas, p, 400, 240)), tinted(band));
+}
+
 TEST(Plot, BoxPlotDrawsOneBoxPerGroup) {
   Canvas canvas({16, 16});
   BoxPlot p;

@@ -218,6 +218,58 @@ TEST(Report, RunReportShowsCollisionWarningTimelines) {
   ExpectOpensCleanly(dir + "/report-sweep.html", "run-warnings");
 }
 
+// A sweep folder as `mc --sweep` writes it (docs/outputs.md): two groups (ego speed with its
+// start x; the target's side), long key paths, two trackers and their pair.
+void WriteSyntheticSweepFolder(const std::string& dir) {
+  const std::string ks = "ego.motion.start.speed", kx = "ego.motion.start.x",
+                    ky = "objects[oncoming].motion.start.y";
+  std::string json = R"({"kind": "shapetrack sweep", "scenario": "synthetic", "mode": "grid", "runs": 3, "seed": 1,
+    "trackers": ["grid", "box"], "parameters": [
+      {"key": ")" + ks + R"(", "values": ["0", "10", "20"], "group": 0},
+      {"key": ")" + kx + R"(", "values": ["0", "-164", "-328"], "group": 0},
+      {"key": ")" + ky + R"(", "values": ["3.5", "-3.5"], "group": 1}], "points": [)";
+  std::string csv = "point," + ks + "," + kx + "," + ky + ",tracker,object,metric,mean,ci95_low,ci95_high,n\n";
+  const char* speeds[] = {"0", "10", "20"};
+  const char* xs[] = {"0", "-164", "-328"};
+  const char* ys[] = {"3.5", "-3.5"};
+  int i = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 2; ++b, ++i) {
+      json += std::string(i ? "," : "") + R"({"index": )" + std::to_string(i) + R"(, "folder": "points/p00)" +
+              std::to_string(i) + R"(", "values": {")" + ks + "\": \"" + speeds[a] + "\", \"" + kx + "\": \"" + xs[a] +
+              "\", \"" + ky + "\": \"" + ys[b] + "\"}}";
+      const std::string prefix = std::to_string(i) + "," + speeds[a] + "," + xs[a] + "," + ys[b] + ",";
+      for (const char* t : {"grid", "box", "grid-box"})
+        for (const char* m : {"speed_rmse", "anchor_drift_std", "update_ms_mean"}) {
+          const double v = (std::string(t) == "grid" ? 0.2 : 0.3) + 0.01 * a + 0.02 * b;
+          csv += prefix + t + ",oncoming," + m + "," + std::to_string(v) + "," + std::to_string(v - 0.05) + "," +
+                 std::to_string(v + 0.05) + ",3\n";
+        }
+    }
+  json += "]}\n";
+  fs::create_directories(dir);
+  std::ofstream(dir + "/sweep.json") << json;
+  std::ofstream(dir + "/sweep.csv") << csv;
+}
+
+TEST(Report, SweepReportPlotsEachKeyMetricAgainstTheParameterAndFitsThePage) {
+  const std::string dir = testing::TestDir("SweepReport");
+  WriteSyntheticSweepFolder(dir);
+  WriteSweepReport(dir);
+  const std::string html = Slurp(dir + "/report.html");
+  // speed_rmse and anchor_drift_std are plotted (update_ms_mean is not a plotted metric), against
+  // the first group's first key, a line per tracker and value of the second group: 2 images.
+  EXPECT_EQ(CountOf(html, "<img "), 2);
+  EXPECT_NE(html.find(">speed_rmse</h2>"), std::string::npos);
+  EXPECT_EQ(html.find(">update_ms_mean</h2>"), std::string::npos);
+  EXPECT_NE(html.find("speed_rmse — oncoming against ego.motion.start.speed"), std::string::npos);
+  EXPECT_NE(html.find("points/p005/report.html"), std::string::npos);                 // the points table links
+  ExpectOpensCleanly(dir + "/report.html", "sweep");
+  // A folder without sweep.csv is refused with the file named.
+  fs::remove(dir + "/sweep.csv");
+  EXPECT_THROW(WriteSweepReport(dir), io::InputError);
+}
+
 TEST(Report, MonteCarloReportShowsTheSafetyMarginTradeOff) {
   const std::string dir = testing::TestDir("McReportWarnings");
   testing::WriteSyntheticMonteCarloWarnings(dir);
