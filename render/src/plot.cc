@@ -164,7 +164,11 @@ Image RenderLinePlot(Canvas& canvas, const LinePlot& plot, int width, int height
   if (!plot.y_max && !yt.empty()) y1 = std::max(y1, yt.back());
   double label_w = 0;
   for (double y : yt) label_w = std::max(label_w, canvas.TextWidth(TickLabel(y, yt.size() > 1 ? yt[1] - yt[0] : 1), 13));
-  Frame f{34 + label_w, plot.title.empty() ? 14.0 : 34.0, width - 16.0, height - 46.0, x0, x1, y0, y1};
+  double legend_w = 0;
+  for (const Series& s : plot.series) legend_w = std::max(legend_w, canvas.TextWidth(s.name, 13));
+  const double right = plot.legend_outside && !plot.series.empty() ? width - 16.0 - legend_w - 60.0 : width - 16.0;
+  Frame f{34 + label_w, plot.title.empty() ? 14.0 : 34.0, std::max(right, 34 + label_w + 100.0), height - 46.0,
+          x0, x1, y0, y1};
   DrawAxes(canvas, f, xt, yt, plot.title, plot.x_label, plot.y_label, true);
   // Bands first, under every line: one translucent quad per segment with both ends finite,
   // clamped to the y range.
@@ -202,7 +206,7 @@ Image RenderLinePlot(Canvas& canvas, const LinePlot& plot, int width, int height
   if (!plot.series.empty()) {
     double w = 0;
     for (const Series& s : plot.series) w = std::max(w, canvas.TextWidth(s.name, 13));
-    const double row = 19, bx1 = f.right - 6, bx0 = bx1 - w - 50, by0 = f.top + 6;
+    const double row = 19, bx1 = plot.legend_outside ? width - 8.0 : f.right - 6, bx0 = bx1 - w - 50, by0 = f.top + 6;
     const double by1 = by0 + row * plot.series.size() + 8;
     canvas.FillRect(bx0, by0, bx1, by1, Color::Rgb(255, 255, 255, 0.9f));
     canvas.StrokePolyline({{bx0, by0}, {bx1, by0}, {bx1, by1}, {bx0, by1}}, 1.0, Color::Rgb(180, 180, 180), true);

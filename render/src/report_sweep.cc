@@ -80,6 +80,21 @@ SweepData ReadSweep(const std::string& dir) {
   return d;
 }
 
+// A key path as a legend names it: its last key, after the object it is about
+// ("objects[oncoming].motion.start.speed" -> "oncoming speed", "ego.motion.start.x" -> "ego x").
+std::string ShortKeyName(const std::string& key) {
+  const std::size_t dot = key.rfind('.');
+  std::string out = dot == std::string::npos ? key : key.substr(dot + 1);
+  const std::size_t open = key.find('['), close = key.find(']');
+  if (open != std::string::npos && close != std::string::npos && close > open + 1) {
+    const std::string sel = key.substr(open + 1, close - open - 1);
+    if (sel.find_first_not_of("0123456789") != std::string::npos) out = sel + " " + out;
+  } else if (key.rfind("ego.", 0) == 0) {
+    out = "ego " + out;
+  }
+  return out;
+}
+
 bool AllNumeric(const std::vector<std::string>& values) {
   for (const std::string& v : values) {
     char* end = nullptr;
@@ -102,10 +117,12 @@ std::vector<LinePlot> SweepPlots(const SweepData& d, const std::string& metric, 
   std::vector<std::string> distinct;
   for (const std::string& v : first)
     if (std::find(distinct.begin(), distinct.end(), v) == distinct.end()) distinct.push_back(v);
-  auto label = [&](std::size_t pi, std::size_t g_from, std::size_t g_to) {
+  auto label = [&](std::size_t pi, std::size_t g_from, std::size_t g_to, bool short_keys) {
     std::string out;
-    for (std::size_t g = g_from; g < g_to && g < n_groups; ++g)
-      out += (out.empty() ? "" : ", ") + d.keys[d.group_head[g]] + "=" + d.point_values[pi][d.group_head[g]];
+    for (std::size_t g = g_from; g < g_to && g < n_groups; ++g) {
+      const std::string& k = d.keys[d.group_head[g]];
+      out += (out.empty() ? "" : ", ") + (short_keys ? ShortKeyName(k) : k) + "=" + d.point_values[pi][d.group_head[g]];
+    }
     return out;
   };
   std::map<std::string, LinePlot> facets;  // facet label -> plot
@@ -117,7 +134,7 @@ std::vector<LinePlot> SweepPlots(const SweepData& d, const std::string& metric, 
     std::map<std::string, std::map<std::string, Series>> lines;  // facet -> line label -> series
     std::vector<std::string> line_order;
     for (std::size_t pi = 0; pi < d.point_values.size(); ++pi) {
-      const std::string facet = label(pi, 2, n_groups), line = label(pi, 1, 2);
+      const std::string facet = label(pi, 2, n_groups, true), line = label(pi, 1, 2, true);
       if (!facets.count(facet)) {
         LinePlot& p = facets[facet];
         facet_order.push_back(facet);
@@ -125,6 +142,7 @@ std::vector<LinePlot> SweepPlots(const SweepData& d, const std::string& metric, 
                   (facet.empty() ? "" : " — " + facet);
         p.x_label = d.keys[xk] + (numeric ? "" : " (value number)");
         p.y_label = metric;
+        p.legend_outside = true;
       }
       Series& s = lines[facet][line];
       if (s.name.empty()) {

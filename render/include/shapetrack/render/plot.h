@@ -27,6 +27,9 @@ struct LinePlot {
   std::string title, x_label, y_label;
   std::vector<Series> series;
   std::optional<double> y_min, y_max;  ///< fixed y range; auto (with 5% padding) if unset
+  /// The legend right of the plot area instead of inside its top-right corner (many or long
+  /// series names: the sweep report), so it covers no line.
+  bool legend_outside = false;
 };
 
 struct BoxGroup {
