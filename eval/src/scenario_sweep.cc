@@ -104,7 +104,9 @@ SweepAxis ParseSweepArgument(const std::string& argument) {
     const char c = i < argument.size() ? argument[i] : ',';
     if (c == '[' || c == '{') ++depth;
     if (c == ']' || c == '}') --depth;
-    if (c == ',' && depth <= 0) {
+    if (depth < 0 || (i == argument.size() && depth != 0))  // found by fuzz_sweep_file: values were lost
+      throw std::invalid_argument("'" + argument + "': unbalanced brackets in the values (expected KEY=v1,v2,...)");
+    if (c == ',' && depth == 0) {
       const auto b = value.find_first_not_of(' '), e = value.find_last_not_of(' ');
       if (b == std::string::npos)
         throw std::invalid_argument("'" + argument + "': an empty value (expected KEY=v1,v2,...)");

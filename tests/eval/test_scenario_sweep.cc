@@ -95,6 +95,8 @@ TEST(ScenarioSweep, ArgumentsSplitOnCommasOutsideBrackets) {
   EXPECT_THROW(ParseSweepArgument("=1,2"), std::invalid_argument);
   EXPECT_THROW(ParseSweepArgument("speed="), std::invalid_argument);
   EXPECT_THROW(ParseSweepArgument("speed=1,,2"), std::invalid_argument);
+  EXPECT_THROW(ParseSweepArgument("a={b:1,2"), std::invalid_argument);  // unbalanced: fuzz_sweep_file
+  EXPECT_THROW(ParseSweepArgument("a=1],2"), std::invalid_argument);
 }
 
 TEST(ScenarioSweep, SweepFilesAreReadWithLocatedErrors) {

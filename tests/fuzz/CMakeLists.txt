@@ -53,3 +53,4 @@ shapetrack_fuzzer(fuzz_process_reply fuzz_process_reply.cc shapetrack_exec shape
 if(TARGET fuzz_process_reply)
   target_include_directories(fuzz_process_reply PRIVATE ${PROJECT_SOURCE_DIR}/exec/src)
 endif()
+shapetrack_fuzzer(fuzz_sweep_file fuzz_sweep_file.cc shapetrack_eval shapetrack_sim shapetrack_tracker)

@@ -236,6 +236,55 @@ inline std::string CheckRunFolderBytes(const uint8_t* data, std::size_t size) {
   return "";
 }
 
+// ---- sweeps (fuzz_sweep_file): the sweep file, --sweep arguments, key-path overrides ----
+
+}  // namespace shapetrack::fuzz
+
+#include "shapetrack/eval/scenario_sweep.h"
+
+namespace shapetrack::fuzz {
+
+/// The first byte picks what the rest is: 0 a sweep file (LoadSweepFile: a SweepFile whose spec
+/// validates, with at most kMaxSweepPoints points, or io::InputError naming the file), 1 a
+/// `--sweep` argument (ParseSweepArgument: values, or std::invalid_argument), 2 a key path and a
+/// value split at the first newline, applied to a small scenario (OverrideScenarioText never
+/// throws; what it returns loads or is refused with diagnostics, never an exception).
+inline std::string CheckSweepBytes(const uint8_t* data, std::size_t size) {
+  if (size == 0) return "";
+  const int kind = data[0] % 3;
+  const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
+  try {
+    if (kind == 0) {
+      const std::string path = AsMemFile(data + 1, size - 1);
+      if (path.empty()) return "cannot make a memfd";
+      try {
+        const eval::SweepFile f = eval::LoadSweepFile(path);
+        if (!f.spec.Validate().empty()) return "a sweep file was accepted with an invalid sweep: " + f.spec.Validate();
+        if (eval::SweepPoints(f.spec).size() > static_cast<std::size_t>(eval::kMaxSweepPoints))
+          return "a sweep file was accepted with too many points";
+      } catch (const io::InputError& e) {
+        if (std::string(e.what()).rfind(path, 0) != 0) return std::string("error without the file's name: ") + e.what();
+      }
+    } else if (kind == 1) {
+      try {
+        const eval::SweepAxis a = eval::ParseSweepArgument(text);
+        if (a.key.empty() || a.values.empty()) return "an argument parsed to an empty key or no values";
+      } catch (const std::invalid_argument&) {
+      }
+    } else {
+      const std::size_t nl = text.find('\n');
+      const sim::ScenarioOverride o{text.substr(0, nl), nl == std::string::npos ? "1" : text.substr(nl + 1)};
+      const sim::OverrideResult r = sim::OverrideScenarioText(
+          "name: f\nduration: 1\nobjects:\n  - id: a\n    shape: car\n    motion: {start: {x: 9, y: 0, speed: 3}}\n", {o});
+      if (r.error.empty() == r.yaml.empty()) return "an override gave both or neither of a text and an error";
+      if (!r.yaml.empty()) (void)sim::LoadScenarioString(r.yaml, "variant");
+    }
+  } catch (const std::exception& e) {
+    return std::string("threw ") + e.what();
+  }
+  return "";
+}
+
 }  // namespace shapetrack::fuzz
 #endif
 

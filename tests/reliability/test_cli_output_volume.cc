@@ -85,6 +85,7 @@ TEST(OutputVolumeCli, TheEstimateIsWithinAFactorOfTwoOfTheBytesWritten) {
       {"run", "crossing-cars", {"--trackers", "grid,kf,ekf,box"}},
       {"run", "paper-1", {"--trackers", "grid,box", "--association", "pipeline"}},
       {"mc", "paper-1", {"--runs", "3", "--trackers", "kf", "--quiet"}},
+      {"mc", "paper-1", {"--runs", "2", "--trackers", "kf,box", "--quiet", "--sweep", "objects[0].motion.start.speed=6,8"}},
   };
   int i = 0;
   for (const Case& c : cases) {

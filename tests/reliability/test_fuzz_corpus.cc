@@ -72,6 +72,19 @@ TEST(FuzzCorpus, RunFolderInputs) {
 }
 #endif
 
+#ifdef SHAPETRACK_HAVE_EVAL
+TEST(FuzzCorpus, SweepInputs) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(Corpus("sweep_file"))) {
+    if (!e.is_regular_file()) continue;
+    ++files;
+    const std::string bytes = Slurp(e.path());
+    EXPECT_EQ(CheckSweepBytes(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()), "") << e.path().filename();
+  }
+  EXPECT_GE(files, 5) << "a seed per kind of input";
+}
+#endif
+
 TEST(FuzzCorpus, TrackerConfigInputs) {
   int files = 0;
   for (const auto& e : fs::directory_iterator(Corpus("tracker_config"))) {

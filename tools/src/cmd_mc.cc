@@ -90,10 +90,7 @@ void RunSweepCommand(const eval::MonteCarloOptions& o, const eval::SweepSpec& sp
   eval::SweepOptions so;
   so.mc = o;
   so.spec = spec;
-  const int points = static_cast<int>(eval::SweepPoints(spec).size());
-  eval::MonteCarloOptions all = o;  // the output estimate of every point's batch together
-  all.runs = o.runs * points;
-  CheckMcOutput(all, max_output_gb);
+  CheckSweepOutput(o, static_cast<int>(eval::SweepPoints(spec).size()), max_output_gb);
   const auto lock = LockOutputFolder(o.out_dir, "mc", "sweep");
   const eval::SweepSummary s = eval::RunSweep(so, ScopedRunFunction(), [quiet](const eval::SweepPoint& p, int n) {
     if (!quiet) std::fprintf(stderr, "mc: sweep point %d/%d: %s\n", p.index + 1, n, p.Label().c_str());

@@ -28,7 +28,10 @@ constexpr double kMcRunEntry = 1400;     // runs/run-N.json, per tracker and (ta
 constexpr double kMcCsvRow = 550;        // runs.csv, the same rows
 constexpr double kMcSummaryEntry = 18e3; // summary.json, per tracker and (target or scene)
 constexpr double kMcJson = 5e3;
-constexpr double kMcReportPerTracker = 0.8e6;  // report.html of a batch (distribution plots)
+constexpr double kMcReportBase = 0.2e6;        // report.html of a batch: the summary tables
+constexpr double kMcReportPerTracker = 0.5e6;  // and the distribution plots in the groups
+constexpr double kSweepCsvEntry = 4000;        // sweep.csv, per point, tracker (and pair) and target
+constexpr double kSweepReport = 1.5e6;         // the sweep's report.html
 
 std::string Bytes(double b) {
   char buf[64];
@@ -161,7 +164,7 @@ OutputEstimate EstimateMc(const sim::ScenarioSpec& spec, const eval::MonteCarloO
   e.files.push_back({"summary.json", entries * kMcSummaryEntry});
   e.files.push_back({"mc.json", kMcJson});
   if (o.shard_count == 1)
-    e.files.push_back({"report.html", kMcReportPerTracker * static_cast<double>(o.run.trackers.size())});
+    e.files.push_back({"report.html", kMcReportBase + kMcReportPerTracker * static_cast<double>(o.run.trackers.size())});
   return e;
 }
 
@@ -194,6 +197,27 @@ void CheckMcOutput(const eval::MonteCarloOptions& options, double max_gb) {
   sim::ScenarioSpec spec;
   if (!(max_gb > 0.0) || !Loads(options.run.scenario_path, &spec)) return;
   RefuseAboveLimit("mc", EstimateMc(spec, options), max_gb);
+}
+
+OutputEstimate EstimateSweep(const sim::ScenarioSpec& spec, const eval::MonteCarloOptions& options, int points) {
+  // Every point is a batch of the base scenario's size (a swept value rarely changes it much).
+  const OutputEstimate one = EstimateMc(spec, options);
+  int targets = 0;
+  for (const sim::ObjectSpec& obj : spec.objects)
+    if (!obj.is_static) ++targets;
+  const double n = static_cast<double>(options.run.trackers.size());
+  OutputEstimate e;
+  e.files.push_back({"points/", one.Total() * points});
+  e.files.push_back({"sweep.csv", points * (n + n * (n - 1) / 2) * (targets + 1) * kSweepCsvEntry});
+  e.files.push_back({"sweep.json", 2e3 + points * 300.0});
+  if (options.shard_count == 1) e.files.push_back({"report.html", kSweepReport});
+  return e;
+}
+
+void CheckSweepOutput(const eval::MonteCarloOptions& options, int points, double max_gb) {
+  sim::ScenarioSpec spec;
+  if (!(max_gb > 0.0) || !Loads(options.run.scenario_path, &spec)) return;
+  RefuseAboveLimit("mc", EstimateSweep(spec, options, points), max_gb);
 }
 
 }  // namespace shapetrack::tools

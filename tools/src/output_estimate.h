@@ -51,5 +51,9 @@ void RefuseAboveLimit(const std::string& command, const OutputEstimate& estimate
 void CheckSimulateOutput(const sim::ScenarioSpec& spec, uint64_t seed, sim::TruthRate rate, double max_gb);
 void CheckRunOutput(const eval::RunOptions& options, double max_gb);
 void CheckMcOutput(const eval::MonteCarloOptions& options, double max_gb);
+/// A sweep of `points` batches like `options`' (mc --sweep): every point's batch, sweep.csv,
+/// sweep.json and the sweep report.
+OutputEstimate EstimateSweep(const sim::ScenarioSpec& spec, const eval::MonteCarloOptions& options, int points);
+void CheckSweepOutput(const eval::MonteCarloOptions& options, int points, double max_gb);
 
 }  // namespace shapetrack::tools
