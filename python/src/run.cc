@@ -151,6 +151,7 @@ void BindRun(py::module_& m) {
         {
           py::gil_scoped_release release;
           const eval::FolderLock lock(out, "shapetrack.run (python)");
+          eval::TakeFolderKind(out, "run", "run");  // as the command: a folder of another kind is refused
           eval::RunScenario(o);
           if (report) render::WriteRunReport(out);
         }
@@ -199,6 +200,7 @@ void BindRun(py::module_& m) {
         {
           py::gil_scoped_release release;
           const eval::FolderLock lock(out, "shapetrack.mc (python)");
+          eval::TakeFolderKind(out, "mc", "mc");
           eval::RunMonteCarlo(o);
           if (report && o.shard_count == 1) render::WriteMonteCarloReport(out);
         }

@@ -101,3 +101,17 @@ def test_mc_sweep_gives_the_cli_sweep_byte_for_byte(scenarios, tmp_path, cli):
     with pytest.raises(shapetrack.InputError, match="unknown key 'sped'"):
         shapetrack.mc(scenario, tmp_path / "x", sweep={"ego.motion.start.sped": [1]})
     assert not (tmp_path / "x").exists()
+
+
+def test_run_and_mc_refuse_a_folder_of_another_kind(scenarios, tmp_path):
+    # Issue 29, folder kinds: as the commands do, before anything in the folder changes.
+    scenario = scenarios / "crash.yaml"
+    shapetrack.mc(scenario, tmp_path / "batch", runs=1, trackers=["kf"], report=False)
+    before = sorted(p.name for p in (tmp_path / "batch").iterdir())
+    with pytest.raises(shapetrack.InputError, match="is a Monte-Carlo \\(mc\\) folder, and run writes a run folder"):
+        shapetrack.run(scenario, tmp_path / "batch", trackers=["kf"], report=False)
+    assert sorted(p.name for p in (tmp_path / "batch").iterdir()) == before
+    shapetrack.run(scenario, tmp_path / "one", trackers=["kf"], report=False)
+    with pytest.raises(shapetrack.InputError, match="is a run folder, and mc writes a Monte-Carlo \\(mc\\) folder"):
+        shapetrack.mc(scenario, tmp_path / "one", runs=1, trackers=["kf"], report=False)
+    assert (tmp_path / "one" / ".shapetrack-folder").read_text() == "run\n"
