@@ -58,6 +58,19 @@ void main() {
 }
 )";
 
+// Shapes (everything but glyphs) use this one: without the atlas lookup, which llvmpipe's
+// fragment code evaluated for every pixel of every fill (masked branches run both sides), a
+// frame's rasterization costs ... less (docs/performance.md, issue 28 item 9). Same result:
+// the textured shader's coverage is 1.0 for untextured vertices.
+const char* kPlainFragmentShader = R"(#version 330 core
+in vec4 v_color;
+in vec3 v_uvt;
+out vec4 o_color;
+void main() {
+  o_color = vec4(v_color.rgb, v_color.a * 1.0);
+}
+)";
+
 const char* kFragmentShader = R"(#version 330 core
 in vec4 v_color;
 in vec3 v_uvt;
@@ -125,8 +138,10 @@ struct Canvas::Impl {
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   GLuint resolve_fbo = 0, resolve_color = 0;
   GLuint program = 0, vao = 0, vbo = 0, atlas = 0;
-  GLint u_size = -1;
+  GLuint plain_program = 0;   ///< for untextured batches (kPlainFragmentShader)
+  GLint u_size = -1, u_size_plain = -1;
   std::vector<Vertex> batch;
+  bool batch_textured = false;  ///< the batch holds glyphs (drawn with `program`) or shapes only
   std::vector<std::uint8_t> readback;
   std::array<Face, 2> faces;
   std::unordered_map<int, int> glyph_index;
@@ -196,8 +211,17 @@ struct Canvas::Impl {
     GLint ok = 0;
     glGetProgramiv(program, GL_LINK_STATUS, &ok);
     if (!ok) throw std::runtime_error("shader link failed");
+    const GLuint plain_fs = Compile(GL_FRAGMENT_SHADER, kPlainFragmentShader);
+    plain_program = glCreateProgram();
+    glAttachShader(plain_program, vs);
+    glAttachShader(plain_program, plain_fs);
+    glLinkProgram(plain_program);
+    glGetProgramiv(plain_program, GL_LINK_STATUS, &ok);
+    if (!ok) throw std::runtime_error("shader link failed");
     glDeleteShader(vs);
     glDeleteShader(fs);
+    glDeleteShader(plain_fs);
+    u_size_plain = glGetUniformLocation(plain_program, "u_size");
     glUseProgram(program);
     u_size = glGetUniformLocation(program, "u_size");
     glUniform1i(glGetUniformLocation(program, "u_atlas"), 0);
@@ -262,6 +286,13 @@ struct Canvas::Impl {
   }
 
   void Push(const Vec2& p, const Color& c, float u = 0, float v = 0, float t = 0) {
+    // A batch is all glyphs or all shapes (one program each), flushed where the kind changes so
+    // the drawing order, and so the blending, stays that of the calls.
+    const bool textured = t > 0.5f;
+    if (textured != batch_textured) {
+      Flush();
+      batch_textured = textured;
+    }
     batch.push_back(Vertex{static_cast<float>(p.x()), static_cast<float>(p.y()), c.r, c.g, c.b, c.a, u, v, t});
   }
   void Tri(const Vec2& a, const Vec2& b, const Vec2& c, const Color& color) {
@@ -342,7 +373,9 @@ struct Canvas::Impl {
 
   void Flush() {
     if (batch.empty()) return;
-    glUniform2f(u_size, static_cast<float>(width), static_cast<float>(height));
+    const bool glyphs = batch_textured || options.glyph_shader_for_shapes;
+    glUseProgram(glyphs ? program : plain_program);
+    glUniform2f(glyphs ? u_size : u_size_plain, static_cast<float>(width), static_cast<float>(height));
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(batch.size() * sizeof(Vertex)), batch.data(), GL_STREAM_DRAW);
     glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(batch.size()));
     batch.clear();
@@ -651,10 +684,14 @@ void Canvas::ReadInto(Image& image) {
   Impl& m = *impl_;
   m.MakeCurrent();
   m.Flush();
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.msaa_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.resolve_fbo);
-  glBlitFramebuffer(0, 0, m.width, m.height, 0, 0, m.width, m.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.resolve_fbo);
+  if (m.samples > 1) {  // resolve; a single-sampled framebuffer is read as it is (no 3.7 MB copy)
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.msaa_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.resolve_fbo);
+    glBlitFramebuffer(0, 0, m.width, m.height, 0, 0, m.width, m.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.resolve_fbo);
+  } else {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.msaa_fbo);
+  }
   image.width = m.width;
   image.height = m.height;
   image.rgb.resize(static_cast<std::size_t>(m.width) * m.height * 3);

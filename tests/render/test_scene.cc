@@ -495,3 +495,32 @@ TEST_F(SceneTest, AutoPlacedHudLeavesTheCarVisible) {
 
 }  // namespace
 }  // namespace shapetrack::render
+
+namespace shapetrack::render {
+namespace {
+// Issue 28, item 9: shapes are drawn by a shader without the glyph atlas lookup. A full frame
+// (every layer, beams, a concave wall through the stencil path, text in the HUD and the legend,
+// which interleave glyph and shape batches) must be the same bytes through either shader, at
+// several times, and the cheap one must be what a canvas uses by default.
+TEST_F(SceneTest, PlainShapeShaderDrawsTheSamePixelsAsTheGlyphShader) {
+  CanvasOptions cheap_options{640, 360};
+  CanvasOptions glyph_options = cheap_options;
+  glyph_options.glyph_shader_for_shapes = true;
+  EXPECT_FALSE(CanvasOptions{}.glyph_shader_for_shapes);
+  Canvas cheap(cheap_options), glyph(glyph_options);
+  FrameOptions o;
+  o.draw_beams = true;
+  for (CameraMode mode : {CameraMode::kFollowEgo, CameraMode::kFixed}) {
+    o.camera.mode = mode;
+    const FrameRenderer r(rec, o);
+    for (double t : {0.0, 0.64, 1.2, 2.0}) {
+      const Image a = r.Render(cheap, t), b = r.Render(glyph, t);
+      ASSERT_EQ(a.rgb.size(), b.rgb.size());
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < a.rgb.size(); ++i) differ += a.rgb[i] != b.rgb[i];
+      EXPECT_EQ(differ, 0u) << "t = " << t << ", camera " << static_cast<int>(mode);
+    }
+  }
+}
+}  // namespace
+}  // namespace shapetrack::render

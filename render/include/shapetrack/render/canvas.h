@@ -45,6 +45,10 @@ struct CanvasOptions {
   /// edges analytically instead: every edge gets a 1 px alpha ramp ("fringe"), which on
   /// llvmpipe costs about half the CPU of 4x MSAA at the same look for 2-D drawing.
   int samples = 1;
+  /// Shapes are drawn by a fragment shader without the glyph atlas lookup (the cheap one, issue 28
+  /// item 9); true draws them through the glyph shader as before, which gives the same pixels at
+  /// about twice llvmpipe's cost: kept for the test that proves the two equal.
+  bool glyph_shader_for_shapes = false;
   /// TrueType font for text (regular weight); a bold face is looked up next to it.
   std::string font_path = kDefaultFontPath;
   std::string bold_font_path = kDefaultBoldFontPath;
