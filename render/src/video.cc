@@ -8,8 +8,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <limits>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +45,7 @@ std::string VideoOptions::Validate() const {
           "must be after start (s from the run's start; negative: the run's end)");
   e.Check(!ffmpeg.empty(), "ffmpeg", "must name the ffmpeg program (is empty)");
   e.Check(samples >= 1 && samples <= 16, "samples", "must be in [1, 16]");
+  e.Check(render_threads >= 1 && render_threads <= 16, "render_threads", "must be in [1, 16]");
   return e.Join();
 }
 
@@ -284,6 +291,101 @@ LegendCorner VideoHudCorner(const LoadedRun& record, const FrameOptions& frame_o
   return best;
 }
 
+namespace {
+// The frames of one worker context, drawn ahead of the encoder: at most kVideoLaneDepth waiting.
+constexpr std::size_t kVideoLaneDepth = 2;
+
+struct VideoRenderLane {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<Image> ready;  ///< drawn, in this lane's frame order
+  std::vector<Image> spare; ///< buffers handed back by the consumer (no allocation per frame)
+};
+}  // namespace
+
+void RenderFramesInOrder(const FrameRenderer& renderer, Canvas& canvas, const CanvasOptions& canvas_options,
+                         const std::vector<double>& times, int threads,
+                         const std::function<void(std::size_t, const Image&)>& sink) {
+  const std::size_t n = static_cast<std::size_t>(std::max(1, threads));
+  Image own;
+  if (n == 1) {
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      renderer.RenderInto(canvas, times[k], own);
+      sink(k, own);
+    }
+    return;
+  }
+  std::vector<VideoRenderLane> lanes(n);  // lane 0: the calling thread, drawn in place
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  std::atomic<bool> stop{false};
+  auto stop_all = [&] {
+    stop = true;
+    for (VideoRenderLane& lane : lanes) {
+      std::lock_guard<std::mutex> lock(lane.mutex);  // no waiter misses the flag between test and sleep
+      lane.changed.notify_all();
+    }
+  };
+  std::vector<std::thread> workers;
+  for (std::size_t w = 1; w < n; ++w)
+    workers.emplace_back([&, w] {
+      VideoRenderLane& lane = lanes[w];
+      try {
+        Canvas mine(canvas_options);  // an OSMesa context of this thread's own
+        for (std::size_t k = w; k < times.size(); k += n) {
+          Image image;
+          {
+            std::unique_lock<std::mutex> lock(lane.mutex);
+            lane.changed.wait(lock, [&] { return stop || lane.ready.size() < kVideoLaneDepth; });
+            if (stop) return;
+            if (!lane.spare.empty()) image = std::move(lane.spare.back()), lane.spare.pop_back();
+          }
+          renderer.RenderInto(mine, times[k], image);
+          std::lock_guard<std::mutex> lock(lane.mutex);
+          lane.ready.push_back(std::move(image));
+          lane.changed.notify_all();
+        }
+      } catch (...) {
+        {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+        }
+        stop_all();
+      }
+    });
+  try {
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      const std::size_t w = k % n;
+      if (w == 0) {
+        renderer.RenderInto(canvas, times[k], own);
+        sink(k, own);
+        continue;
+      }
+      VideoRenderLane& lane = lanes[w];
+      Image image;
+      {
+        std::unique_lock<std::mutex> lock(lane.mutex);
+        lane.changed.wait(lock, [&] { return stop || !lane.ready.empty(); });
+        if (lane.ready.empty()) break;  // stopped by a worker's error
+        image = std::move(lane.ready.front());
+        lane.ready.pop_front();
+        lane.changed.notify_all();
+      }
+      sink(k, image);
+      std::lock_guard<std::mutex> lock(lane.mutex);
+      lane.spare.push_back(std::move(image));
+    }
+  } catch (...) {
+    {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
+    stop_all();
+  }
+  for (std::thread& t : workers) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
 VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_options_in, const VideoOptions& options,
                           const std::string& path) {
   tracker::ThrowIfInvalid("video options", options.Validate());
@@ -306,20 +408,22 @@ VideoStats RenderRunVideo(const LoadedRun& record, const FrameOptions& frame_opt
                         "video", "frames", static_cast<int>(times.size()), 40);
   VideoEncoder encoder(path, options);
   VideoStats stats;
-  double render_seconds = 0;
-  Image frame;
-  for (std::size_t k = 0; k < times.size(); ++k) {
-    const auto r0 = Clock::now();
-    renderer.RenderInto(canvas, times[k], frame);
-    render_seconds += std::chrono::duration<double>(Clock::now() - r0).count();
-    encoder.AddFrame(frame);
-    if (bar.active() && (k % 5 == 0 || k + 1 == times.size())) {
-      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-      char fps[48];
-      std::snprintf(fps, sizeof(fps), ", %.1f fps", seconds > 0 ? (k + 1) / seconds : 0.0);
-      bar.Update(static_cast<int>(k + 1), fps);
-    }
-  }
+  // Render time: the wall time frames took to arrive, less the time spent handing them to ffmpeg.
+  double encode_seconds = 0;
+  const auto r0 = Clock::now();
+  RenderFramesInOrder(renderer, canvas, canvas_options, times, options.render_threads,
+                      [&](std::size_t k, const Image& frame) {
+                        const auto e0 = Clock::now();
+                        encoder.AddFrame(frame);
+                        encode_seconds += std::chrono::duration<double>(Clock::now() - e0).count();
+                        if (bar.active() && (k % 5 == 0 || k + 1 == times.size())) {
+                          const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+                          char fps[48];
+                          std::snprintf(fps, sizeof(fps), ", %.1f fps", seconds > 0 ? (k + 1) / seconds : 0.0);
+                          bar.Update(static_cast<int>(k + 1), fps);
+                        }
+                      });
+  const double render_seconds = std::chrono::duration<double>(Clock::now() - r0).count() - encode_seconds;
   encoder.Finish();
   stats.frames = encoder.frames();
   stats.video_seconds = stats.frames / options.fps;

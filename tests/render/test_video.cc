@@ -3,6 +3,9 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
 #include <filesystem>
 #include <memory>
 
@@ -141,5 +144,68 @@ TEST(Video, HudKeepsOneCornerChosenForTheWholeShot) {
   EXPECT_EQ(VideoHudCorner(rec, fo, times, canvas), LegendCorner::kTopLeft);
 }
 
+}  // namespace
+}  // namespace shapetrack::render
+
+namespace shapetrack::render {
+namespace {
+std::uint64_t Fnv1aOfFrame(const Image& image) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::uint8_t b : image.rgb) h = (h ^ b) * 1099511628211ull;
+  return h;
+}
+
+// Issue 28, item 9: frames drawn on several OSMesa contexts at once reach the sink in order and
+// are the bytes one context draws, whatever the number of contexts; and so is the video.
+TEST(Video, FramesOnSeveralContextsAreTheSameBytesInTheSameOrder) {
+  const std::string dir = testing::TestDir("VideoThreads");
+  testing::WriteSyntheticRun(dir);
+  const LoadedRun rec = LoadRun(dir);
+  FrameOptions fo;
+  fo.draw_beams = true;
+  const FrameRenderer renderer(rec, fo);
+  CanvasOptions co{320, 180};
+  const std::vector<double> times = VideoFrameTimes(rec, 10);
+  ASSERT_EQ(times.size(), 21u);
+  auto hashes = [&](int threads) {
+    Canvas canvas(co);
+    std::vector<std::uint64_t> out;
+    RenderFramesInOrder(renderer, canvas, co, times, threads, [&](std::size_t k, const Image& frame) {
+      EXPECT_EQ(k, out.size()) << "frame out of order with " << threads << " contexts";
+      out.push_back(Fnv1aOfFrame(frame));
+    });
+    return out;
+  };
+  const std::vector<std::uint64_t> one = hashes(1);
+  ASSERT_EQ(one.size(), times.size());
+  EXPECT_NE(one.front(), one.back());  // the frames differ: a shuffled order would show
+  for (int threads : {2, 3, 5}) EXPECT_EQ(hashes(threads), one) << threads << " contexts";
+
+  // A sink that throws stops the workers and its exception comes out.
+  Canvas canvas(co);
+  EXPECT_THROW(RenderFramesInOrder(renderer, canvas, co, times, 3,
+                                   [&](std::size_t k, const Image&) {
+                                     if (k == 4) throw std::runtime_error("encoder gone");
+                                   }),
+               std::runtime_error);
+
+  // The encoded file: the same bytes with 1 and 2 contexts.
+  VideoOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.fps = 10;
+  o.progress = false;
+  auto bytes = [&](int threads, const std::string& name) {
+    o.render_threads = threads;
+    RenderRunVideo(rec, fo, o, dir + "/" + name);
+    std::ifstream in(dir + "/" + name, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string v1 = bytes(1, "one.mp4"), v2 = bytes(2, "two.mp4");
+  EXPECT_FALSE(v1.empty());
+  EXPECT_TRUE(v1 == v2) << "the video's bytes depend on the number of render contexts";
+  o.render_threads = 0;
+  EXPECT_NE(o.Validate().find("render_threads"), std::string::npos);
+}
 }  // namespace
 }  // namespace shapetrack::render

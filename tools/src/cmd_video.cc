@@ -29,6 +29,7 @@ struct VideoArgs {
   ViewArgs view_args;
   double view = 0.0;
   std::string x264_preset = "ultrafast";
+  int render_threads = render::VideoOptions{}.render_threads;
   int crf = 23;
   double start = 0.0;
   double end = -1.0;
@@ -48,6 +49,9 @@ void AddVideo(CLI::App& app, int& exit_code) {
   cmd->add_option("--x264-preset", args->x264_preset, "x264 encoder preset (ultrafast ... veryslow)")
       ->capture_default_str();
   cmd->add_option("--crf", args->crf, "x264 quality, 0-51, lower is better")->capture_default_str();
+  cmd->add_option("--render-threads", args->render_threads,
+                  "frames drawn at once, each on its own OSMesa context (1-16; the video's bytes do not depend on it)")
+      ->capture_default_str();
   cmd->add_option("--start", args->start, "first frame at this time, s from the run's start")->capture_default_str();
   cmd->add_option("--end", args->end, "last frame at this time, s from the run's start (default: the run's end)");
   AddTrackerArgs(*cmd, args->trackers, /*with_perturb=*/true);  // --preset is the tracker preset, as everywhere
@@ -60,6 +64,7 @@ void AddVideo(CLI::App& app, int& exit_code) {
       render::ParseSize(args->view_args.size, vo.width, vo.height);
       vo.fps = args->fps;
       vo.x264_preset = args->x264_preset;
+      vo.render_threads = args->render_threads;
       vo.crf = args->crf;
       vo.start = args->start;
       vo.end = args->end;

@@ -28,6 +28,11 @@ struct VideoOptions {
   /// the run's end). `video --start/--end`.
   double start = 0.0;
   double end = -1.0;
+  /// Frames drawn at once, each on an OSMesa context of its own (the calling thread's and
+  /// render_threads - 1 worker threads'; issue 28, item 9): one context leaves a core idle while
+  /// the front end builds a frame and while llvmpipe rasterizes and reads it back. The frames are
+  /// the same bytes and reach ffmpeg in the same order whatever the number (RenderFramesInOrder).
+  int render_threads = 2;
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
@@ -88,6 +93,16 @@ const std::vector<std::string>& X264Presets();
 /// continuous camera from its start to its end (no cut), so its HUD never moves.
 LegendCorner VideoHudCorner(const LoadedRun& record, const FrameOptions& frame_options, const std::vector<double>& times,
                             Canvas& canvas);
+
+/// Draws the frame at each of `times` with `renderer` and hands it to `sink(k, image)` in the
+/// order of `times`, on `threads` OSMesa contexts at once: `canvas` (the caller's, used in the
+/// calling thread) and threads - 1 canvases with `canvas_options` in worker threads, frame k on
+/// context k % threads, at most 2 frames a worker ahead. Each frame is drawn from scratch (Clear)
+/// from the const renderer, so the images are byte-identical whatever `threads`. An exception of
+/// `sink` or of a worker stops the others and is rethrown here.
+void RenderFramesInOrder(const FrameRenderer& renderer, Canvas& canvas, const CanvasOptions& canvas_options,
+                         const std::vector<double>& times, int threads,
+                         const std::function<void(std::size_t, const Image&)>& sink);
 
 /// Renders every frame of the run and encodes it to `path` (.mp4); the HUD in the corner
 /// VideoHudCorner chooses for the video (frame_options.hud_corner is not read).
