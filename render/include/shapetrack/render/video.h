@@ -29,10 +29,12 @@ struct VideoOptions {
   double start = 0.0;
   double end = -1.0;
   /// Frames drawn at once, each on an OSMesa context of its own (the calling thread's and
-  /// render_threads - 1 worker threads'; issue 28, item 9): one context leaves a core idle while
-  /// the front end builds a frame and while llvmpipe rasterizes and reads it back. The frames are
-  /// the same bytes and reach ffmpeg in the same order whatever the number (RenderFramesInOrder).
-  int render_threads = 2;
+  /// render_threads - 1 worker threads'; issue 28, item 9), so one frame's front end overlaps
+  /// another's rasterization. The frames are the same bytes and reach ffmpeg in the same order
+  /// whatever the number (RenderFramesInOrder). 1 by default: on the shared 2-core machine two
+  /// contexts measured 1.06x the wall time of one (+44 MB), llvmpipe already rasterizing on every
+  /// core (docs/performance.md); more may pay on an idle or larger machine.
+  int render_threads = 1;
 
   /// Problems as "key.path: message; ..." (empty if valid), collected with tracker::OptionErrors
   /// (tracker/core/validation.h), like every options struct.
