@@ -95,14 +95,18 @@ void AppendScanRow(std::string& out, const ScanRow& row, bool echoes) {
 }
 
 std::vector<ScanRow> ReadScansCsv(const std::string& path, bool with_truth) {
+  return ParseScansCsv(ReadFile(path), path, with_truth);
+}
+
+std::vector<ScanRow> ParseScansCsv(const std::string& text, const std::string& path, bool with_truth) {
   // Streamed: the file has a row per return (hundreds of thousands); the rows are converted as
   // they are split, with the column indices looked up once.
   std::vector<ScanRow> rows;
   bool has_label = false, has_echo = false, has_width = false, has_flags = false, has_share = false;
   std::size_t c_time = 0, c_sensor = 0, c_layer = 0, c_az = 0, c_range = 0, c_x = 0, c_y = 0, c_label = 0,
               c_tx = 0, c_ty = 0, c_echo = 0, c_width = 0, c_flags = 0, c_share = 0;
-  CsvTable::Stream(
-      path, with_truth ? Columns(kScansCsvHeader) : Columns(kScansCsvHeader, 7),
+  CsvTable::StreamText(
+      text, path, with_truth ? Columns(kScansCsvHeader) : Columns(kScansCsvHeader, 7),
       [&](const CsvTable& t) {
         has_label = t.HasColumn("label");
         c_time = t.Column("time");

@@ -475,7 +475,7 @@ std::string ScenarioSection(const LoadedRun& rec) {
   row("trackers", trackers.empty() ? "(none)" : trackers);
   if (!rec.association.empty()) row("association", rec.association);
   row("sensors", std::to_string(rec.sensors.size()));
-  row("scan points", std::to_string(rec.points.size()));
+  row("scan points", std::to_string(rec.scan_rows));
   if (HasCollisionEvaluation(rec) && !AnyCollisionWarning(rec)) row("collision warnings", kNoWarningNote);
   if (rec.recorded) return body + "</table>\n<p class=\"note\">" + kNoTruthNote + "</p>\n";
   body += "</table>\n<h3>Objects</h3>\n<table><tr><th class=\"l\">id</th><th class=\"l\">kind</th><th>length [m]</th>"
@@ -514,6 +514,13 @@ std::string LegendFigure(Canvas& canvas, const FrameRenderer& renderer, double t
   return FigureWith(canvas.Read(), caption,
                     "data-legend-covers=\"" + std::to_string(LegendCovers(drawn)) + "\" data-hud-covers=\"" +
                         std::to_string(HudCovers(drawn)) + "\"");
+}
+
+// Without tracked objects: the times of the frames spread over the run (t0, t1).
+std::vector<double> SpreadSnapshotTimes(double t0, double t1, int snapshots) {
+  std::vector<double> out;
+  for (int k = 0; k + 1 < snapshots; ++k) out.push_back(t0 + (t1 - t0) * (k + 1) / snapshots);
+  return out;
 }
 
 // Per tracked object its moments (SnapshotMoments), each in a view that follows the ego and in
@@ -561,8 +568,7 @@ std::string SnapshotsSection(Canvas& canvas, const LoadedRun& rec, const ReportO
   if (!current.empty()) body += "</div>\n";
   body += "<div class=\"grid\">\n";
   if (moments.empty()) {  // nothing tracked: frames spread over the run, following the ego
-    for (int k = 0; k + 1 < o.snapshots; ++k) {
-      const double t = t0 + (t1 - t0) * (k + 1) / o.snapshots;
+    for (double t : SpreadSnapshotTimes(t0, t1, o.snapshots)) {
       canvas.Resize(o.snapshot_width, o.snapshot_height);
       body += LegendFigure(canvas, follow, t, "Following the ego at t = " + Num(t, 2) + " s");
     }
@@ -658,8 +664,25 @@ std::string RunReportHtml(const LoadedRun& rec, const ReportOptions& o) {
   return Page(rec.scenario + " — shapetrack report", body);
 }
 
+std::vector<double> ReportFrameTimes(const LoadedRun& rec, const ReportOptions& o) {
+  std::vector<double> times;
+  for (const SnapshotMoment& m : SnapshotMoments(rec, o.snapshots, o.snapshot_width, o.snapshot_height))
+    times.push_back(m.time);
+  if (times.empty()) times = SpreadSnapshotTimes(rec.StartTime(), rec.EndTime(), o.snapshots);
+  times.push_back(rec.EndTime());  // the whole scene
+  return times;
+}
+
+LoadedRun LoadRunForReport(const std::string& run_dir, const ReportOptions& options) {
+  LoadedRun rec = LoadRun(run_dir, ScanRows::kObjects);  // which objects have returns when
+  std::vector<std::pair<double, double>> sweeps;         // and every row of the sweeps drawn
+  for (double t : ReportFrameTimes(rec, options)) sweeps.emplace_back(t - rec.scan_period, t);
+  LoadScanSpans(rec, sweeps);
+  return rec;
+}
+
 void WriteRunReport(const std::string& run_dir, const ReportOptions& options) {
-  const LoadedRun rec = LoadRun(run_dir);
+  const LoadedRun rec = LoadRunForReport(run_dir, options);
   io::WriteFileAtomic((fs::path(run_dir) / "report.html").string(), RunReportHtml(rec, options));
 }
 

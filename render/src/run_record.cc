@@ -1,9 +1,13 @@
 #include "shapetrack/render/run_record.h"
 
+#include "shapetrack/io/files.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <cstdlib>
 #include <set>
+#include <string_view>
 #include <tuple>
 
 namespace shapetrack::render {
@@ -55,9 +59,82 @@ void LoadTruth(LoadedRun& rec, const std::string& path) {
   for (auto& [id, rows] : rec.truth) SortByTime(rows);
 }
 
-void LoadScans(LoadedRun& rec, const std::string& path) {
-  const std::vector<io::ScanRow> rows = io::ReadScansCsv(path);
-  rec.points.reserve(rows.size());
+// Whether a scans.csv label names an object: the rows ScanRows::kObjects keeps.
+bool IsObjectScanLabel(std::string_view label) { return !label.empty() && label != "ground" && label != "clutter"; }
+
+// scans.csv's text with the data lines `keep(line, time, label)` refuses blanked, their newline
+// kept so that the parser's line numbers stay the file's; `rows` counts the data lines. A line
+// this quick look cannot read (a quote, too few fields, a time that is not a number, no final
+// newline) is kept, so the parser reports it as a full read would.
+template <typename Keep>
+std::string KeepScanLines(const std::string& text, Keep&& keep, std::size_t& rows) {
+  rows = 0;
+  std::string out;
+  out.reserve(text.size() / 16);
+  std::size_t pos = 0, line_no = 0, c_time = std::string::npos, c_label = std::string::npos;
+  bool header = true;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    const bool complete = end != std::string::npos;
+    if (!complete) end = text.size();
+    const std::string_view line(text.data() + pos, end - pos);
+    const std::size_t begin = pos;
+    pos = end + 1;
+    ++line_no;
+    auto copy = [&] { out.append(text, begin, std::min(end + 1, text.size()) - begin); };
+    if (line.find_first_not_of(" \t\r") == std::string_view::npos) {
+      copy();
+      continue;
+    }
+    if (header) {
+      header = false;
+      copy();
+      std::size_t k = 0, b = 0;
+      while (true) {
+        const std::size_t e = line.find(',', b);
+        std::string_view f = line.substr(b, e == std::string_view::npos ? std::string_view::npos : e - b);
+        while (!f.empty() && (f.back() == '\r' || f.back() == ' ' || f.back() == '\t')) f.remove_suffix(1);
+        while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
+        if (f == "time") c_time = k;
+        if (f == "label") c_label = k;
+        if (e == std::string_view::npos) break;
+        b = e + 1;
+        ++k;
+      }
+      if (c_time == std::string::npos || line.find('"') != std::string_view::npos) return text;  // the parser's to refuse
+      continue;
+    }
+    ++rows;
+    if (!complete || line.find('"') != std::string_view::npos) {
+      copy();
+      continue;
+    }
+    std::string_view time_field, label_field;
+    bool found_time = false;
+    std::size_t k = 0, b = 0;
+    while (true) {
+      const std::size_t e = line.find(',', b);
+      const std::string_view f = line.substr(b, e == std::string_view::npos ? std::string_view::npos : e - b);
+      if (k == c_time) time_field = f, found_time = true;
+      if (k == c_label) label_field = f;
+      if (e == std::string_view::npos || (found_time && (c_label == std::string::npos || k >= c_label))) break;
+      b = e + 1;
+      ++k;
+    }
+    if (!label_field.empty() && label_field.back() == '\r') label_field.remove_suffix(1);
+    char* stop = nullptr;
+    const double t = found_time ? std::strtod(time_field.data(), &stop) : 0.0;
+    if (!found_time || stop != time_field.data() + time_field.size() || !std::isfinite(t) ||
+        keep(line_no, t, label_field))
+      copy();
+    else
+      out += '\n';
+  }
+  return out;
+}
+
+void AppendScanPoints(LoadedRun& rec, const std::vector<io::ScanRow>& rows) {
+  rec.points.reserve(rec.points.size() + rows.size());
   for (const io::ScanRow& r : rows) {
     PointRecord p;
     p.time = r.point.time;
@@ -68,7 +145,22 @@ void LoadScans(LoadedRun& rec, const std::string& path) {
     p.p_vehicle = r.point.p_vehicle;
     p.label = r.label;
     p.echo = r.point.echo;
+    p.line = r.line;
     rec.points.push_back(std::move(p));
+  }
+}
+
+void LoadScans(LoadedRun& rec, const std::string& path, ScanRows which) {
+  const std::string text = io::ReadFile(path);
+  rec.scans_path = path;
+  if (which == ScanRows::kAll) {
+    const std::vector<io::ScanRow> rows = io::ParseScansCsv(text, path);
+    rec.scan_rows = rows.size();
+    AppendScanPoints(rec, rows);
+  } else {
+    const std::string kept = KeepScanLines(
+        text, [](std::size_t, double, std::string_view label) { return IsObjectScanLabel(label); }, rec.scan_rows);
+    AppendScanPoints(rec, io::ParseScansCsv(kept, path));
   }
   SortByTime(rec.points);
 }
@@ -176,14 +268,14 @@ void LoadRecording(LoadedRun& rec, const std::string& dir) {
   rec.objects["ego"] = ego;
   rec.scans_from = RecordedInput(dir, "scans.csv", rec.run->inputs.scans_file);
   if (!rec.scans_from.empty()) {
-    LoadScans(rec, rec.scans_from);
+    LoadScans(rec, rec.scans_from, ScanRows::kAll);  // unlabelled: every row is kept anyway
     for (PointRecord& p : rec.points) p.label.clear();  // a recording has no truth labels
   }
 }
 
 }  // namespace
 
-LoadedRun LoadRun(const std::string& dir) {
+LoadedRun LoadRun(const std::string& dir, ScanRows scans) {
   LoadedRun rec;
   rec.dir = dir;
   if (!fs::is_directory(dir)) throw InputError(dir, 0, "not a run folder (no such directory)");
@@ -201,7 +293,7 @@ LoadedRun LoadRun(const std::string& dir) {
     if (exists("run.json")) LoadRunJson(rec, file("run.json"));
     LoadObjects(rec, file("objects.json"));
     LoadTruth(rec, file("truth.csv"));
-    if (exists("scans.csv")) LoadScans(rec, file("scans.csv"));
+    if (exists("scans.csv")) LoadScans(rec, file("scans.csv"), scans);
     if (exists("ego.csv")) rec.ego = io::ReadEgoCsv(file("ego.csv"));
   }
   if (exists("tracks.csv")) LoadTracks(rec, file("tracks.csv"));
@@ -243,6 +335,36 @@ LoadedRun LoadRun(const std::string& dir) {
   }
   if (rec.truth.empty()) throw InputError(file("truth.csv"), 0, "no rows");
   return rec;
+}
+
+void LoadScanSpans(LoadedRun& rec, const std::vector<std::pair<double, double>>& spans) {
+  if (rec.scans_path.empty() || spans.empty() || rec.points.size() == rec.scan_rows) return;
+  std::vector<std::size_t> have;
+  have.reserve(rec.points.size());
+  for (const PointRecord& p : rec.points) have.push_back(p.line);
+  std::sort(have.begin(), have.end());
+  constexpr double kSlack = 1e-6;  // wider than PointsIn's 1e-9: a row too many is harmless
+  std::size_t rows = 0;
+  const std::string kept = KeepScanLines(
+      io::ReadFile(rec.scans_path),
+      [&](std::size_t line, double t, std::string_view) {
+        if (std::binary_search(have.begin(), have.end(), line)) return false;
+        for (const auto& [t0, t1] : spans)
+          if (t > t0 - kSlack && t <= t1 + kSlack) return true;
+        return false;
+      },
+      rows);
+  const std::size_t first_new = rec.points.size();
+  AppendScanPoints(rec, io::ParseScansCsv(kept, rec.scans_path));
+  for (std::size_t i = first_new; i < rec.points.size(); ++i) {
+    PointRecord& p = rec.points[i];
+    const auto ego = rec.TruthAt("ego", p.time);
+    p.p_world = ego ? ego->world_T_object * p.p_vehicle : p.p_vehicle;
+  }
+  // The order of a full load: time, then the file's order (a stable sort of the file by time).
+  std::sort(rec.points.begin(), rec.points.end(), [](const PointRecord& a, const PointRecord& b) {
+    return a.time < b.time || (a.time == b.time && a.line < b.line);
+  });
 }
 
 double LoadedRun::StartTime() const {

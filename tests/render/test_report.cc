@@ -608,3 +608,66 @@ TEST(Report, MonteCarloReportIsASummaryWithGroupsOnDemand) {
 
 }  // namespace
 }  // namespace shapetrack::render
+
+namespace shapetrack::render {
+namespace {
+// Issue 28, item 9: the report reads scans.csv's object rows (which say when an object has
+// returns) and every row of the sweeps it draws, and nothing else, and its page is the page of
+// the full load, byte for byte. The synthetic run gets ground and clutter rows in every sweep
+// (the bulk of a real scans.csv) so that there is something to leave out.
+TEST(ReportScans, ReadsOnlyTheSweepsItDrawsAndShowsTheSameSnapshots) {
+  const std::string dir = testing::TestDir("ReportScanSpans");
+  testing::WriteSyntheticRun(dir);
+  {
+    std::string scans = io::ReadFile(dir + "/scans.csv");
+    for (int k = 1; k <= 25; ++k)
+      for (int i = 0; i < 40; ++i) {
+        const double t = k * 0.08 - 0.08 + (i + 0.5) * 0.08 / 40;
+        const double x = 4 + 0.5 * i, y = (i % 2 ? 1.5 : -1.5);
+        scans += io::FormatFixed(t, 4) + ",0," + std::to_string(i % 4) + ",0.1," + io::FormatFixed(std::hypot(x, y), 4) +
+                 "," + io::FormatFixed(x, 4) + "," + io::FormatFixed(y, 4) + "," + (i % 10 ? "ground" : "clutter") +
+                 ",0,0\n";
+      }
+    io::WriteFileAtomic(dir + "/scans.csv", scans);
+  }
+  const LoadedRun full = LoadRun(dir);
+  const LoadedRun part = LoadRunForReport(dir);
+  EXPECT_EQ(part.scan_rows, full.points.size());
+  EXPECT_EQ(full.scan_rows, full.points.size());
+  EXPECT_LT(part.points.size(), full.points.size() / 2) << "the report read rows it does not draw";
+  const std::vector<double> drawn = ReportFrameTimes(part);
+  ASSERT_GE(drawn.size(), 2u);
+  EXPECT_EQ(drawn, ReportFrameTimes(full));
+  // Every row read is an object's or in a drawn sweep; every drawn sweep has what the full load has.
+  for (const PointRecord& p : part.points) {
+    const bool object = p.label != "ground" && p.label != "clutter" && !p.label.empty();
+    const bool in_drawn = std::any_of(drawn.begin(), drawn.end(), [&](double t) {
+      return p.time > t - part.scan_period - 1e-6 && p.time <= t + 1e-6;
+    });
+    EXPECT_TRUE(object || in_drawn) << "line " << p.line << " at t = " << p.time;
+  }
+  for (double t : drawn) {
+    std::vector<std::size_t> a, b;
+    for (const PointRecord* p : full.PointsIn(t - full.scan_period, t)) a.push_back(p->line);
+    for (const PointRecord* p : part.PointsIn(t - part.scan_period, t)) b.push_back(p->line);
+    EXPECT_EQ(a, b) << "t = " << t;
+    EXPECT_GT(a.size(), 8u) << "t = " << t;  // the ground rows are there
+  }
+  EXPECT_TRUE(RunReportHtml(part) == RunReportHtml(full)) << "the report differs from the full load's";
+  // A bad row the report reads is reported at its line of the file, as a full read does.
+  {
+    std::string scans = io::ReadFile(dir + "/scans.csv");
+    const std::size_t line2 = scans.find('\n') + 1;
+    const std::size_t comma = scans.find(',', line2);
+    scans.replace(comma + 1, 1, "x");  // line 2's sensor: not an integer
+    io::WriteFileAtomic(dir + "/scans.csv", scans);
+    try {
+      LoadRunForReport(dir);
+      FAIL() << "expected InputError";
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("scans.csv:2"), std::string::npos) << e.what();
+    }
+  }
+}
+}  // namespace
+}  // namespace shapetrack::render

@@ -6,6 +6,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "shapetrack/io/files.h"
@@ -61,6 +62,10 @@ class CsvTable {
   template <typename HeaderFn, typename RowFn>
   static void Stream(const std::string& path, const std::vector<std::string>& required_columns,
                      HeaderFn&& header, RowFn&& row);
+  /// Stream over `text` already read, named `name` in messages (line numbers are its lines).
+  template <typename HeaderFn, typename RowFn>
+  static void StreamText(const std::string& text, const std::string& name, const std::vector<std::string>& required_columns,
+                         HeaderFn&& header, RowFn&& row);
   /// The messages of Number / Integer for a field of this table's column.
   double ParseNumber(const std::string& field, std::size_t line, std::size_t column) const;
   long long ParseInteger(const std::string& field, std::size_t line, std::size_t column) const;
@@ -88,10 +93,16 @@ inline long long CsvRow::Integer(std::size_t column) const {
 template <typename HeaderFn, typename RowFn>
 void CsvTable::Stream(const std::string& path, const std::vector<std::string>& required_columns,
                       HeaderFn&& header, RowFn&& row) {
+  StreamText(ReadFile(path), path, required_columns, std::forward<HeaderFn>(header), std::forward<RowFn>(row));
+}
+
+template <typename HeaderFn, typename RowFn>
+void CsvTable::StreamText(const std::string& text, const std::string& name, const std::vector<std::string>& required_columns,
+                          HeaderFn&& header, RowFn&& row) {
   CsvTable t;
   CsvRow r;
   r.table_ = &t;
-  ParseText(ReadFile(path), path, required_columns, t, [&] { header(static_cast<const CsvTable&>(t)); },
+  ParseText(text, name, required_columns, t, [&] { header(static_cast<const CsvTable&>(t)); },
             [&](std::vector<std::string>& fields, std::size_t line) {
               r.fields_ = &fields;
               r.line_ = line;

@@ -60,6 +60,9 @@ struct ScanRow {
 /// One row of kScansCsvHeader, or with `echoes` one of kScansCsvEchoHeader.
 void AppendScanRow(std::string& csv, const ScanRow& row, bool echoes = false);
 std::vector<ScanRow> ReadScansCsv(const std::string& path, bool with_truth = false);
+/// ReadScansCsv of a file's text already read (`name` in messages; blank lines are skipped and
+/// counted, so a text with the rows of no interest blanked keeps the file's line numbers).
+std::vector<ScanRow> ParseScansCsv(const std::string& text, const std::string& name, bool with_truth = false);
 
 // ---- truth.csv ------------------------------------------------------------------------------
 struct TruthRow {

@@ -57,7 +57,15 @@ std::vector<SnapshotMoment> SnapshotMoments(const LoadedRun& record, int max_per
 
 /// The run report's HTML.
 std::string RunReportHtml(const LoadedRun& record, const ReportOptions& options = {});
-/// Loads `run_dir` and writes run_dir/report.html atomically. Throws io::InputError for a
+/// The times of the frames the run report draws (snapshot moments, or frames spread over the
+/// run, and the whole scene at the end): the sweeps (t - scan_period, t] whose scan rows it needs.
+std::vector<double> ReportFrameTimes(const LoadedRun& record, const ReportOptions& options = {});
+/// The run folder as the report needs it (issue 28, item 9): scans.csv's object rows, which say
+/// when an object has returns, and every row of the sweeps ReportFrameTimes draws; RunReportHtml
+/// of it is the page of LoadRun(run_dir) at a fraction of the cost (paper-2 with the ideal
+/// sensor: 16k + the drawn sweeps' rows of 456k).
+LoadedRun LoadRunForReport(const std::string& run_dir, const ReportOptions& options = {});
+/// Loads `run_dir` (LoadRunForReport) and writes run_dir/report.html atomically. Throws io::InputError for a
 /// malformed run folder.
 void WriteRunReport(const std::string& run_dir, const ReportOptions& options = {});
 

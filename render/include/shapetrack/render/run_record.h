@@ -49,6 +49,16 @@ struct PointRecord {
   Vec2 p_world = Vec2::Zero();    ///< p_vehicle through the ego's truth pose at that time
   std::string label;
   int echo = 0;                   ///< 0 first echo of its beam, 1 second, 2 third (scans.csv)
+  std::size_t line = 0;           ///< in scans.csv: equal times keep the file's order
+};
+
+/// Which rows of scans.csv LoadRun keeps (issue 28, item 9).
+enum class ScanRows {
+  kAll,      ///< every row (video, preview)
+  /// Only rows labelled with an object (not ground, clutter or unlabelled): what tells which
+  /// objects have returns when; LoadScanSpans adds every row of the sweeps a caller draws. The
+  /// report: paper-2 with the ideal sensor keeps 16k of 456k rows.
+  kObjects,
 };
 
 using EgoRecord = io::EgoRow;
@@ -84,7 +94,10 @@ struct LoadedRun {
   std::vector<LaneRecord> lanes;
   std::map<std::string, ObjectRecord> objects;
   std::map<std::string, std::vector<TruthRecord>> truth;  ///< per object, sorted by time
-  std::vector<PointRecord> points;                          ///< sorted by time
+  std::vector<PointRecord> points;                          ///< sorted by time, then file line
+  /// Rows of scans.csv, whether kept in `points` or not (ScanRows::kObjects).
+  std::size_t scan_rows = 0;
+  std::string scans_path;  ///< the scans.csv read (empty: none)
   std::vector<EgoRecord> ego;
   std::vector<TrackRecord> tracks;                          ///< sorted by time (stable)
   std::vector<GridRecord> grids;                            ///< sorted by time (stable)
@@ -115,7 +128,14 @@ struct LoadedRun {
   std::vector<const GridRecord*> FinalGrids() const;
 };
 
-/// Loads a run folder. Throws io::InputError for missing/malformed files.
-LoadedRun LoadRun(const std::string& dir);
+/// Loads a run folder. Throws io::InputError for missing/malformed files (with kObjects: in the
+/// rows it parses; every row's time is read).
+LoadedRun LoadRun(const std::string& dir, ScanRows scans = ScanRows::kAll);
+
+/// Adds to `record.points` the rows of its scans.csv with a time in any of the (t0, t1] `spans`
+/// that are not there yet (those LoadRun left out with ScanRows::kObjects), in the world frame,
+/// keeping `points` in the order a full load has: then PointsIn of a span returns what it would
+/// after LoadRun(kAll).
+void LoadScanSpans(LoadedRun& record, const std::vector<std::pair<double, double>>& spans);
 
 }  // namespace shapetrack::render
