@@ -68,9 +68,15 @@ void BM_RenderFrame1280x720(benchmark::State& state) {
   const LoadedRun rec = LoadRun(dir);
   FrameOptions fo;
   fo.draw_beams = state.range(0) == 1;
+  // arg 3: without the sensors' fields of view, the large static-in-the-ego-frame layer a cache
+  // would hold: the most caching it could save (issue 28, item 9).
+  fo.draw_fov = state.range(0) != 3;
   const FrameRenderer renderer(rec, fo);
   CanvasOptions co;
   co.samples = state.range(0) == 2 ? 4 : 1;  // arg 2: 4x MSAA instead of fringe anti-aliasing
+  // arg 4: shapes through the glyph shader, as before issue 28 item 9 (the same pixels): the
+  // baseline of /0 in the same run.
+  co.glyph_shader_for_shapes = state.range(0) == 4;
   Canvas canvas(co);
   double t = 0;
   for (auto _ : state) {
@@ -81,7 +87,7 @@ void BM_RenderFrame1280x720(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_RenderFrame1280x720)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_RenderFrame1280x720)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_Video1280x720(benchmark::State& state) {
   const double duration = 4.0;
@@ -89,6 +95,7 @@ void BM_Video1280x720(benchmark::State& state) {
   const LoadedRun rec = LoadRun(dir);
   VideoOptions vo;
   vo.progress = false;
+  vo.render_threads = static_cast<int>(state.range(0));  // OSMesa contexts drawing at once
   double wall = 0, video = 0, cpu = 0;
   for (auto _ : state) {
     const VideoStats s = RenderRunVideo(rec, FrameOptions{}, vo, dir + "/bench.mp4");
@@ -103,7 +110,7 @@ void BM_Video1280x720(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(vo.fps * video / wall);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_Video1280x720)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Video1280x720)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace shapetrack::render
