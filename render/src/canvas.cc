@@ -60,7 +60,7 @@ void main() {
 
 // Shapes (everything but glyphs) use this one: without the atlas lookup, which llvmpipe's
 // fragment code evaluated for every pixel of every fill (masked branches run both sides), a
-// frame's rasterization costs ... less (docs/performance.md, issue 28 item 9). Same result:
+// frame costs about a third less CPU (docs/performance.md, issue 28 item 9). Same result:
 // the textured shader's coverage is 1.0 for untextured vertices.
 const char* kPlainFragmentShader = R"(#version 330 core
 in vec4 v_color;
