@@ -42,7 +42,8 @@ endforeach()
 target_compile_definitions(shapetrack_render PRIVATE
   SHAPETRACK_FONT_REGULAR="${SHAPETRACK_FONT_REGULAR}" SHAPETRACK_FONT_BOLD="${SHAPETRACK_FONT_BOLD}")
 
+find_package(ZLIB REQUIRED)  # the PNGs' deflate (zlib1g-dev)
 target_link_libraries(shapetrack_render
   PUBLIC shapetrack::tracker shapetrack::io nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::OSMESA)
+  PRIVATE PkgConfig::OSMESA ZLIB::ZLIB)
 shapetrack_warnings(shapetrack_render)

@@ -15,7 +15,7 @@ PACKAGES=(
   cmake g++ ninja-build pkg-config git
   libbox2d-dev libeigen3-dev libyaml-cpp-dev libosmesa6-dev
   libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev
-  libstb-dev fonts-dejavu-core libboost-dev libcli11-dev nlohmann-json3-dev libssl-dev
+  libstb-dev zlib1g-dev fonts-dejavu-core libboost-dev libcli11-dev nlohmann-json3-dev libssl-dev
   ffmpeg chromium clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-pytest python3-numpy python3-matplotlib python3-jsonschema python3-yaml
   librosbag-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev libvisualization-msgs-dev

@@ -1,5 +1,25 @@
 #include "shapetrack/render/image.h"
 
+#include <zlib.h>
+
+#include <cstdlib>
+
+// The PNGs' deflate: zlib's (level 6) instead of stb's own, which was a fifth to a quarter of
+// report.html's cost (issue 28, item 9); stb hands it the filtered rows and frees the result.
+namespace {
+unsigned char* ShapetrackPngDeflate(unsigned char* data, int data_len, int* out_len, int /*stb_quality*/) {
+  uLongf n = compressBound(static_cast<uLong>(data_len));
+  auto* out = static_cast<unsigned char*>(std::malloc(n));
+  if (!out) return nullptr;
+  if (compress2(out, &n, data, static_cast<uLong>(data_len), 6) != Z_OK) {
+    std::free(out);
+    return nullptr;
+  }
+  *out_len = static_cast<int>(n);
+  return out;
+}
+}  // namespace
+#define STBIW_ZLIB_COMPRESS ShapetrackPngDeflate
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STB_TRUETYPE_IMPLEMENTATION
 #define STB_RECT_PACK_IMPLEMENTATION

@@ -175,3 +175,44 @@ TEST(CanvasOptions, ValidateRejectsBadSizes) {
 
 }  // namespace
 }  // namespace shapetrack::render
+
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#define STBI_ONLY_PNG
+#include <stb/stb_image.h>
+
+namespace shapetrack::render {
+namespace {
+// Issue 28, item 9: the PNGs are deflated by zlib, not stb's own deflate. A decoder must give
+// back every byte of a busy frame (text, translucent fills, thin strokes: every PNG row filter
+// in play), and the stream must be zlib's (its header says level 6: 0x78 0x9c).
+TEST(Canvas, PngDeflatedByZlibDecodesToTheSamePixels) {
+  Canvas canvas({300, 200});
+  canvas.Clear(Color::Rgb(250, 250, 247));
+  for (int i = 0; i < 40; ++i) {
+    canvas.FillCircle({7.0 * i + 5, 100 + 60 * std::sin(i * 0.7)}, 3 + i % 5, Color::Rgb(20 * (i % 12), 90, 200, 0.6f));
+    canvas.StrokeLine({0, 5.0 * i}, {300, 200 - 5.0 * i}, 0.7 + 0.1 * (i % 4), Color::Rgb(200, 40, i * 6));
+  }
+  TextStyle ts;
+  ts.size = 15;
+  canvas.Text(10, 20, "paper-2    t = 12.34 s", ts);
+  const Image img = canvas.Read();
+  const std::string png = EncodePng(img);
+  // The IDAT chunk's data starts with the zlib header.
+  const std::size_t idat = png.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  EXPECT_EQ(static_cast<unsigned char>(png[idat + 4]), 0x78);
+  EXPECT_EQ(static_cast<unsigned char>(png[idat + 5]), 0x9c);
+  int w = 0, h = 0, n = 0;
+  unsigned char* back = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(png.data()),
+                                              static_cast<int>(png.size()), &w, &h, &n, 3);
+  ASSERT_NE(back, nullptr) << stbi_failure_reason();
+  ASSERT_EQ(w, img.width);
+  ASSERT_EQ(h, img.height);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < img.rgb.size(); ++i) differ += back[i] != img.rgb[i];
+  stbi_image_free(back);
+  EXPECT_EQ(differ, 0u);
+}
+}  // namespace
+}  // namespace shapetrack::render
