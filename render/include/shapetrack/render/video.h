@@ -32,7 +32,7 @@ struct VideoOptions {
   /// render_threads - 1 worker threads'; issue 28, item 9), so one frame's front end overlaps
   /// another's rasterization. The frames are the same bytes and reach ffmpeg in the same order
   /// whatever the number (RenderFramesInOrder). 1 by default: on the shared 2-core machine two
-  /// contexts measured 1.06x the wall time of one (+44 MB), llvmpipe already rasterizing on every
+  /// contexts measured 1.06-1.16x the wall time of one (+44 MB), llvmpipe already rasterizing on every
   /// core (docs/performance.md); more may pay on an idle or larger machine.
   int render_threads = 1;
 
