@@ -28,8 +28,8 @@ constexpr double kMcRunEntry = 1400;     // runs/run-N.json, per tracker and (ta
 constexpr double kMcCsvRow = 550;        // runs.csv, the same rows
 constexpr double kMcSummaryEntry = 18e3; // summary.json, per tracker and (target or scene)
 constexpr double kMcJson = 5e3;
-constexpr double kMcReportBase = 0.2e6;        // report.html of a batch: the summary tables
-constexpr double kMcReportPerTracker = 0.5e6;  // and the distribution plots in the groups
+constexpr double kMcReportBase = 0.1e6;        // report.html of a batch: the summary tables
+constexpr double kMcReportPerTracker = 0.35e6; // and the distribution plots (zlib PNGs) in the groups
 constexpr double kSweepCsvEntry = 4000;        // sweep.csv, per point, tracker (and pair) and target
 constexpr double kSweepReport = 1.5e6;         // the sweep's report.html
 
