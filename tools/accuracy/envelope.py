@@ -41,10 +41,39 @@ def fmt(v, d=2):
     return "–" if v != v else f"{v:.{d}f}"
 
 
+def pipeline_table(sweep, cells, heads, short, obj):
+    """Per point: scene GOSPA (mean) per tracker, the paired grid - box difference with its CI,
+    ID switches of the object (mean per run), missed objects and false tracks per sweep."""
+    trackers = [t for t in sweep["trackers"] if "-" not in t]
+    cols = [short[k] for k in heads] + ["GOSPA " + " / ".join(trackers), "GOSPA g−b [CI]",
+                                        "ID switches " + " / ".join(trackers), "missed / false (grid)"]
+    print("| " + " | ".join(cols) + " |")
+    print("|" + "---|" * len(cols))
+    nan = (float("nan"),) * 3 + (0,)
+    better = worse = 0
+    for p in sweep["points"]:
+        i = p["index"]
+        g = [cells.get((i, t, "_scene", "gospa_mean"), nan)[0] for t in trackers]
+        d = cells.get((i, "grid-box", "_scene", "gospa_mean"), nan)
+        better += d[2] < 0
+        worse += d[1] > 0
+        ids = [cells.get((i, t, obj, "id_switches"), nan)[0] for t in trackers]
+        miss = cells.get((i, "grid", "_scene", "missed_objects_mean"), nan)[0]
+        false = cells.get((i, "grid", "_scene", "false_tracks_mean"), nan)[0]
+        print("| " + " | ".join([p["values"][k] for k in heads] + [" / ".join(fmt(x) for x in g),
+              f"{fmt(d[0])} [{fmt(d[1])}, {fmt(d[2])}]", " / ".join(fmt(x) for x in ids), f"{fmt(miss)} / {fmt(false)}"]) + " |")
+    print()
+    print(f"- grid GOSPA below the box tracker's (paired CI below 0) at {better} of {len(sweep['points'])} points, "
+          f"above it (CI above 0) at {worse}")
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("sweep")
     ap.add_argument("--family", choices=["paper-1", "paper-2", "generic"], required=True)
+    ap.add_argument("--pipeline", action="store_true",
+                    help="a sweep run with --association pipeline: GOSPA, ID switches, missed and false tracks per point")
     ap.add_argument("--object", default=None, help="the scored object (default: the only one)")
     args = ap.parse_args()
     sweep, cells = read(args.sweep)
@@ -62,6 +91,8 @@ def main():
     for k in heads:
         if k.startswith("ego."):
             short[k] = "ego " + short[k]
+    if args.pipeline:
+        return pipeline_table(sweep, cells, heads, short, obj)
     turn = args.family == "paper-1"
     drift_limit = 0.15 if turn else 0.2
 
